@@ -1,0 +1,297 @@
+"""Typed, validated configuration of a run.
+
+Every field carries its unit, its source (the paper's table, or "ours" for what the
+paper leaves open) and its valid range in the dataclass field metadata; `validate`
+reads those ranges, `describe_fields` turns them into the reference table of the docs,
+and `apply_overrides` sets any field by its dotted name (``robot.spring_k=4000``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+INF = math.inf
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, malformed or out of its valid range."""
+
+
+def _f(default: Any, unit: str, source: str, lo: float | None = None,
+       hi: float | None = None, *, lo_open: bool = False, choices: tuple = (),
+       doc: str = "") -> Any:
+    """A dataclass field with unit, source and valid range in its metadata."""
+    return field(default=default, metadata={
+        "unit": unit, "source": source, "lo": lo, "hi": hi, "lo_open": lo_open,
+        "choices": choices, "doc": doc})
+
+
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Physical parameters of the robot: Table 2 of the paper unless marked "ours"."""
+
+    body_mass: float = _f(23.0, "kg", "Table 2 (mb)", 0.0, lo_open=True)
+    thigh_mass: float = _f(0.85, "kg", "Table 2 (m1), one physical leg", 0.0, lo_open=True)
+    shank_mass: float = _f(0.82, "kg", "Table 2 (m2), one physical leg", 0.0, lo_open=True)
+    body_inertia: float = _f(1.091, "kg m^2", "Table 2 (I), pitch axis", 0.0, lo_open=True)
+    thigh_inertia: float = _f(0.020, "kg m^2", "Table 2 (I1), one physical leg, about its CoM",
+                              0.0, lo_open=True)
+    shank_inertia: float = _f(0.019, "kg m^2", "Table 2 (I2), one physical leg, about the toe",
+                              0.0, lo_open=True)
+    hip_spacing: float = _f(0.8, "m", "Table 2 (2L), hip to hip", 0.1, 3.0)
+    thigh_length: float = _f(0.325, "m", "Table 2 (l1)", 0.05, 1.0)
+    shank_length: float = _f(0.325, "m", "Table 2 (l2), nominal lower-link length", 0.05, 1.0)
+    friction: float = _f(0.35, "-", "Table 2 (mu), toe-ground Coulomb friction", 0.0, 5.0)
+    spring_damping: float = _f(30.0, "N s/m", "Table 2 (b)", 0.0, 1e5)
+    spring_k: float = _f(3600.0, "N/m", "Table 2 (k)", 0.0, 1e7, lo_open=True)
+    spring_free_length: float = _f(
+        0.325, "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
+        0.1, 0.6)
+    legs_per_lumped_leg: int = _f(
+        2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
+        "as the Lagrangian's (mb + 4 m1 + 4 m2) terms suggest", 1, 2)
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """The open-loop bounding controller: the paper's torques and lift-off angles, our
+    touchdown posture and servo."""
+
+    back_hip_torque: float = _f(15.0, "N m", "paper (tau1), stance, sweeps the leg back", 0.0, 500.0)
+    back_knee_torque: float = _f(30.0, "N m", "paper (tau2), stance, extends the knee", 0.0, 500.0)
+    front_hip_torque: float = _f(25.0, "N m", "paper (tau3), stance, sweeps the leg back", 0.0, 500.0)
+    front_knee_torque: float = _f(50.0, "N m", "paper (tau4), stance, extends the knee", 0.0, 500.0)
+    back_liftoff_angle: float = _f(20 * DEG, "rad", "paper (20 deg): leg angle behind the hip "
+                                   "at which stance ends", 0.0, 1.2)
+    front_liftoff_angle: float = _f(25 * DEG, "rad", "paper (25 deg): leg angle behind the hip "
+                                    "at which stance ends", 0.0, 1.2)
+    back_touchdown_angle: float = _f(0.1, "rad", "ours (search): leg angle ahead of the hip "
+                                     "at touchdown", -0.6, 0.8)
+    front_touchdown_angle: float = _f(0.1, "rad", "ours (search): leg angle ahead of the hip "
+                                      "at touchdown", -0.6, 0.8)
+    back_touchdown_knee: float = _f(0.9, "rad", "ours (search): knee flexion at touchdown",
+                                    0.0, 2.2)
+    front_touchdown_knee: float = _f(0.9, "rad", "ours (search): knee flexion at touchdown",
+                                     0.0, 2.2)
+    servo_frequency: float = _f(6.0, "Hz", "ours: natural frequency of the flight-phase leg "
+                                "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)
+    servo_damping_ratio: float = _f(0.9, "-", "ours: damping ratio of the flight servo",
+                                    0.05, 3.0)
+    touch_on: float = _f(20.0, "N", "ours: touch force above which a toe is in contact",
+                         0.0, 1e4, lo_open=True)
+    touch_off: float = _f(5.0, "N", "ours: touch force below which a toe has left the ground",
+                          0.0, 1e4)
+    min_stance: float = _f(0.04, "s", "ours: shortest stance accepted (gates sensor chatter)",
+                           0.0, 1.0)
+    min_flight: float = _f(0.04, "s", "ours: shortest flight accepted before a touchdown",
+                           0.0, 1.0)
+    touchdown_window: float = _f(0.35, "rad", "ours: a touchdown counts only once the leg has "
+                                 "swung within this angle of its touchdown angle", 0.0, 3.2)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Numerical options of the engine and the control loop."""
+
+    timestep: float = _f(0.0005, "s", "ours: physics step (0.5 ms and 0.25 ms give the same gait)",
+                         1e-5, 0.01)
+    control_period: float = _f(0.002, "s", "ours: controller tick (500 Hz), a multiple of timestep",
+                               1e-5, 0.1)
+    integrator: str = _f("implicitfast", "-", "ours: MuJoCo integrator",
+                         choices=("euler", "implicit", "implicitfast", "rk4"))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What is run: duration, ground, controller and start."""
+
+    name: str = _f("open-loop", "-", "scenario preset", choices=("open-loop",))
+    duration: float = _f(10.0, "s", "paper: 10 s runs", 0.0, 3600.0, lo_open=True)
+    incline: float = _f(0.0, "rad", "paper: 0 or 0.1 rad; uphill positive", -0.4, 0.4)
+    controller: str = _f("open-loop", "-", "controller kind", choices=("open-loop",))
+    initial_speed: float = _f(1.5, "m/s", "ours: forward speed at t = 0 (Table 1 gives only "
+                              "positions)", -5.0, 5.0)
+    initial_height: float = _f(0.05, "m", "ours: drop height of the toes above the ground at "
+                               "t = 0", 0.0, 1.0)
+    max_pitch: float = _f(1.0, "rad", "ours: |pitch| beyond which the robot has fallen",
+                          0.1, 3.2)
+    min_height: float = _f(0.3, "m", "ours: trunk height above the ground below which the "
+                           "robot has fallen", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything one simulation depends on; equal configs give bit-identical logs."""
+
+    robot: RobotParams = field(default_factory=RobotParams)
+    gait: GaitParams = field(default_factory=GaitParams)
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    scenario: Scenario = field(default_factory=Scenario)
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        return dataclasses.asdict(self)
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control tick."""
+        return int(round(self.solver.control_period / self.solver.timestep))
+
+
+SECTIONS = {f.name: f.type for f in dataclasses.fields(RunConfig)}
+
+
+def _section_classes() -> dict[str, type]:
+    hints = typing.get_type_hints(RunConfig)
+    return {name: hints[name] for name in SECTIONS}
+
+
+def _check_field(section: str, f: dataclasses.Field, value: Any) -> None:
+    name = f"{section}.{f.name}"
+    meta = f.metadata
+    if meta.get("choices"):
+        if value not in meta["choices"]:
+            raise ConfigError(f"{name} = {value!r} is not valid: choose one of "
+                              f"{', '.join(map(str, meta['choices']))}")
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name} = {value!r} is not a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{name} = {value!r} is not finite")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    low_bad = lo is not None and (value <= lo if meta.get("lo_open") else value < lo)
+    high_bad = hi is not None and value > hi
+    if low_bad or high_bad:
+        left = "(" if meta.get("lo_open") else "["
+        raise ConfigError(f"{name} = {value!r} is out of range: valid is {left}{lo}, {hi}] "
+                          f"{meta.get('unit', '')}".rstrip())
+
+
+def validate(config: RunConfig) -> None:
+    """Raise ConfigError naming the first field whose value is invalid."""
+    for section in SECTIONS:
+        obj = getattr(config, section)
+        for f in dataclasses.fields(obj):
+            _check_field(section, f, getattr(obj, f.name))
+    ratio = config.solver.control_period / config.solver.timestep
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigError(f"solver.control_period = {config.solver.control_period!r} must be a "
+                          f"whole multiple of solver.timestep = {config.solver.timestep!r}")
+    if config.gait.touch_off > config.gait.touch_on:
+        raise ConfigError(f"gait.touch_off = {config.gait.touch_off!r} must not exceed "
+                          f"gait.touch_on = {config.gait.touch_on!r} (hysteresis)")
+
+
+def _parse_value(name: str, f: dataclasses.Field, text: str) -> Any:
+    kind = f.type if isinstance(f.type, type) else {"float": float, "int": int,
+                                                     "str": str}[str(f.type)]
+    if kind is str:
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise ConfigError(f"{name} = {text!r} is not a number") from None
+    if kind is int:
+        if value != int(value):
+            raise ConfigError(f"{name} = {text!r} must be a whole number")
+        return int(value)
+    return value
+
+
+def field_of(dotted: str) -> tuple[str, dataclasses.Field]:
+    """The (section, field) a dotted name like ``robot.spring_k`` refers to."""
+    section, _, name = dotted.partition(".")
+    classes = _section_classes()
+    if section not in classes or not name:
+        raise ConfigError(f"unknown config field {dotted!r}: use section.field with section "
+                          f"one of {', '.join(classes)}")
+    fields = {f.name: f for f in dataclasses.fields(classes[section])}
+    if name not in fields:
+        raise ConfigError(f"unknown config field {dotted!r}: {section} has "
+                          f"{', '.join(fields)}")
+    return section, fields[name]
+
+
+def replace(config: RunConfig, values: dict[str, Any]) -> RunConfig:
+    """A copy of config with dotted-name fields set to already-typed values."""
+    per_section: dict[str, dict[str, Any]] = {}
+    for dotted, value in values.items():
+        section, f = field_of(dotted)
+        per_section.setdefault(section, {})[f.name] = value
+    sections = {s: dataclasses.replace(getattr(config, s), **kv) for s, kv in per_section.items()}
+    return dataclasses.replace(config, **sections)
+
+
+def apply_overrides(config: RunConfig, assignments: list[str]) -> RunConfig:
+    """Apply ``section.field=value`` strings (from ``--set``) to config."""
+    values: dict[str, Any] = {}
+    for item in assignments:
+        dotted, eq, text = item.partition("=")
+        if not eq:
+            raise ConfigError(f"--set {item!r} is not of the form section.field=value")
+        dotted = dotted.strip()
+        _, f = field_of(dotted)
+        values[dotted] = _parse_value(dotted, f, text.strip())
+    return replace(config, values)
+
+
+def from_dict(data: dict[str, Any], base: RunConfig | None = None) -> RunConfig:
+    """A RunConfig from a nested dict (as written in summary.json's ``config``)."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"a config must be a JSON object, not {type(data).__name__}")
+    flat: dict[str, Any] = {}
+    for section, values in data.items():
+        if not isinstance(values, dict):
+            raise ConfigError(f"config section {section!r} must be an object")
+        for name, value in values.items():
+            dotted = f"{section}.{name}"
+            _, f = field_of(dotted)
+            if isinstance(value, str) and f.type not in (str, "str"):
+                value = _parse_value(dotted, f, value)
+            flat[dotted] = value
+    return replace(base or RunConfig(), flat)
+
+
+def load(path: str | Path, base: RunConfig | None = None) -> RunConfig:
+    """Read a config file (JSON, nested like ``summary.json``'s ``config``)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"--config {str(path)!r}: no such file") from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"--config {str(path)!r} is not valid JSON: {exc}") from None
+    if isinstance(data, dict) and "config" in data and isinstance(data["config"], dict):
+        data = data["config"]
+    return from_dict(data, base)
+
+
+def describe_fields() -> list[dict[str, Any]]:
+    """One row per config field: dotted name, default, unit, source, range."""
+    rows = []
+    defaults = RunConfig()
+    for section, cls in _section_classes().items():
+        for f in dataclasses.fields(cls):
+            m = f.metadata
+            rng = (", ".join(map(str, m["choices"])) if m.get("choices")
+                   else f"{'(' if m.get('lo_open') else '['}{m.get('lo')}, {m.get('hi')}]")
+            rows.append({"name": f"{section}.{f.name}",
+                         "default": getattr(getattr(defaults, section), f.name),
+                         "unit": m["unit"], "source": m["source"], "range": rng})
+    return rows
+
+
+__all__ = ["ConfigError", "RobotParams", "GaitParams", "SolverOptions", "Scenario",
+           "RunConfig", "validate", "apply_overrides", "replace", "from_dict", "load",
+           "describe_fields", "field_of"]

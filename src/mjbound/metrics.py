@@ -1,0 +1,163 @@
+"""From a raw log to the documented log arrays, per-stride records and the summary.
+
+Everything here is post-processing of what the loop recorded, so any run (single or
+batch) gives the same figures from the same samples.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import mujoco
+
+from .config import RunConfig
+from .model import LEGS, Layout
+from .phase import DOUBLE_STANCE, FLIGHT, contact_events, phase_code
+
+#: The keys of log.npz, with their shapes and units (n samples, one per control tick).
+LOG_KEYS = {
+    "time": "(n,) s, simulation time of the sample",
+    "com": "(n, 2) m, whole-robot centre of mass along and normal to the ground",
+    "com_vel": "(n, 2) m/s, its velocity along and normal to the ground",
+    "pitch": "(n,) rad, trunk pitch relative to the ground, nose up positive (paper: theta)",
+    "back_hip": "(n,) rad, back hip angle, toe forward positive (paper: theta1)",
+    "back_knee": "(n,) rad, back knee flexion (paper: theta2)",
+    "front_hip": "(n,) rad, front hip angle, toe forward positive (paper: theta3)",
+    "front_knee": "(n,) rad, front knee flexion (paper: theta4)",
+    "back_spring_length": "(n,) m, back lower-link length l2",
+    "front_spring_length": "(n,) m, front lower-link length l2",
+    "leg_angle": "(n, 2) rad, hip-to-toe line from the ground normal, toe ahead positive",
+    "toe": "(n, 2, 2) m, toe positions (back, front) along and normal to the ground",
+    "touch": "(n, 2) N, raw touch-sensor forces (back, front)",
+    "contact": "(n, 2) bool, filtered contact (back, front)",
+    "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
+    "stance_mode": "(n, 2) bool, controller's stance mode (torques on) per leg",
+    "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
+    "ctrl": "(n, nu) N m, actuator commands held until the next sample",
+    "actuator_names": "(nu,) str, names of the ctrl columns",
+    "qpos": "(n, nq) generalised positions (MuJoCo order)",
+    "qvel": "(n, nv) generalised velocities",
+}
+
+
+def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The documented log (LOG_KEYS) from the recorder's raw samples of one simulation."""
+    layout = Layout.of(model)
+    data = mujoco.MjData(model)
+    n = raw["time"].shape[0]
+    trunk = model.body("trunk").id
+    toe_sites = [model.site(f"{leg}_toe").id for leg in LEGS]
+    com = np.zeros((n, 3))
+    com_vel = np.zeros((n, 3))
+    toe = np.zeros((n, 2, 3))
+    for i in range(n):
+        data.qpos[:], data.qvel[:] = raw["qpos"][i], raw["qvel"][i]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_comVel(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        com[i], com_vel[i] = data.subtree_com[trunk], data.subtree_linvel[trunk]
+        toe[i] = data.site_xpos[toe_sites]
+    # Express in the slope frame: x along the ground, z along its normal.
+    slope = model.body("slope").id
+    mujoco.mj_kinematics(model, data)
+    rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
+    to_ground = lambda p: ((p - origin) @ rot)[..., [0, 2]]  # noqa: E731
+    qpos = raw["qpos"]
+    lower0 = model.body("back_shank").ipos[2] * -1.0  # nominal l2 (the toe's offset)
+    out = {
+        "time": raw["time"],
+        "com": to_ground(com),
+        "com_vel": (com_vel @ rot)[:, [0, 2]],
+        "pitch": qpos[:, layout.pitch],
+        "back_hip": qpos[:, layout.hip[0]], "back_knee": qpos[:, layout.knee[0]],
+        "front_hip": qpos[:, layout.hip[1]], "front_knee": qpos[:, layout.knee[1]],
+        "back_spring_length": lower0 + qpos[:, layout.spring[0]],
+        "front_spring_length": lower0 + qpos[:, layout.spring[1]],
+        "toe": to_ground(toe),
+        "touch": raw["touch"], "contact": raw["contact"],
+        "phase": phase_code(raw["contact"]),
+        "stance_mode": raw["stance"], "touchdown_angle": raw["touchdown_angle"],
+        "ctrl": raw["ctrl"],
+        "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),
+        "qpos": qpos, "qvel": raw["qvel"],
+    }
+    hip_pos = _hip_positions(model, data, qpos, to_ground)
+    rel = out["toe"] - hip_pos
+    out["leg_angle"] = np.arctan2(rel[..., 0], -rel[..., 1])
+    return out
+
+
+def _hip_positions(model, data, qpos, to_ground) -> np.ndarray:
+    thighs = [model.body(f"{leg}_thigh").id for leg in LEGS]
+    hips = np.zeros((qpos.shape[0], 2, 3))
+    for i in range(qpos.shape[0]):
+        data.qpos[:] = qpos[i]
+        mujoco.mj_kinematics(model, data)
+        hips[i] = data.xpos[thighs]
+    return to_ground(hips)
+
+
+def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
+    """One record per bounding cycle, from one back touchdown to the next."""
+    t, contact, phase = log["time"], log["contact"], log["phase"]
+    ev = contact_events(t, contact)
+    back_td, front_td = ev["touchdown"]
+    rows = []
+    dt = np.diff(t, append=t[-1])
+    for k in range(len(back_td) - 1):
+        t0, t1 = back_td[k], back_td[k + 1]
+        i0, i1 = np.searchsorted(t, [t0, t1])
+        sl = slice(i0, i1)
+        ph = phase[sl]
+        fronts = front_td[(front_td >= t0) & (front_td < t1)]
+        j_front = np.searchsorted(t, fronts[0]) if fronts.size else None
+        rows.append({
+            "cycle": k,
+            "t_start": float(t0), "t_end": float(t1), "duration_s": float(t1 - t0),
+            "distance_m": float(log["com"][i1, 0] - log["com"][i0, 0]),
+            "mean_speed_mps": float((log["com"][i1, 0] - log["com"][i0, 0]) / (t1 - t0)),
+            "back_touchdown_angle_cmd": float(log["touchdown_angle"][i0, 0]),
+            "front_touchdown_angle_cmd": float(log["touchdown_angle"][j_front, 1])
+            if j_front is not None else float("nan"),
+            "back_touchdown_angle": float(log["leg_angle"][i0, 0]),
+            "front_touchdown_angle": float(log["leg_angle"][j_front, 1])
+            if j_front is not None else float("nan"),
+            "back_stance_s": float(dt[sl][ph == 1].sum()),
+            "front_stance_s": float(dt[sl][ph == 2].sum()),
+            "double_stance_s": float(dt[sl][ph == DOUBLE_STANCE].sum()),
+            "flight_s": float(dt[sl][ph == FLIGHT].sum()),
+            "max_abs_pitch_rad": float(np.abs(log["pitch"][sl]).max()),
+        })
+    return rows
+
+
+def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
+              status: str, reason: str, t_end: float, sim_steps: int,
+              wall_time_s: float) -> dict:
+    """The machine-readable summary of one run (summary.json, `--json`)."""
+    t = log["time"]
+    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
+    distance = float(log["com"][-1, 0] - log["com"][0, 0]) if t.size else 0.0
+    dt = np.diff(t, append=t[-1])
+    covered = dt.sum() if t.size > 1 else 1.0
+    cycles = len(rows)
+    bound_cycles = sum(1 for r in rows if r["back_stance_s"] > 0 and r["front_stance_s"] > 0)
+    span = rows[-1]["t_end"] - rows[0]["t_start"] if rows else 0.0
+    return {
+        "status": status,
+        "reason": reason,
+        "t_end_s": float(t_end),
+        "duration_s": duration,
+        "distance_m": distance,
+        "mean_speed_mps": distance / duration if duration > 0 else 0.0,
+        "cycles": cycles,
+        "stride_frequency_hz": cycles / span if span > 0 else 0.0,
+        "bound_cycle_fraction": bound_cycles / cycles if cycles else 0.0,
+        "double_stance_fraction": float(dt[log["phase"] == DOUBLE_STANCE].sum() / covered),
+        "flight_fraction": float(dt[log["phase"] == FLIGHT].sum() / covered),
+        "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
+        "incline_rad": config.scenario.incline,
+        "sim_steps": int(sim_steps),
+        "wall_time_s": float(wall_time_s),
+        "config": config.to_dict(),
+    }

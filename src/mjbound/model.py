@@ -1,0 +1,158 @@
+"""Load the MJCF model, apply a configuration to it, and name its parts.
+
+The XML holds Table 2's defaults; `build_model` rewrites every Table 2 value from a
+`RobotParams` through `MjSpec`, so that no parameter change needs an XML edit. The
+incline is a run-time model field (the static body "slope" carries the ground and the
+robot), so one compiled model serves every slope.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from .config import RobotParams, RunConfig, SolverOptions
+
+MODEL_NAME = "quadruped_sagittal.xml"
+LEGS = ("back", "front")  # index 0 and 1 of every per-leg array
+TOE_RADIUS = 0.015  # m, radius of the toe sphere in the XML (class "foot")
+_INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER,
+                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+
+
+def model_path() -> Path:
+    """The MJCF file: inside the installed package, or the checkout's models/ folder."""
+    packaged = importlib.resources.files("mjbound") / "models" / MODEL_NAME
+    if packaged.is_file():
+        return Path(str(packaged))
+    checkout = Path(__file__).resolve().parents[2] / "models" / MODEL_NAME
+    if checkout.is_file():
+        return checkout
+    raise FileNotFoundError(f"{MODEL_NAME} is neither in the mjbound package nor in {checkout.parent}")
+
+
+def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
+    """Write every Table 2 value (and our free length) into the spec."""
+    n = robot.legs_per_lumped_leg
+    l1, l2, half = robot.thigh_length, robot.shank_length, robot.hip_spacing / 2
+    trunk = spec.body("trunk")
+    trunk.mass = robot.body_mass
+    # Roll and yaw inertias do not act in the plane; keep them valid for any pitch inertia.
+    trunk.inertia = [0.16, robot.body_inertia, robot.body_inertia + 0.15]
+    trunk.pos = [0.0, 0.0, l1 + l2 + TOE_RADIUS]
+    for leg, sign in (("back", -1.0), ("front", 1.0)):
+        thigh = spec.body(f"{leg}_thigh")
+        thigh.pos = [sign * half, 0.0, 0.0]
+        thigh.mass = n * robot.thigh_mass
+        thigh.ipos = [0.0, 0.0, -l1 / 2]
+        i1 = n * robot.thigh_inertia
+        thigh.inertia = [i1, i1, 0.1 * i1]
+        spec.geom(f"{leg}_thigh_visual").fromto = [0, 0, 0, 0, 0, -l1]
+        shank = spec.body(f"{leg}_shank")
+        shank.pos = [0.0, 0.0, -l1]
+        shank.mass = n * robot.shank_mass
+        shank.ipos = [0.0, 0.0, -l2]  # the lower link's mass sits at the toe (paper)
+        i2 = n * robot.shank_inertia
+        shank.inertia = [i2, i2, 0.1 * i2]
+        spec.geom(f"{leg}_shank_visual").fromto = [0, 0, -0.2 * l2, 0, 0, -l2]
+        spec.geom(f"{leg}_toe").pos = [0.0, 0.0, -l2]
+        spec.geom(f"{leg}_toe").friction = [robot.friction, 0.005, 0.0001]
+        spec.site(f"{leg}_toe").pos = [0.0, 0.0, -l2]
+        spring = spec.joint(f"{leg}_spring")
+        spring.stiffness = [robot.spring_k, 0.0, 0.0]
+        spring.damping = [robot.spring_damping, 0.0, 0.0]
+        # The slide's zero is the nominal l2; the spring is at rest at l0.
+        spring.springref = robot.spring_free_length - l2
+    spec.geom("ground").friction = [robot.friction, 0.005, 0.0001]
+
+
+def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
+    model.opt.timestep = solver.timestep
+    model.opt.integrator = _INTEGRATORS[solver.integrator]
+
+
+def slope_quat(incline: float) -> np.ndarray:
+    """Quaternion of the slope frame: uphill (positive incline) raises +x."""
+    return np.array([np.cos(incline / 2), 0.0, -np.sin(incline / 2), 0.0])
+
+
+def set_incline(model: mujoco.MjModel, incline: float) -> None:
+    """Tilt the ground (and with it the planar root and side camera) by incline rad."""
+    model.body("slope").quat = slope_quat(incline)
+
+
+def build_model(config: RunConfig) -> mujoco.MjModel:
+    """Compile the model with the config's robot, solver and incline applied."""
+    spec = mujoco.MjSpec.from_file(str(model_path()))
+    apply_robot(spec, config.robot)
+    model = spec.compile()
+    apply_solver(model, config.solver)
+    set_incline(model, config.scenario.incline)
+    return model
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Addresses of the named joints, actuators and sensors, read once from a model.
+
+    Per-leg index arrays have shape (2,): back then front (`LEGS`).
+    """
+
+    rootx: int
+    rootz: int
+    pitch: int
+    hip: np.ndarray
+    knee: np.ndarray
+    spring: np.ndarray
+    rootx_dof: int
+    rootz_dof: int
+    pitch_dof: int
+    hip_dof: np.ndarray
+    knee_dof: np.ndarray
+    spring_dof: np.ndarray
+    hip_act: np.ndarray
+    knee_act: np.ndarray
+    touch: np.ndarray
+    trunk_height0: float  # m, trunk height above the ground at rootz = 0
+    ctrl_limit: np.ndarray  # (nu, 2) actuator control ranges
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> "Layout":
+        def qadr(name):
+            return int(model.joint(name).qposadr[0])
+
+        def dadr(name):
+            return int(model.joint(name).dofadr[0])
+
+        def per_leg(fn, part):
+            return np.array([fn(f"{leg}_{part}") for leg in LEGS])
+
+        return cls(
+            rootx=qadr("rootx"), rootz=qadr("rootz"), pitch=qadr("rooty"),
+            hip=per_leg(qadr, "hip"), knee=per_leg(qadr, "knee"), spring=per_leg(qadr, "spring"),
+            rootx_dof=dadr("rootx"), rootz_dof=dadr("rootz"), pitch_dof=dadr("rooty"),
+            hip_dof=per_leg(dadr, "hip"), knee_dof=per_leg(dadr, "knee"),
+            spring_dof=per_leg(dadr, "spring"),
+            hip_act=per_leg(lambda n: model.actuator(n).id, "hip"),
+            knee_act=per_leg(lambda n: model.actuator(n).id, "knee"),
+            touch=per_leg(lambda n: int(model.sensor(n).adr[0]), "touch"),
+            trunk_height0=float(model.body("trunk").pos[2]),
+            ctrl_limit=model.actuator_ctrlrange.copy(),
+        )
+
+
+def initial_state(model: mujoco.MjModel, config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, qvel) at t = 0: Table 1's home pose, dropped and launched by the scenario."""
+    key = model.keyframe("home")
+    qpos = key.qpos.copy()
+    qvel = np.zeros(model.nv)
+    layout = Layout.of(model)
+    qpos[layout.rootz] += config.scenario.initial_height
+    qvel[layout.rootx_dof] = config.scenario.initial_speed
+    return qpos, qvel

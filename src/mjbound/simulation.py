@@ -1,0 +1,215 @@
+"""The stepping loop: state to controller to actuators, for one or many simulations.
+
+The loop sees the engine only through a backend that exposes live (nsim, ...) state
+arrays and a `step(nstep)`; `SingleBackend` wraps one MjData. Each control tick the
+loop reads the state, updates the phase detector and the controller, writes `ctrl`,
+records a sample, and advances `substeps` physics steps. A simulation that diverges
+or falls stops there with its status; it still yields a log up to that point.
+"""
+
+from __future__ import annotations
+
+import logging
+import time as _time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from .config import RunConfig
+from .controller import ControllerState, OpenLoopController
+from .model import Layout, build_model, initial_state
+from .phase import PhaseDetector
+
+log = logging.getLogger(__name__)
+
+OK, FELL, DIVERGED = "ok", "fell", "diverged"
+_MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a blow-up
+_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                        mujoco.mjtWarning.mjWARN_BADQPOS)
+
+
+class SingleBackend:
+    """One MjData seen as a batch of one: every array is a live (1, ...) view."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.nsim = 1
+
+    def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos[0]
+        self.data.qvel[:] = qvel[0]
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> np.ndarray:
+        return np.array([self.data.time])
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.data.qpos[None]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.data.qvel[None]
+
+    @property
+    def ctrl(self) -> np.ndarray:
+        return self.data.ctrl[None]
+
+    @property
+    def sensordata(self) -> np.ndarray:
+        return self.data.sensordata[None]
+
+    def diverged_by_warning(self) -> np.ndarray:
+        return np.array([any(self.data.warning[w].number for w in _DIVERGENCE_WARNINGS)])
+
+    def step(self, nstep: int, active: np.ndarray) -> None:
+        if active[0]:
+            mujoco.mj_step(self.model, self.data, nstep)
+
+
+@dataclass
+class Recorder:
+    """Preallocated per-tick samples of every simulation."""
+
+    nsim: int
+    nmax: int
+    nq: int
+    nv: int
+    nu: int
+    n: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        shape = (self.nmax, self.nsim)
+        self.time = np.zeros(shape)
+        self.qpos = np.zeros(shape + (self.nq,))
+        self.qvel = np.zeros(shape + (self.nv,))
+        self.ctrl = np.zeros(shape + (self.nu,))
+        self.touch = np.zeros(shape + (2,))
+        self.contact = np.zeros(shape + (2,), bool)
+        self.stance = np.zeros(shape + (2,), bool)
+        self.touchdown_angle = np.zeros(shape + (2,))
+        self.n = np.zeros(self.nsim, dtype=np.int64)
+
+    def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
+               state: ControllerState) -> None:
+        self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
+        self.touch[k], self.contact[k] = touch, contact
+        self.stance[k], self.touchdown_angle[k] = state.stance, state.touchdown_angle
+        self.n[active] = k + 1
+
+    def raw(self, sim: int) -> dict[str, np.ndarray]:
+        n = self.n[sim]
+        return {name: getattr(self, name)[:n, sim] for name in
+                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "stance", "touchdown_angle")}
+
+
+@dataclass
+class Outcome:
+    """How each simulation ended: status, why, when, and how many physics steps ran."""
+
+    status: list[str]
+    reason: list[str]
+    t_end: np.ndarray
+    sim_steps: np.ndarray
+    wall_time_s: float
+
+
+def _check(layout: Layout, configs: Sequence[RunConfig], qpos: np.ndarray, qvel: np.ndarray,
+           warned: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Per-simulation (status code 0 ok / 1 fell / 2 diverged, reason)."""
+    finite = np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1)
+    fast = np.abs(np.nan_to_num(qvel, nan=np.inf)).max(axis=1) > _MAX_SPEED
+    diverged = ~finite | fast | warned
+    pitch = qpos[:, layout.pitch]
+    height = qpos[:, layout.rootz] + layout.trunk_height0
+    max_pitch = np.array([c.scenario.max_pitch for c in configs])
+    min_height = np.array([c.scenario.min_height for c in configs])
+    tipped = np.abs(pitch) > max_pitch
+    low = height < min_height
+    code = np.where(diverged, 2, np.where(tipped | low, 1, 0))
+    reasons = []
+    for i in range(len(configs)):
+        if diverged[i]:
+            reasons.append("non-finite state" if not finite[i] else
+                           "MuJoCo reported an unstable state" if warned[i] else
+                           f"velocity above {_MAX_SPEED:g}")
+        elif tipped[i]:
+            reasons.append(f"|pitch| {abs(pitch[i]):.3f} rad above scenario.max_pitch "
+                           f"{max_pitch[i]:g}")
+        elif low[i]:
+            reasons.append(f"trunk height {height[i]:.3f} m below scenario.min_height "
+                           f"{min_height[i]:g}")
+        else:
+            reasons.append("")
+    return code, reasons
+
+
+def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
+             progress: Callable[[float], None] | None = None) -> tuple[Recorder, Outcome]:
+    """Run every simulation of the backend to its scenario's duration or its end.
+
+    All configs must share the solver options and duration (one clock for the batch).
+    """
+    first = configs[0]
+    layout = Layout.of(model)
+    substeps, dt = first.substeps, first.solver.control_period
+    nticks = int(round(first.scenario.duration / dt))
+    nsim = len(configs)
+
+    qpos0, qvel0 = zip(*(initial_state(model, c) for c in configs))
+    backend.reset(np.array(qpos0), np.array(qvel0))
+    time0 = backend.time
+    touch = backend.sensordata[:, layout.touch]
+    g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
+    detector = PhaseDetector.create(g("touch_on"), g("touch_off"), g("min_stance"),
+                                    g("min_flight"), initial_contact=touch > g("touch_on")[:, None])
+    controller = OpenLoopController(configs, layout)
+    state = controller.reset(time0, detector)
+    rec = Recorder(nsim, nticks + 1, model.nq, model.nv, model.nu)
+
+    status = np.zeros(nsim, dtype=np.int64)
+    reasons = [""] * nsim
+    t_end = np.full(nsim, np.nan)
+    steps = np.zeros(nsim, dtype=np.int64)
+    wall0 = _time.perf_counter()
+    every = max(1, nticks // 100)
+    for k in range(nticks + 1):
+        active = status == 0
+        t = backend.time
+        qpos, qvel = backend.qpos, backend.qvel
+        code, why = _check(layout, configs, qpos, qvel, backend.diverged_by_warning())
+        newly = active & (code != 0)
+        for i in np.flatnonzero(newly):
+            status[i], reasons[i], t_end[i] = code[i], why[i], t[i]
+            log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], why[i])
+        active = status == 0
+        if not active.any():
+            break
+        touch = backend.sensordata[:, layout.touch]
+        detector.update(t, touch)
+        ctrl = controller(t, qpos, qvel, detector, state)
+        backend.ctrl[active] = ctrl[active]
+        rec.record(k, active, t, qpos, qvel, ctrl, touch, detector.contact, state)
+        if k == nticks:
+            break
+        backend.step(substeps, active)
+        steps[active] += substeps
+        if progress is not None and k % every == 0:
+            progress(k / nticks)
+    t_end = np.where(np.isnan(t_end), rec.time[rec.n - 1, np.arange(nsim)], t_end)
+    names = (OK, FELL, DIVERGED)
+    outcome = Outcome([names[s] for s in status], reasons, t_end, steps,
+                      _time.perf_counter() - wall0)
+    return rec, outcome
+
+
+def simulate_one(config: RunConfig, *, progress: Callable[[float], None] | None = None):
+    """Build the model and run one configuration; returns (model, raw log, outcome)."""
+    model = build_model(config)
+    rec, outcome = run_loop([config], SingleBackend(model), model, progress=progress)
+    return model, rec.raw(0), outcome
