@@ -29,17 +29,20 @@
     <default class="robot">
       <joint damping="0" armature="0"/>
       <geom contype="0" conaffinity="0" group="1"/>
+      <!-- actuatorfrcrange is the motor's torque limit: it clamps the sum of the joint's
+           two actuators (feed-forward motor + switchable servo). -->
       <default class="hip">
-        <joint type="hinge" axis="0 -1 0" range="-1.6 1.6"/>
+        <joint type="hinge" axis="0 -1 0" range="-1.6 1.6" actuatorfrcrange="-150 150"/>
       </default>
       <default class="knee">
         <!-- 0 is a straight leg; the limit at 0 stops hyperextension. -->
-        <joint type="hinge" axis="0 -1 0" range="0 2.4"/>
+        <joint type="hinge" axis="0 -1 0" range="0 2.4" solreflimit="0.004 1"
+               actuatorfrcrange="-150 150"/>
       </default>
       <default class="spring">
         <!-- qpos is the lower link's extension beyond the nominal l2 = 0.325 m. -->
         <joint type="slide" axis="0 0 -1" stiffness="3600" damping="30" springref="0"
-               range="-0.2 0.05"/>
+               range="-0.2 0.05" solreflimit="0.004 1"/>
       </default>
       <default class="visual">
         <geom type="capsule" rgba="0.75 0.75 0.8 1" density="0"/>
@@ -48,11 +51,18 @@
         <geom contype="2" conaffinity="1" group="3" density="0"/>
         <default class="foot">
           <geom type="sphere" size="0.015" friction="0.35 0.005 0.0001" condim="3"
-                solref="0.004 1" rgba="0.2 0.2 0.2 1" group="1"/>
+                solref="0.01 1" rgba="0.2 0.2 0.2 1" group="1"/>
         </default>
       </default>
       <default class="motor">
-        <motor ctrlrange="-150 150"/>
+        <!-- Torque channel: stance torque, or the servo's feed-forward kp * target. -->
+        <motor ctrlrange="-2000 2000"/>
+      </default>
+      <default class="servo">
+        <!-- Switchable joint spring-damper: force = ctrl * (-kp q - kd qdot), ctrl in
+             [0, 1]; with the motor's kp * target it is a PD servo evaluated at every
+             physics step. kp and kd are rewritten from the gait configuration. -->
+        <general gaintype="affine" gainprm="0 -100 -5" biastype="none" ctrlrange="0 1"/>
       </default>
     </default>
   </default>
@@ -125,6 +135,10 @@
     <motor name="back_knee" class="motor" joint="back_knee"/>
     <motor name="front_hip" class="motor" joint="front_hip"/>
     <motor name="front_knee" class="motor" joint="front_knee"/>
+    <general name="back_hip_servo" class="servo" joint="back_hip"/>
+    <general name="back_knee_servo" class="servo" joint="back_knee"/>
+    <general name="front_hip_servo" class="servo" joint="front_hip"/>
+    <general name="front_knee_servo" class="servo" joint="front_knee"/>
   </actuator>
 
   <sensor>
@@ -134,6 +148,6 @@
 
   <keyframe>
     <!-- Table 1: every angle zero, both legs 0.65 m, toes touching the ground. -->
-    <key name="home" qpos="0 0 0  0 0 0  0 0 0" ctrl="0 0 0 0"/>
+    <key name="home" qpos="0 0 0  0 0 0  0 0 0" ctrl="0 0 0 0  0 0 0 0"/>
   </keyframe>
 </mujoco>

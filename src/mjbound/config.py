@@ -82,7 +82,14 @@ class GaitParams:
                                     0.0, 2.2)
     front_touchdown_knee: float = _f(0.9, "rad", "ours (search): knee flexion at touchdown",
                                      0.0, 2.2)
-    servo_frequency: float = _f(6.0, "Hz", "ours: natural frequency of the flight-phase leg "
+    back_swing_knee: float = _f(1.2, "rad", "ours: knee flexion early in the swing (toe "
+                                "clearance)", 0.0, 2.2)
+    front_swing_knee: float = _f(1.2, "rad", "ours: knee flexion early in the swing (toe "
+                                 "clearance)", 0.0, 2.2)
+    touchdown_frame: str = _f("ground", "-", "ours: touchdown angles measured from the ground "
+                              "normal (absolute) or from the trunk normal",
+                              choices=("ground", "trunk"))
+    servo_frequency: float = _f(10.0, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)
     servo_damping_ratio: float = _f(0.9, "-", "ours: damping ratio of the flight servo",
                                     0.05, 3.0)
@@ -94,6 +101,10 @@ class GaitParams:
                            0.0, 1.0)
     min_flight: float = _f(0.04, "s", "ours: shortest flight accepted before a touchdown",
                            0.0, 1.0)
+    touchdown_debounce: float = _f(0.0, "s", "ours: touch force must stay above touch_on "
+                                   "this long to count (impact bounce)", 0.0, 0.1)
+    liftoff_debounce: float = _f(0.010, "s", "ours: touch force must stay below touch_off "
+                                 "this long to count (a sliding toe chatters)", 0.0, 0.1)
     touchdown_window: float = _f(0.35, "rad", "ours: a touchdown counts only once the leg has "
                                  "swung within this angle of its touchdown angle", 0.0, 3.2)
 
@@ -104,7 +115,8 @@ class SolverOptions:
 
     timestep: float = _f(0.0005, "s", "ours: physics step (0.5 ms and 0.25 ms give the same gait)",
                          1e-5, 0.01)
-    control_period: float = _f(0.002, "s", "ours: controller tick (500 Hz), a multiple of timestep",
+    control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
+                               "acts at every physics step), a multiple of timestep",
                                1e-5, 0.1)
     integrator: str = _f("implicitfast", "-", "ours: MuJoCo integrator",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
@@ -117,9 +129,13 @@ class Scenario:
     name: str = _f("open-loop", "-", "scenario preset", choices=("open-loop",))
     duration: float = _f(10.0, "s", "paper: 10 s runs", 0.0, 3600.0, lo_open=True)
     incline: float = _f(0.0, "rad", "paper: 0 or 0.1 rad; uphill positive", -0.4, 0.4)
-    controller: str = _f("open-loop", "-", "controller kind", choices=("open-loop",))
+    controller: str = _f("open-loop", "-", "controller kind (passive: zero torques, for "
+                         "validation)", choices=("open-loop", "passive"))
     initial_speed: float = _f(1.5, "m/s", "ours: forward speed at t = 0 (Table 1 gives only "
                               "positions)", -5.0, 5.0)
+    initial_pitch_rate: float = _f(1.0, "rad/s", "ours: pitch rate at t = 0, nose up positive, "
+                                   "so that the back legs land first and a bound (not a "
+                                   "pronk) starts", -10.0, 10.0)
     initial_height: float = _f(0.05, "m", "ours: drop height of the toes above the ground at "
                                "t = 0", 0.0, 1.0)
     max_pitch: float = _f(1.0, "rad", "ours: |pitch| beyond which the robot has fallen",

@@ -1,19 +1,30 @@
 """The paper's open-loop bounding controller, as array code over a batch axis.
 
-Per leg (index 0 back, 1 front) the controller is in stance or in flight:
+Per leg (index 0 back, 1 front) the controller is in one of three modes:
 
-* stance starts when the phase detector reports a touchdown and the leg has swung to
-  within `touchdown_window` of its touchdown angle; during stance the hip gets the
-  paper's constant torque sweeping the leg back (tau1, tau3) and the knee the paper's
+* STANCE starts when the phase detector reports a touchdown and the leg has swung to
+  within `touchdown_window` of its touchdown angle; the hip then gets the paper's
+  constant torque sweeping the leg back (tau1, tau3) and the knee the paper's
   constant torque extending it (tau2, tau4);
-* stance ends when the leg angle passes the paper's lift-off angle behind the hip, or
-  when the toe leaves the ground, whichever is first;
-* in flight a PD servo brings the hip and knee to the touchdown posture: the leg
-  angle `touchdown_angle` ahead of the ground normal, the knee flexed by
-  `touchdown_knee`.
+* UNLOAD starts when the leg angle passes the paper's lift-off angle behind the hip,
+  or when a swinging toe scuffs the ground before it is within the touchdown window:
+  the hip torque stops and the hip goes limp while the knee keeps extending, so the
+  leg is a strut the body vaults over until the toe leaves the ground: a leg never
+  swings forward while it carries the body;
+* SWING (flight) starts when the toe leaves the ground: a PD servo brings the leg to
+  the touchdown posture, the leg angle `touchdown_angle` ahead of the ground normal
+  and the knee flexed by `touchdown_knee`; until the leg is within
+  `touchdown_window` of that angle the knee is folded to `swing_knee` so that the
+  toe clears the ground.
 
 Leg angle phi: the angle of the hip-to-toe line from the ground normal, positive with
 the toe ahead of the hip, so phi = pitch + hip + gamma(knee, lower-link length).
+
+Each joint has two actuators: a torque motor and a switchable spring-damper servo
+(model.py). The controller sets, per tick, the servo's switch s in {0, 1} and the
+motor's torque u; the joint then feels u - s (kp q + kd qdot) at every physics step,
+so the servo is exact between ticks and the ticks can be slow. In swing
+u = kp * target, in stance u = the paper's torque.
 
 The controller reads state arrays and returns actuator commands; it never steps the
 simulation, so `mujoco.batch` and a single MjData drive it alike.
@@ -30,20 +41,13 @@ from .config import RunConfig
 from .model import Layout
 from .phase import PhaseDetector
 
+#: Leg modes of the controller.
+SWING, STANCE, UNLOAD = 0, 1, 2
+
 
 def leg_offset(knee: np.ndarray, thigh: np.ndarray, lower: np.ndarray) -> np.ndarray:
-    """Angle gamma of the hip-to-toe line from the thigh, for a knee flexion (rad)."""
+    """Angle gamma (rad) of the hip-to-toe line from the thigh, for a knee flexion."""
     return np.arctan2(lower * np.sin(knee), thigh + lower * np.cos(knee))
-
-
-def leg_inertias(robot) -> tuple[float, float]:
-    """(about the hip, about the knee) kg m^2 of a straight lumped leg, masses as modelled."""
-    n = robot.legs_per_lumped_leg
-    l1, l2 = robot.thigh_length, robot.shank_length
-    knee = n * (robot.shank_inertia + robot.shank_mass * l2 ** 2)
-    hip = n * (robot.thigh_inertia + robot.thigh_mass * (l1 / 2) ** 2
-               + robot.shank_inertia + robot.shank_mass * (l1 + l2) ** 2)
-    return hip, knee
 
 
 def _per_leg(configs: Sequence[RunConfig], back: str, front: str) -> np.ndarray:
@@ -54,13 +58,13 @@ def _per_leg(configs: Sequence[RunConfig], back: str, front: str) -> np.ndarray:
 class ControllerState:
     """Mutable per-simulation controller state; arrays lead with nsim.
 
-    stance: (nsim, 2) bool, the controller's stance mode per leg.
+    mode: (nsim, 2) int8, per leg SWING (0), STANCE (1) or UNLOAD (2).
     t_switch: (nsim, 2) s, when that mode last changed.
-    touchdown_angle: (nsim, 2) rad, the touchdown angle the flight servo aims at (a
+    touchdown_angle: (nsim, 2) rad, the touchdown angle the swing servo aims at (a
       speed controller rewrites it each flight).
     """
 
-    stance: np.ndarray
+    mode: np.ndarray
     t_switch: np.ndarray
     touchdown_angle: np.ndarray
 
@@ -68,7 +72,13 @@ class ControllerState:
 class OpenLoopController:
     """Constant stance torques, lift-off by angle, servo to a fixed touchdown posture."""
 
-    def __init__(self, configs: Sequence[RunConfig], layout: Layout):
+    def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
+        """Args:
+          configs: one RunConfig per simulation (nsim).
+          layout: the model's named addresses.
+          kp: (nsim, 2, 2) N m/rad, each simulation's servo stiffness [leg, (hip, knee)]
+            as its model holds it (`model.servo_gains`).
+        """
         self.layout = layout
         self.nsim = len(configs)
         self.hip_torque = _per_leg(configs, "back_hip_torque", "front_hip_torque")
@@ -76,33 +86,39 @@ class OpenLoopController:
         self.liftoff_angle = _per_leg(configs, "back_liftoff_angle", "front_liftoff_angle")
         self.touchdown_angle0 = _per_leg(configs, "back_touchdown_angle", "front_touchdown_angle")
         self.touchdown_knee = _per_leg(configs, "back_touchdown_knee", "front_touchdown_knee")
+        self.swing_knee = _per_leg(configs, "back_swing_knee", "front_swing_knee")
         col = lambda f: np.array([[f(c)] for c in configs], dtype=float)  # noqa: E731
         self.thigh = col(lambda c: c.robot.thigh_length)
         self.lower0 = col(lambda c: c.robot.shank_length)
-        self.free_lower = col(lambda c: c.robot.spring_free_length)
         self.window = col(lambda c: c.gait.touchdown_window)
-        # PD gains from the servo's natural frequency w and damping ratio z on the
-        # leg's own inertia J: kp = J w^2, kd = 2 z J w.
-        inertia = np.array([leg_inertias(c.robot) for c in configs])  # (nsim, 2): hip, knee
-        w = col(lambda c: 2 * np.pi * c.gait.servo_frequency)
-        z = col(lambda c: c.gait.servo_damping_ratio)
-        self.kp_hip, self.kd_hip = inertia[:, :1] * w ** 2, 2 * z * inertia[:, :1] * w
-        self.kp_knee, self.kd_knee = inertia[:, 1:] * w ** 2, 2 * z * inertia[:, 1:] * w
-        lim = layout.ctrl_limit
-        self.hip_limit = lim[layout.hip_act]  # (2, 2) lo, hi
-        self.knee_limit = lim[layout.knee_act]
-        self._ctrl = np.zeros((self.nsim, lim.shape[0]))
+        self.kp_hip, self.kp_knee = kp[:, :, 0], kp[:, :, 1]
+        # The hip aims so that the *unfolded* leg (knee at touchdown flexion, spring at
+        # rest) meets the ground at the touchdown angle.
+        free_lower = col(lambda c: c.robot.spring_free_length)
+        self.touchdown_offset = leg_offset(self.touchdown_knee, self.thigh, free_lower)
+        self._ctrl = np.zeros((self.nsim, layout.nu))
+        # Precomputed views and signs for the per-tick path.
+        self._columns = np.r_[layout.pitch, layout.hip, layout.knee, layout.spring]
+        self._minus_liftoff = -self.liftoff_angle
+        self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame == "ground"))
+        self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
+        self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
+        self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
 
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
-        return ControllerState(stance=detector.contact.copy(),
+        return ControllerState(mode=np.where(detector.contact, STANCE, SWING).astype(np.int8),
                                t_switch=np.repeat(time[:, None], 2, axis=1),
                                touchdown_angle=self.touchdown_angle0.copy())
 
     def leg_angle(self, qpos: np.ndarray) -> np.ndarray:
         """(nsim, 2) rad, leg angles phi from (nsim, nq) qpos."""
-        ly = self.layout
-        lower = self.lower0 + qpos[:, ly.spring]
-        return qpos[:, ly.pitch, None] + qpos[:, ly.hip] + leg_offset(qpos[:, ly.knee], self.thigh, lower)
+        return self._leg_angle(qpos[:, self._columns])
+
+    def _leg_angle(self, q: np.ndarray) -> np.ndarray:
+        lower = self.lower0 + q[:, 5:7]
+        knee = q[:, 3:5]
+        return q[:, :1] + q[:, 1:3] + np.arctan2(lower * np.sin(knee),
+                                                  self.thigh + lower * np.cos(knee))
 
     def __call__(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
                  detector: PhaseDetector, state: ControllerState) -> np.ndarray:
@@ -115,29 +131,60 @@ class OpenLoopController:
           state: the controller state, updated in place.
 
         Returns:
-          (nsim, nu) actuator commands (N m), a buffer reused across calls.
+          (nsim, nu) actuator commands, a buffer reused across calls.
         """
-        ly = self.layout
-        phi = self.leg_angle(qpos)
+        q = qpos[:, self._columns]  # one gather: pitch, hips, knees, springs
+        phi = self._leg_angle(q)
+        mode = state.mode
+        swing, stance = mode == SWING, mode == STANCE
         since = time[:, None] - state.t_switch
-        contact = detector.contact
-        touchdown = (~state.stance & contact & (since >= detector.min_flight)
-                     & (phi >= state.touchdown_angle - self.window))
-        liftoff = state.stance & (~contact | ((since >= detector.min_stance)
-                                              & (phi <= -self.liftoff_angle)))
-        switched = touchdown | liftoff
-        state.stance ^= switched
-        np.copyto(state.t_switch, time[:, None], where=switched)
+        near = phi >= state.touchdown_angle - self.window
+        landed = swing & detector.contact & (since >= detector.min_flight)
+        touchdown = landed & near
+        # A push that reached the lift-off angle, or a swinging toe that scuffs the ground
+        # short of its touchdown angle: go limp and fold, never drag a loaded toe.
+        pushed = ((stance & (phi <= self._minus_liftoff) & (since >= detector.min_stance))
+                  | (landed & ~near))
+        airborne = ~swing & ~detector.contact
+        # Priority: touchdown, then lift-off into the air, then the end of the push.
+        np.putmask(mode, pushed, UNLOAD)
+        np.putmask(mode, airborne, SWING)
+        np.putmask(mode, touchdown, STANCE)
+        np.putmask(state.t_switch, touchdown | airborne | pushed, time[:, None])
+        stance, swing = mode == STANCE, mode == SWING
 
-        hip, knee = qpos[:, ly.hip], qpos[:, ly.knee]
-        hip_target = (state.touchdown_angle - qpos[:, ly.pitch, None]
-                      - leg_offset(self.touchdown_knee, self.thigh, self.free_lower))
-        hip_servo = self.kp_hip * (hip_target - hip) - self.kd_hip * qvel[:, ly.hip_dof]
-        knee_servo = self.kp_knee * (self.touchdown_knee - knee) - self.kd_knee * qvel[:, ly.knee_dof]
-        # Stance: the hip sweeps the leg back (negative), the knee extends (negative).
-        hip_cmd = np.where(state.stance, -self.hip_torque, hip_servo)
-        knee_cmd = np.where(state.stance, -self.knee_torque, knee_servo)
+        hip_target = state.touchdown_angle - self._pitch_weight * q[:, :1] - self.touchdown_offset
+        knee_target = np.where(swing & near, self.touchdown_knee, self.swing_knee)
         ctrl = self._ctrl
-        ctrl[:, ly.hip_act] = np.clip(hip_cmd, self.hip_limit[:, 0], self.hip_limit[:, 1])
-        ctrl[:, ly.knee_act] = np.clip(knee_cmd, self.knee_limit[:, 0], self.knee_limit[:, 1])
+        # Stance: the hip sweeps the leg back (negative); stance and unload: the knee
+        # extends (negative).
+        ctrl[:, self._hip_act] = np.where(stance, self._hip_stance, swing * self.kp_hip * hip_target)
+        ctrl[:, self._knee_act] = np.where(swing, self.kp_knee * knee_target, self._knee_stance)
+        ctrl[:, self._hip_servo] = swing
+        ctrl[:, self._knee_servo] = swing
         return ctrl
+
+
+class PassiveController:
+    """Zero torque on every motor: for validation (energy, drops), not a gait."""
+
+    def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
+        self._open_loop = OpenLoopController(configs, layout, kp)
+        self._ctrl = np.zeros_like(self._open_loop._ctrl)
+
+    def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
+        return self._open_loop.reset(time, detector)
+
+    def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
+        return self._ctrl
+
+
+CONTROLLERS = {"open-loop": OpenLoopController, "passive": PassiveController}
+
+
+def make_controller(configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
+    """The controller all configs name (a batch runs one controller kind)."""
+    kinds = {c.scenario.controller for c in configs}
+    if len(kinds) != 1:
+        raise ValueError(f"one batch runs one controller kind, got {sorted(kinds)}")
+    return CONTROLLERS[kinds.pop()](configs, layout, kp)

@@ -6,8 +6,10 @@ batch) gives the same figures from the same samples.
 
 from __future__ import annotations
 
-import numpy as np
+import copy
+
 import mujoco
+import numpy as np
 
 from .config import RunConfig
 from .model import LEGS, Layout
@@ -30,7 +32,7 @@ LOG_KEYS = {
     "touch": "(n, 2) N, raw touch-sensor forces (back, front)",
     "contact": "(n, 2) bool, filtered contact (back, front)",
     "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
-    "stance_mode": "(n, 2) bool, controller's stance mode (torques on) per leg",
+    "leg_mode": "(n, 2) int8, controller's leg mode: 0 swing, 1 stance (torques on), 2 unload",
     "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
     "ctrl": "(n, nu) N m, actuator commands held until the next sample",
     "actuator_names": "(nu,) str, names of the ctrl columns",
@@ -76,7 +78,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray]) -> dict[str, n
         "toe": to_ground(toe),
         "touch": raw["touch"], "contact": raw["contact"],
         "phase": phase_code(raw["contact"]),
-        "stance_mode": raw["stance"], "touchdown_angle": raw["touchdown_angle"],
+        "leg_mode": raw["mode"], "touchdown_angle": raw["touchdown_angle"],
         "ctrl": raw["ctrl"],
         "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),
         "qpos": qpos, "qvel": raw["qvel"],
@@ -161,3 +163,20 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "wall_time_s": float(wall_time_s),
         "config": config.to_dict(),
     }
+
+
+def mechanical_energy(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """(n,) J: kinetic + gravitational + spring potential energy of each sample."""
+    model = copy.copy(model)
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    data = mujoco.MjData(model)
+    out = np.zeros(qpos.shape[0])
+    for i in range(qpos.shape[0]):
+        data.qpos[:], data.qvel[:] = qpos[i], qvel[i]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_crb(model, data)
+        mujoco.mj_energyPos(model, data)
+        mujoco.mj_energyVel(model, data)
+        out[i] = data.energy.sum()
+    return out

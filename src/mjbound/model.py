@@ -88,13 +88,55 @@ def set_incline(model: mujoco.MjModel, incline: float) -> None:
 
 
 def build_model(config: RunConfig) -> mujoco.MjModel:
-    """Compile the model with the config's robot, solver and incline applied."""
+    """Compile the model with the config's robot, solver, servo gains and incline."""
     spec = mujoco.MjSpec.from_file(str(model_path()))
     apply_robot(spec, config.robot)
     model = spec.compile()
     apply_solver(model, config.solver)
+    set_servo_gains(model, config)
     set_incline(model, config.scenario.incline)
     return model
+
+
+def servo_inertia(model: mujoco.MjModel, config: RunConfig) -> np.ndarray:
+    """(2, 2) kg m^2: effective inertia [leg, (hip, knee)] each joint sees in flight.
+
+    A joint's effective inertia in the floating robot is 1 / (M^-1)_ii at the
+    touchdown posture: the trunk and the other joints give way, so it is far below
+    the leg's own inertia about the hip (0.09 against 0.82 kg m^2 for Table 2).
+    """
+    layout = Layout.of(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.keyframe("home").qpos
+    data.qpos[layout.knee] = [config.gait.back_touchdown_knee, config.gait.front_touchdown_knee]
+    data.qpos[layout.spring] = config.robot.spring_free_length - config.robot.shank_length
+    mujoco.mj_forward(model, data)
+    minv = np.zeros((model.nv, model.nv))
+    mujoco.mj_solveM(model, data, minv, np.eye(model.nv))
+    diag = np.diag(minv)
+    return 1.0 / np.stack([diag[layout.hip_dof], diag[layout.knee_dof]], axis=1)
+
+
+def set_servo_gains(model: mujoco.MjModel, config: RunConfig) -> None:
+    """Write the flight servo's kp = J w^2 and kd = 2 z J w into the servo actuators.
+
+    J is each joint's effective inertia (`servo_inertia`), w the servo's natural
+    frequency and z its damping ratio, so every joint responds alike.
+    """
+    layout = Layout.of(model)
+    inertia = servo_inertia(model, config)
+    w = 2 * np.pi * config.gait.servo_frequency
+    z = config.gait.servo_damping_ratio
+    for joint, ids in ((0, layout.hip_servo), (1, layout.knee_servo)):
+        model.actuator_gainprm[ids, 1] = -inertia[:, joint] * w ** 2
+        model.actuator_gainprm[ids, 2] = -2 * z * inertia[:, joint] * w
+
+
+def servo_gains(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """(kp, kd), each (2, 2) [leg, (hip, knee)], as the model's servo actuators hold them."""
+    layout = Layout.of(model)
+    ids = np.stack([layout.hip_servo, layout.knee_servo], axis=1)
+    return -model.actuator_gainprm[ids, 1], -model.actuator_gainprm[ids, 2]
 
 
 @dataclass(frozen=True)
@@ -118,9 +160,12 @@ class Layout:
     spring_dof: np.ndarray
     hip_act: np.ndarray
     knee_act: np.ndarray
+    hip_servo: np.ndarray
+    knee_servo: np.ndarray
     touch: np.ndarray
+    nu: int
     trunk_height0: float  # m, trunk height above the ground at rootz = 0
-    ctrl_limit: np.ndarray  # (nu, 2) actuator control ranges
+    torque_limit: np.ndarray  # (2, 2) N m, [leg, (hip, knee)] motor torque limit
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> "Layout":
@@ -129,6 +174,9 @@ class Layout:
 
         def dadr(name):
             return int(model.joint(name).dofadr[0])
+
+        def qid(name):
+            return model.joint(name).id
 
         def per_leg(fn, part):
             return np.array([fn(f"{leg}_{part}") for leg in LEGS])
@@ -141,9 +189,13 @@ class Layout:
             spring_dof=per_leg(dadr, "spring"),
             hip_act=per_leg(lambda n: model.actuator(n).id, "hip"),
             knee_act=per_leg(lambda n: model.actuator(n).id, "knee"),
+            hip_servo=per_leg(lambda n: model.actuator(n).id, "hip_servo"),
+            knee_servo=per_leg(lambda n: model.actuator(n).id, "knee_servo"),
             touch=per_leg(lambda n: int(model.sensor(n).adr[0]), "touch"),
+            nu=model.nu,
             trunk_height0=float(model.body("trunk").pos[2]),
-            ctrl_limit=model.actuator_ctrlrange.copy(),
+            torque_limit=np.stack([model.jnt_actfrcrange[per_leg(qid, "hip"), 1],
+                                   model.jnt_actfrcrange[per_leg(qid, "knee"), 1]], axis=1),
         )
 
 
@@ -155,4 +207,5 @@ def initial_state(model: mujoco.MjModel, config: RunConfig) -> tuple[np.ndarray,
     layout = Layout.of(model)
     qpos[layout.rootz] += config.scenario.initial_height
     qvel[layout.rootx_dof] = config.scenario.initial_speed
+    qvel[layout.pitch_dof] = config.scenario.initial_pitch_rate
     return qpos, qvel

@@ -2,8 +2,10 @@
 
 A raw touch force chatters at touchdown (impact bounces) and fades slowly at lift-off,
 so a leg's contact state changes only when the force crosses a hysteresis band
-(above `touch_on` to touch down, below `touch_off` to lift off) and only after the
-previous state has lasted its minimum dwell (`min_stance` / `min_flight`).
+(above `touch_on` to touch down, below `touch_off` to lift off), only once the
+crossing has held for its debounce time (the unsprung toe bounces and a lightly
+loaded sliding toe chatters for a few milliseconds), and only after the previous state has lasted its minimum dwell
+(`min_stance` / `min_flight`).
 
 Phase codes (the `phase` array of a log): 0 flight, 1 back stance (back toe only),
 2 front stance (front toe only), 3 double stance.
@@ -38,8 +40,11 @@ class PhaseDetector:
     Attributes (all arrays lead with the batch axis, nsim):
       touch_on, touch_off: (nsim, 1) N, thresholds.
       min_stance, min_flight: (nsim, 1) s, minimum dwell in each state.
+      touchdown_debounce, liftoff_debounce: (nsim, 1) s, how long a crossing must hold
+        to count.
       contact: (nsim, 2) bool, the filtered contact state.
       t_change: (nsim, 2) s, time of the last accepted change.
+      t_pending: (nsim, 2) s, since when the current crossing has held (inf: none).
       touchdowns, liftoffs: (nsim, 2) bool, events accepted at the last update.
       cycles: (nsim,) int, back touchdowns seen so far minus one (completed cycles).
     """
@@ -48,21 +53,26 @@ class PhaseDetector:
     touch_off: np.ndarray
     min_stance: np.ndarray
     min_flight: np.ndarray
+    touchdown_debounce: np.ndarray
+    liftoff_debounce: np.ndarray
     contact: np.ndarray
     t_change: np.ndarray
+    t_pending: np.ndarray
     touchdowns: np.ndarray
     liftoffs: np.ndarray
     cycles: np.ndarray
 
     @classmethod
-    def create(cls, touch_on, touch_off, min_stance, min_flight, *,
+    def create(cls, touch_on, touch_off, min_stance, min_flight, touchdown_debounce,
+               liftoff_debounce, *,
                initial_contact: np.ndarray) -> "PhaseDetector":
         """Args are (nsim,) arrays; initial_contact is (nsim, 2) bool."""
         col = lambda a: np.asarray(a, dtype=float).reshape(-1, 1)  # noqa: E731
         nsim = initial_contact.shape[0]
         return cls(col(touch_on), col(touch_off), col(min_stance), col(min_flight),
-                   initial_contact.astype(bool).copy(),
-                   np.full((nsim, 2), -np.inf), np.zeros((nsim, 2), bool),
+                   col(touchdown_debounce), col(liftoff_debounce), initial_contact.astype(bool).copy(),
+                   np.full((nsim, 2), -np.inf), np.full((nsim, 2), np.inf),
+                   np.zeros((nsim, 2), bool),
                    np.zeros((nsim, 2), bool), np.full(nsim, -1, dtype=np.int64))
 
     def update(self, time: np.ndarray, touch: np.ndarray) -> np.ndarray:
@@ -75,12 +85,20 @@ class PhaseDetector:
         Returns:
           (nsim, 2) bool, the filtered contact state (also `self.contact`).
         """
-        dwell = time[:, None] - self.t_change
-        self.touchdowns = ~self.contact & (touch > self.touch_on) & (dwell >= self.min_flight)
-        self.liftoffs = self.contact & (touch < self.touch_off) & (dwell >= self.min_stance)
-        changed = self.touchdowns | self.liftoffs
-        self.contact ^= changed
-        np.copyto(self.t_change, time[:, None], where=changed)
+        now = time[:, None]
+        contact = self.contact
+        crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
+        pending = self.t_pending
+        np.putmask(pending, ~crossing, np.inf)
+        np.minimum(pending, now, out=pending, where=crossing)
+        debounce = np.where(contact, self.liftoff_debounce, self.touchdown_debounce)
+        dwell = np.where(contact, self.min_stance, self.min_flight)
+        changed = crossing & (now - pending >= debounce) & (now - self.t_change >= dwell)
+        self.touchdowns = changed & ~contact
+        self.liftoffs = changed & contact
+        contact ^= changed
+        np.putmask(self.t_change, changed, now)
+        np.putmask(pending, changed, np.inf)
         self.cycles += self.touchdowns[:, 0]
         return self.contact
 

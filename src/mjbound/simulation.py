@@ -18,16 +18,16 @@ import mujoco
 import numpy as np
 
 from .config import RunConfig
-from .controller import ControllerState, OpenLoopController
-from .model import Layout, build_model, initial_state
+from .controller import ControllerState, make_controller
+from .model import Layout, build_model, initial_state, servo_gains
 from .phase import PhaseDetector
 
 log = logging.getLogger(__name__)
 
 OK, FELL, DIVERGED = "ok", "fell", "diverged"
 _MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a blow-up
-_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
-                        mujoco.mjtWarning.mjWARN_BADQPOS)
+_DIVERGENCE_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                 mujoco.mjtWarning.mjWARN_BADQPOS], dtype=int)
 
 
 class SingleBackend:
@@ -65,7 +65,7 @@ class SingleBackend:
         return self.data.sensordata[None]
 
     def diverged_by_warning(self) -> np.ndarray:
-        return np.array([any(self.data.warning[w].number for w in _DIVERGENCE_WARNINGS)])
+        return self.data.warning.number[None, _DIVERGENCE_WARNINGS].any(axis=1)
 
     def step(self, nstep: int, active: np.ndarray) -> None:
         if active[0]:
@@ -91,7 +91,7 @@ class Recorder:
         self.ctrl = np.zeros(shape + (self.nu,))
         self.touch = np.zeros(shape + (2,))
         self.contact = np.zeros(shape + (2,), bool)
-        self.stance = np.zeros(shape + (2,), bool)
+        self.mode = np.zeros(shape + (2,), np.int8)
         self.touchdown_angle = np.zeros(shape + (2,))
         self.n = np.zeros(self.nsim, dtype=np.int64)
 
@@ -99,13 +99,13 @@ class Recorder:
                state: ControllerState) -> None:
         self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
         self.touch[k], self.contact[k] = touch, contact
-        self.stance[k], self.touchdown_angle[k] = state.stance, state.touchdown_angle
+        self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
         self.n[active] = k + 1
 
     def raw(self, sim: int) -> dict[str, np.ndarray]:
         n = self.n[sim]
         return {name: getattr(self, name)[:n, sim] for name in
-                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "stance", "touchdown_angle")}
+                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle")}
 
 
 @dataclass
@@ -119,34 +119,37 @@ class Outcome:
     wall_time_s: float
 
 
-def _check(layout: Layout, configs: Sequence[RunConfig], qpos: np.ndarray, qvel: np.ndarray,
-           warned: np.ndarray) -> tuple[np.ndarray, list[str]]:
-    """Per-simulation (status code 0 ok / 1 fell / 2 diverged, reason)."""
-    finite = np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1)
-    fast = np.abs(np.nan_to_num(qvel, nan=np.inf)).max(axis=1) > _MAX_SPEED
-    diverged = ~finite | fast | warned
-    pitch = qpos[:, layout.pitch]
-    height = qpos[:, layout.rootz] + layout.trunk_height0
-    max_pitch = np.array([c.scenario.max_pitch for c in configs])
-    min_height = np.array([c.scenario.min_height for c in configs])
-    tipped = np.abs(pitch) > max_pitch
-    low = height < min_height
-    code = np.where(diverged, 2, np.where(tipped | low, 1, 0))
-    reasons = []
-    for i in range(len(configs)):
-        if diverged[i]:
-            reasons.append("non-finite state" if not finite[i] else
-                           "MuJoCo reported an unstable state" if warned[i] else
-                           f"velocity above {_MAX_SPEED:g}")
-        elif tipped[i]:
-            reasons.append(f"|pitch| {abs(pitch[i]):.3f} rad above scenario.max_pitch "
-                           f"{max_pitch[i]:g}")
-        elif low[i]:
-            reasons.append(f"trunk height {height[i]:.3f} m below scenario.min_height "
-                           f"{min_height[i]:g}")
-        else:
-            reasons.append("")
-    return code, reasons
+class _Guard:
+    """Per-simulation fall and divergence limits, checked every control tick."""
+
+    def __init__(self, layout: Layout, configs: Sequence[RunConfig]):
+        self.layout = layout
+        self.max_pitch = np.array([c.scenario.max_pitch for c in configs])
+        self.min_height = np.array([c.scenario.min_height for c in configs])
+        self.min_rootz = self.min_height - layout.trunk_height0
+
+    def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> np.ndarray:
+        """(nsim,) 0 ok, 1 fell, 2 diverged."""
+        ly = self.layout
+        bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
+        fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
+                | (qpos[:, ly.rootz] < self.min_rootz))
+        return fell + bad * (2 - fell)
+
+    def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
+        """Why simulation i stopped, in words."""
+        ly = self.layout
+        if not (np.isfinite(qpos[i]).all() and np.isfinite(qvel[i]).all()):
+            return "non-finite state"
+        if warned[i]:
+            return "MuJoCo reported an unstable state"
+        if np.abs(qvel[i]).max() > _MAX_SPEED:
+            return f"velocity above {_MAX_SPEED:g}"
+        pitch = qpos[i, ly.pitch]
+        if abs(pitch) > self.max_pitch[i]:
+            return f"|pitch| {abs(pitch):.3f} rad above scenario.max_pitch {self.max_pitch[i]:g}"
+        height = qpos[i, ly.rootz] + ly.trunk_height0
+        return f"trunk height {height:.3f} m below scenario.min_height {self.min_height[i]:g}"
 
 
 def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
@@ -167,8 +170,11 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
     touch = backend.sensordata[:, layout.touch]
     g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
     detector = PhaseDetector.create(g("touch_on"), g("touch_off"), g("min_stance"),
-                                    g("min_flight"), initial_contact=touch > g("touch_on")[:, None])
-    controller = OpenLoopController(configs, layout)
+                                    g("min_flight"), g("touchdown_debounce"),
+                                    g("liftoff_debounce"),
+                                    initial_contact=touch > g("touch_on")[:, None])
+    kp = np.repeat(servo_gains(model)[0][None], nsim, axis=0)
+    controller = make_controller(configs, layout, kp)
     state = controller.reset(time0, detector)
     rec = Recorder(nsim, nticks + 1, model.nq, model.nv, model.nu)
 
@@ -176,20 +182,22 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
     reasons = [""] * nsim
     t_end = np.full(nsim, np.nan)
     steps = np.zeros(nsim, dtype=np.int64)
+    guard = _Guard(layout, configs)
+    active = np.ones(nsim, bool)
     wall0 = _time.perf_counter()
     every = max(1, nticks // 100)
     for k in range(nticks + 1):
-        active = status == 0
         t = backend.time
         qpos, qvel = backend.qpos, backend.qvel
-        code, why = _check(layout, configs, qpos, qvel, backend.diverged_by_warning())
-        newly = active & (code != 0)
-        for i in np.flatnonzero(newly):
-            status[i], reasons[i], t_end[i] = code[i], why[i], t[i]
-            log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], why[i])
-        active = status == 0
-        if not active.any():
-            break
+        warned = backend.diverged_by_warning()
+        code = guard.codes(qpos, qvel, warned)
+        if (code[active] != 0).any():
+            for i in np.flatnonzero(active & (code != 0)):
+                status[i], reasons[i], t_end[i] = code[i], guard.reason(i, qpos, qvel, warned), t[i]
+                log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], reasons[i])
+            active = status == 0
+            if not active.any():
+                break
         touch = backend.sensordata[:, layout.touch]
         detector.update(t, touch)
         ctrl = controller(t, qpos, qvel, detector, state)

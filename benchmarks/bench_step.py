@@ -1,0 +1,60 @@
+"""Physics steps per second: mjbound's loop (controller, phase detector, logging)
+against bare mujoco.mj_step on the same compiled model, side by side in one run.
+
+    python benchmarks/bench_step.py [--seconds 10] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+import numpy as np
+
+from mjbound.config import RunConfig, replace
+from mjbound.model import build_model, initial_state
+from mjbound.simulation import SingleBackend, run_loop
+
+
+def bare(model: mujoco.MjModel, config: RunConfig, nsteps: int) -> float:
+    """Seconds for nsteps of mj_step, in control-period chunks like the loop, no Python work."""
+    data = mujoco.MjData(model)
+    qpos, qvel = initial_state(model, config)
+    data.qpos[:], data.qvel[:] = qpos, qvel
+    sub = config.substeps
+    t0 = time.perf_counter()
+    for _ in range(nsteps // sub):
+        mujoco.mj_step(model, data, sub)
+    return time.perf_counter() - t0
+
+
+def ours(model: mujoco.MjModel, config: RunConfig) -> tuple[float, int]:
+    t0 = time.perf_counter()
+    _, outcome = run_loop([config], SingleBackend(model), model)
+    return time.perf_counter() - t0, int(outcome.sim_steps[0])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per run")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    config = replace(RunConfig(), {"scenario.duration": args.seconds})
+    model = build_model(config)
+    rows = []
+    for _ in range(args.repeat):
+        t_ours, steps = ours(model, config)
+        t_bare = bare(model, config, steps)
+        rows.append((steps / t_ours, steps / t_bare))
+    ours_sps, bare_sps = np.median(np.array(rows), axis=0)
+    print(f"model: {model.nq} qpos, timestep {model.opt.timestep * 1e3:g} ms, control every "
+          f"{config.substeps} steps; {args.seconds:g} s simulated, median of {args.repeat}")
+    print(f"{'bare mj_step':28s} {bare_sps:12,.0f} steps/s")
+    print(f"{'mjbound run loop':28s} {ours_sps:12,.0f} steps/s")
+    print(f"{'ratio (ours / bare)':28s} {ours_sps / bare_sps:12.2f}")
+    print(f"{'real-time factor (ours)':28s} {ours_sps * model.opt.timestep:12.1f} x")
+
+
+if __name__ == "__main__":
+    main()

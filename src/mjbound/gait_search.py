@@ -1,0 +1,145 @@
+"""Search for the gait parameters the paper leaves open (touchdown posture, swing,
+servo, free leg length, start), aiming at the paper's open-loop result.
+
+Table 2 and the paper's torques and lift-off angles stay fixed: only the fields in
+`SPACE` move. The search is coarse to fine: round 0 samples the whole box uniformly;
+each later round samples a box around the best candidate so far, half as wide.
+Candidates run in parallel processes. Everything is seeded, so a search reruns
+exactly (`mjbound search-gait --seed S`).
+
+The score (lower is better) of a run is infinite unless it survives the whole
+duration, and otherwise
+
+    |v - 1.5| / 1.5  +  2 max(0, double_stance - 0.08)  +  2 (1 - bound_fraction)
+    +  0.1 |f - 1.6| / 1.6  +  cv
+
+with v the mean speed (m/s), f the stride frequency (Hz, the paper's 16 cycles in
+10 s) and bound_fraction the share of cycles with both a back-only and a front-only
+stance, and cv the coefficient of variation of the stride period over the second half
+of the run (0 for a period-one gait; large for a chaotic one).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from typing import Callable
+
+import numpy as np
+
+from . import config as cfg
+
+#: The searched fields and their boxes (rad, m, Hz, m/s, rad/s).
+SPACE = {
+    "gait.back_touchdown_angle": (-0.1, 0.35),
+    "gait.front_touchdown_angle": (-0.1, 0.35),
+    "gait.back_touchdown_knee": (0.0, 1.0),
+    "gait.front_touchdown_knee": (0.0, 1.0),
+    "gait.back_swing_knee": (0.0, 2.2),
+    "gait.front_swing_knee": (0.0, 2.2),
+    "gait.touchdown_window": (0.05, 1.0),
+    "gait.servo_frequency": (4.0, 30.0),
+    "robot.spring_free_length": (0.30, 0.37),
+}
+#: Each candidate also runs from these perturbed starts; its score is the worst one,
+#: so that the search prefers an attracting gait to a lucky chaotic survivor.
+PERTURBATIONS = ({}, {"scenario.initial_speed": 1.2, "scenario.initial_pitch_rate": 0.5})
+TARGET_SPEED = 1.5  # m/s, paper: "average velocity around 1.5 m/s"
+TARGET_FREQUENCY = 1.6  # Hz, paper: 16 cycles in 10 s
+MAX_DOUBLE_STANCE = 0.08  # share of time; the issue's bound needs under 10 %
+
+
+def score(summary: dict, periods: np.ndarray) -> float:
+    """Lower is better; inf for a run that did not last its whole duration.
+
+    Args:
+      summary: the run's summary.
+      periods: (cycles,) s, the stride periods in order.
+    """
+    if summary["status"] != "ok" or summary["cycles"] < 4:
+        return float("inf")
+    late = periods[len(periods) // 2:]
+    return (float(late.std() / late.mean())
+            + abs(summary["mean_speed_mps"] - TARGET_SPEED) / TARGET_SPEED
+            + 2 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
+            + 2 * (1 - summary["bound_cycle_fraction"])
+            + 0.1 * abs(summary["stride_frequency_hz"] - TARGET_FREQUENCY) / TARGET_FREQUENCY)
+
+
+def _evaluate(args: tuple[cfg.RunConfig, dict[str, float]]) -> tuple[dict[str, float], float, dict]:
+    """(values, worst score over PERTURBATIONS, summary of the unperturbed run)."""
+    from .run import run
+
+    base, values = args
+    worst, first = -1.0, None
+    for extra in PERTURBATIONS:
+        result = run(cfg.replace(base, {**values, **extra}))
+        periods = np.array([r["duration_s"] for r in result.strides])
+        worst = max(worst, score(result.summary, periods))
+        if first is None:
+            first = result.summary
+            first.pop("config")
+        if not np.isfinite(worst):
+            break
+    return values, worst, first
+
+
+def _sample(rng: np.random.Generator, centre: dict[str, float] | None, width: float,
+            n: int) -> list[dict[str, float]]:
+    out = []
+    for _ in range(n):
+        values = {}
+        for name, (lo, hi) in SPACE.items():
+            if centre is None:
+                values[name] = float(rng.uniform(lo, hi))
+            else:
+                half = 0.5 * width * (hi - lo)
+                values[name] = float(np.clip(rng.uniform(centre[name] - half,
+                                                         centre[name] + half), lo, hi))
+        out.append(values)
+    return out
+
+
+def search(base: cfg.RunConfig, *, samples: int = 96, rounds: int = 3, seed: int = 0,
+           workers: int = 0, refine: bool = False,
+           progress: Callable[[float], None] | None = None) -> dict:
+    """Coarse-to-fine random search over SPACE.
+
+    With refine, the search starts from base's own values (a box half as wide as
+    SPACE around them) instead of sampling the whole box first.
+
+    Returns:
+      {"best_values", "best_score", "best_summary", "best_config", "evaluated",
+       "survived", "rounds": [per-round best scores]}.
+    """
+    if samples < 1 or rounds < 1:
+        raise cfg.ConfigError(f"--samples {samples} and --rounds {rounds} must be at least 1")
+    rng = np.random.default_rng(seed)
+    workers = workers or os.cpu_count() or 1
+    best: tuple[float, dict, dict] | None = None
+    if refine:
+        start = {name: float(getattr(getattr(base, name.split(".")[0]), name.split(".")[1]))
+                 for name in SPACE}
+        best = (float("inf"), start, {})
+    history, evaluated, survived = [], 0, 0
+    total = samples * rounds
+    ctx = mp.get_context("spawn")  # a clean interpreter: no inherited MuJoCo state
+    with ctx.Pool(workers) as pool:
+        for r in range(rounds):
+            centre = None if best is None else best[1]
+            width = 1.0 if centre is None else 0.5 ** (r + refine)
+            candidates = _sample(rng, centre, width, samples)
+            if centre is not None:
+                candidates[0] = dict(centre)  # re-scored: the search never loses its best
+            for values, s, summary in pool.imap(_evaluate, [(base, v) for v in candidates]):
+                evaluated += 1
+                survived += summary["status"] == "ok"
+                if best is None or s < best[0]:
+                    best = (s, values, summary)
+                if progress is not None:
+                    progress(evaluated / total)
+            history.append(best[0])
+    s, values, summary = best
+    return {"best_values": values, "best_score": s, "best_summary": summary,
+            "best_config": cfg.replace(base, values).to_dict(), "evaluated": evaluated,
+            "survived": survived, "rounds": history, "seed": seed}

@@ -1,0 +1,88 @@
+"""One run, end to end: simulate a config, derive its log, strides and summary, and
+write them out."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .config import RunConfig
+from .metrics import derive_log, strides, summarize
+from .simulation import simulate_one
+
+
+@dataclass
+class RunResult:
+    config: RunConfig
+    log: dict[str, np.ndarray]
+    strides: list[dict[str, float]]
+    summary: dict
+
+
+def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -> RunResult:
+    """Simulate one configuration and reduce it to log, strides and summary."""
+    model, raw, outcome = simulate_one(config, progress=progress)
+    log = derive_log(model, raw)
+    rows = strides(log)
+    summary = summarize(config, log, rows, status=outcome.status[0], reason=outcome.reason[0],
+                        t_end=outcome.t_end[0], sim_steps=outcome.sim_steps[0],
+                        wall_time_s=outcome.wall_time_s)
+    return RunResult(config, log, rows, summary)
+
+
+STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
+                  "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
+                  "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
+                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad")
+
+
+def write_outputs(result: RunResult, out: str | Path) -> Path:
+    """Write summary.json, log.npz and strides.csv into out, all or nothing.
+
+    The files are written into a temporary sibling folder that replaces out only when
+    complete, so an interrupted write never leaves a half-written output folder.
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        (tmp / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+        save_npz(tmp / "log.npz", result.log)
+        with open(tmp / "strides.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=STRIDE_COLUMNS)
+            writer.writeheader()
+            writer.writerows(result.strides)
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def save_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
+    """np.savez_compressed with fixed zip timestamps, so equal logs are equal files."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, array in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(array), allow_pickle=False)
+
+
+def read_log(path: str | Path) -> dict[str, np.ndarray]:
+    """log.npz (or a run folder holding it) as a dict of arrays."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "log.npz"
+    with np.load(path, allow_pickle=False) as npz:
+        return {k: npz[k] for k in npz.files}

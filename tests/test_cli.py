@@ -1,0 +1,86 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mjbound.cli import main
+from mjbound.metrics import LOG_KEYS
+from mjbound.run import STRIDE_COLUMNS, read_log
+
+SUMMARY_KEYS = {"status", "duration_s", "distance_m", "mean_speed_mps", "cycles",
+                "stride_frequency_hz", "max_abs_pitch_rad", "incline_rad", "sim_steps",
+                "wall_time_s", "config"}
+
+
+def test_run_json_prints_one_object_with_every_key(capsys):
+    assert main(["run", "--duration", "1", "--json"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1
+    s = json.loads(out[0])
+    assert SUMMARY_KEYS <= set(s)
+    assert s["duration_s"] == pytest.approx(1.0)
+    assert s["sim_steps"] == 2000
+    assert s["config"]["robot"]["spring_k"] == 3600.0
+
+
+def test_run_out_writes_summary_log_and_strides(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "--duration", "2", "--out", str(out), "--quiet",
+                 "--set", "robot.spring_k=3700"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["config"]["robot"]["spring_k"] == 3700.0
+    log = read_log(out)
+    assert set(LOG_KEYS) <= set(log)
+    n = log["time"].shape[0]
+    assert log["com"].shape == (n, 2) and log["contact"].shape == (n, 2)
+    assert log["contact"].dtype == bool and log["phase"].dtype == np.int8
+    header = (out / "strides.csv").read_text().splitlines()[0].split(",")
+    assert header == list(STRIDE_COLUMNS)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp left
+
+
+def test_same_command_gives_bit_identical_log(tmp_path):
+    for name in ("a", "b"):
+        assert main(["run", "--duration", "1.5", "--out", str(tmp_path / name), "--quiet"]) == 0
+    assert (tmp_path / "a" / "log.npz").read_bytes() == (tmp_path / "b" / "log.npz").read_bytes()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "--set", "robot.spring_k=-1"], "robot.spring_k = -1.0 is out of range"),
+    (["run", "--set", "robot.bogus=1"], "unknown config field 'robot.bogus'"),
+    (["run", "--duration", "abc"], "argument --duration: invalid float value: 'abc'"),
+    (["run", "--scenario", "moonwalk"], "argument --scenario: invalid choice: 'moonwalk'"),
+    (["run", "--incline", "2"], "scenario.incline = 2.0 is out of range"),
+    (["run", "--config", "/nonexistent.json"], "no such file"),
+])
+def test_bad_input_exits_2_with_one_line_and_no_output(tmp_path, argv, message):
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "mjbound.cli", *argv, "--out", str(out)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not out.exists()
+
+
+def test_a_fall_still_ends_with_status_and_outputs(tmp_path, capsys):
+    out = tmp_path / "fall"
+    # no stance torques and a limp swing: the robot collapses
+    argv = ["run", "--duration", "5", "--json", "--out", str(out), "--set",
+            "scenario.controller=passive"]
+    assert main(argv) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["status"] == "fell" and "below scenario.min_height" in s["reason"]
+    assert 0 < s["t_end_s"] < 5
+    assert json.loads((out / "summary.json").read_text())["status"] == "fell"
+
+
+def test_a_diverging_run_is_recorded_not_crashed(capsys):
+    argv = ["run", "--duration", "2", "--json", "--set", "robot.spring_k=9000000",
+            "--set", "solver.timestep=0.002", "--set", "solver.integrator=euler"]
+    assert main(argv) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["status"] == "diverged", s["reason"]

@@ -1,0 +1,49 @@
+import json
+
+import pytest
+
+from mjbound import config as cfg
+
+
+@pytest.mark.parametrize("assignment, pattern", [
+    ("robot.spring_k=-5", r"robot\.spring_k = -5\.0 is out of range: valid is \(0\.0, 10000000\.0\] N/m"),
+    ("robot.body_mass=0", r"robot\.body_mass = 0\.0 is out of range"),
+    ("robot.friction=abc", r"robot\.friction = 'abc' is not a number"),
+    ("robot.legs_per_lumped_leg=1.5", r"robot\.legs_per_lumped_leg = '1\.5' must be a whole number"),
+    ("scenario.incline=0.9", r"scenario\.incline = 0\.9 is out of range: valid is \[-0\.4, 0\.4\] rad"),
+    ("solver.integrator=leapfrog", r"solver\.integrator = 'leapfrog' is not valid: choose one of"),
+    ("robot.nonsense=1", r"unknown config field 'robot\.nonsense'"),
+    ("nosection.x=1", r"unknown config field 'nosection\.x'"),
+    ("robot.spring_k", r"not of the form section\.field=value"),
+    ("robot.spring_k=nan", r"robot\.spring_k = nan is not finite"),
+])
+def test_bad_values_are_refused_with_field_value_and_range(assignment, pattern):
+    with pytest.raises(cfg.ConfigError, match=pattern):
+        cfg.apply_overrides(cfg.RunConfig(), [assignment])
+
+
+def test_control_period_must_be_a_multiple_of_the_timestep():
+    with pytest.raises(cfg.ConfigError, match="whole multiple of solver.timestep"):
+        cfg.apply_overrides(cfg.RunConfig(), ["solver.control_period=0.0012"])
+
+
+def test_required_sweep_fields_exist_and_apply():
+    c = cfg.apply_overrides(cfg.RunConfig(), ["robot.spring_k=4000", "robot.spring_damping=10",
+                                              "robot.body_mass=20", "robot.friction=0.5"])
+    assert (c.robot.spring_k, c.robot.spring_damping, c.robot.body_mass, c.robot.friction) == \
+        (4000.0, 10.0, 20.0, 0.5)
+
+
+def test_config_round_trips_through_json(tmp_path):
+    c = cfg.apply_overrides(cfg.RunConfig(), ["gait.back_touchdown_angle=0.2",
+                                              "scenario.duration=3"])
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({"config": c.to_dict()}))
+    assert cfg.load(path) == c
+
+
+def test_every_field_has_unit_source_and_range():
+    rows = cfg.describe_fields()
+    assert len(rows) > 30
+    for row in rows:
+        assert row["unit"] and row["source"] and row["range"], row

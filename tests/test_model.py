@@ -1,0 +1,107 @@
+import mujoco
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound.model import LEGS, build_model, model_path, set_incline
+
+N = cfg.RobotParams().legs_per_lumped_leg
+
+
+def test_model_file_opens_on_its_own():
+    m = mujoco.MjModel.from_xml_path(str(model_path()))
+    assert m.nq == 9 and m.nu == 8  # 4 torque motors + 4 switchable servos
+
+
+def test_table2_values_read_back_from_the_compiled_model(model):
+    r = cfg.RobotParams()
+    assert r.legs_per_lumped_leg == 2
+    np.testing.assert_allclose(model.body("trunk").mass, 23.0, err_msg="mb")
+    np.testing.assert_allclose(model.body("trunk").inertia[1], 1.091, err_msg="I")
+    for leg, sign in zip(LEGS, (-1, 1)):
+        np.testing.assert_allclose(model.body(f"{leg}_thigh").mass, N * 0.85, err_msg="m1")
+        np.testing.assert_allclose(model.body(f"{leg}_shank").mass, N * 0.82, err_msg="m2")
+        np.testing.assert_allclose(model.body(f"{leg}_thigh").inertia[1], N * 0.020, err_msg="I1")
+        np.testing.assert_allclose(model.body(f"{leg}_shank").inertia[1], N * 0.019, err_msg="I2")
+        np.testing.assert_allclose(model.body(f"{leg}_thigh").pos, [sign * 0.4, 0, 0], err_msg="2L")
+        np.testing.assert_allclose(model.body(f"{leg}_shank").pos, [0, 0, -0.325], err_msg="l1")
+        np.testing.assert_allclose(model.site(f"{leg}_toe").pos, [0, 0, -0.325], err_msg="l2")
+        # the lower link's mass sits at the toe
+        np.testing.assert_allclose(model.body(f"{leg}_shank").ipos, [0, 0, -0.325])
+        spring = model.joint(f"{leg}_spring")
+        np.testing.assert_allclose(model.jnt_stiffness[spring.id], 3600.0, err_msg="k")
+        np.testing.assert_allclose(model.dof_damping[spring.dofadr[0]], 30.0, err_msg="b")
+        np.testing.assert_allclose(model.qpos_spring[spring.qposadr[0]],
+                                   r.spring_free_length - 0.325, err_msg="l0")
+        np.testing.assert_allclose(model.geom(f"{leg}_toe").friction[0], 0.35, err_msg="mu")
+    np.testing.assert_allclose(model.geom("ground").friction[0], 0.35, err_msg="mu ground")
+    total = 23.0 + 2 * N * (0.85 + 0.82)
+    np.testing.assert_allclose(model.body("trunk").subtreemass, total)
+
+
+def test_robot_parameters_override_the_model_without_xml_edits():
+    c = cfg.apply_overrides(cfg.RunConfig(), [
+        "robot.spring_k=5000", "robot.spring_damping=12", "robot.body_mass=30",
+        "robot.friction=0.6", "robot.thigh_length=0.3", "robot.legs_per_lumped_leg=1",
+        "robot.hip_spacing=1.0"])
+    m = build_model(c)
+    j = m.joint("front_spring")
+    assert m.jnt_stiffness[j.id] == 5000 and m.dof_damping[j.dofadr[0]] == 12
+    assert m.body("trunk").mass == 30 and m.geom("back_toe").friction[0] == 0.6
+    assert m.body("back_shank").pos[2] == pytest.approx(-0.3)
+    assert m.body("back_thigh").mass == pytest.approx(0.85)
+    assert m.body("front_thigh").pos[0] == pytest.approx(0.5)
+
+
+def test_every_element_is_named_and_promised_parts_exist(model):
+    for kind, count in (("body", model.nbody), ("joint", model.njnt), ("geom", model.ngeom),
+                        ("actuator", model.nu), ("sensor", model.nsensor),
+                        ("camera", model.ncam), ("site", model.nsite)):
+        for i in range(1, count) if kind == "body" else range(count):
+            assert getattr(model, kind)(i).name, f"unnamed {kind} {i}"
+    assert {model.camera(i).name for i in range(model.ncam)} >= {"track", "side"}
+    assert {model.sensor(i).name for i in range(model.nsensor)} == {"back_touch", "front_touch"}
+    assert model.sensor("back_touch").type == mujoco.mjtSensor.mjSENS_TOUCH
+    key = model.keyframe("home")
+    np.testing.assert_array_equal(key.qpos, np.zeros(model.nq))  # Table 1: all angles 0
+    names = [model.joint(i).name for i in range(model.njnt)]
+    assert names[:3] == ["rootx", "rootz", "rooty"]
+    assert model.jnt_type[model.joint("rooty").id] == mujoco.mjtJoint.mjJNT_HINGE
+
+
+def test_home_pose_has_legs_of_065_m(model):
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, model.keyframe("home").id)
+    mujoco.mj_forward(model, d)
+    for leg in LEGS:
+        hip = d.body(f"{leg}_thigh").xpos
+        toe = d.site(f"{leg}_toe").xpos
+        assert np.linalg.norm(toe - hip) == pytest.approx(0.65)
+
+
+def test_random_control_steps_without_warnings(model):
+    d = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    mujoco.mj_resetDataKeyframe(model, d, 0)
+    lo, hi = model.actuator_ctrlrange.T
+    for _ in range(int(3.0 / model.opt.timestep)):
+        d.ctrl[:] = rng.uniform(lo, hi)
+        mujoco.mj_step(model, d)
+    # the joints' actuator force range is the motor limit, whatever the commands
+    assert np.abs(d.qfrc_actuator).max() <= 150 + 1e-9
+    assert sum(w.number for w in d.warning) == 0
+    assert np.isfinite(d.qpos).all()
+
+
+@pytest.mark.parametrize("incline", [0.1, -0.1])
+def test_incline_tilts_the_ground_at_run_time(model, incline):
+    set_incline(model, incline)
+    try:
+        d = mujoco.MjData(model)
+        mujoco.mj_forward(model, d)
+        normal = d.geom("ground").xmat.reshape(3, 3)[:, 2]
+        along = d.body("slope").xmat.reshape(3, 3)[:, 0]
+        np.testing.assert_allclose(normal, [-np.sin(incline), 0, np.cos(incline)], atol=1e-12)
+        assert np.sign(along[2]) == np.sign(incline)  # uphill positive raises +x
+    finally:
+        set_incline(model, 0.0)

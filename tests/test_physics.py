@@ -1,0 +1,112 @@
+import mujoco
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound.metrics import mechanical_energy
+from mjbound.model import build_model
+from mjbound.run import run
+
+G = 9.81
+
+
+def _flight_fit(t, y):
+    """Least-squares parabola y = a + b t + c t^2; returns (c, max residual)."""
+    coef = np.polyfit(t - t[0], y, 2)
+    return coef[0], np.abs(np.polyval(coef, t - t[0]) - y).max()
+
+
+@pytest.mark.parametrize("incline", [0.0, 0.1])
+def test_drop_follows_the_ballistic_law_of_eqs_2_3(incline):
+    """Before the first touchdown the CoM moves as x = x0 + vx t, y = y0 + vy t - g t^2/2,
+    with gravity resolved along and normal to the tilted ground."""
+    c = cfg.apply_overrides(cfg.RunConfig(), [
+        "scenario.controller=passive", "scenario.initial_height=0.5", "scenario.duration=0.25",
+        f"scenario.incline={incline}", "scenario.initial_pitch_rate=0.5"])
+    log = run(c).log
+    assert not log["contact"].any()
+    t = log["time"]
+    ax, res_x = _flight_fit(t, log["com"][:, 0])
+    az, res_z = _flight_fit(t, log["com"][:, 1])
+    np.testing.assert_allclose(2 * ax, -G * np.sin(incline), atol=2e-3)
+    np.testing.assert_allclose(2 * az, -G * np.cos(incline), atol=2e-3)
+    assert res_x < 1e-4 and res_z < 1e-4, (res_x, res_z)
+    # the initial forward speed is carried through the flight unchanged on flat ground
+    if incline == 0.0:
+        np.testing.assert_allclose(log["com_vel"][:, 0], log["com_vel"][0, 0], atol=1e-6)
+
+
+def test_flight_phases_of_the_bound_are_ballistic(flat_run):
+    """Every flight of the paper's gait longer than 40 ms is a parabola with g (eq. 3)."""
+    log = flat_run.log
+    airborne = (log["touch"] == 0).all(axis=1)
+    edges = np.flatnonzero(np.diff(np.r_[0, airborne.astype(int), 0]))
+    checked = 0
+    for start, stop in zip(edges[::2], edges[1::2]):
+        start, stop = start + 1, stop - 1  # the sample at each end may straddle a contact
+        if log["time"][stop] - log["time"][start] < 0.04:
+            continue
+        sl = slice(start, stop)
+        az, res = _flight_fit(log["time"][sl], log["com"][sl, 1])
+        np.testing.assert_allclose(2 * az, -G, rtol=5e-3)
+        assert res < 2e-4
+        checked += 1
+    assert checked >= 5, f"only {checked} flights long enough to check"
+
+
+def test_energy_is_conserved_with_damping_and_actuators_off():
+    """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
+    gravitational plus spring energy stays constant within 0.1 %."""
+    c = cfg.apply_overrides(cfg.RunConfig(), ["robot.spring_damping=0", "solver.timestep=0.0002"])
+    model = build_model(c)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    for leg in ("back", "front"):
+        data.joint(f"{leg}_knee").qpos = 0.6
+        data.joint(f"{leg}_knee").qvel = 1.0
+        data.joint(f"{leg}_hip").qvel = -1.5
+        data.joint(f"{leg}_spring").qpos = -0.03
+    data.joint("rootz").qpos = 2.0
+    data.joint("rootx").qvel = 1.5
+    data.joint("rooty").qvel = 0.8
+    qpos, qvel = [], []
+    for _ in range(int(0.4 / model.opt.timestep)):
+        qpos.append(data.qpos.copy())
+        qvel.append(data.qvel.copy())
+        mujoco.mj_step(model, data)
+    assert data.ncon == 0
+    energy = mechanical_energy(model, np.array(qpos), np.array(qvel))
+    kinetic_scale = energy.max() - energy.min() + 1.0
+    drift = np.abs(energy - energy[0]).max()
+    spring_energy = 0.5 * 3600 * 0.03 ** 2 * 2
+    assert spring_energy > 1.0  # the test does exercise the springs
+    assert drift / abs(energy[0]) < 1e-3, (drift, energy[0], kinetic_scale)
+
+
+def test_damping_dissipates_energy():
+    """The same motion with Table 2's damper loses energy: the check above can fail."""
+    model = build_model(cfg.RunConfig())
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.joint("rootz").qpos = 2.0
+    data.joint("back_spring").qpos = -0.03
+    e0 = mechanical_energy(model, data.qpos[None].copy(), data.qvel[None].copy())[0]
+    for _ in range(int(0.3 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    e1 = mechanical_energy(model, data.qpos[None].copy(), data.qvel[None].copy())[0]
+    assert e0 - e1 > 0.5
+
+
+def test_reported_speed_is_the_finite_difference_of_position(flat_run):
+    log, s = flat_run.log, flat_run.summary
+    t, x = log["time"], log["com"][:, 0]
+    fd = np.gradient(x, t)
+    # central differences against the engine's CoM velocity, away from impacts
+    smooth = (log["touch"] == 0).all(axis=1)
+    np.testing.assert_allclose(fd[smooth][5:-5], log["com_vel"][smooth, 0][5:-5], atol=0.02)
+    np.testing.assert_allclose(s["mean_speed_mps"], (x[-1] - x[0]) / (t[-1] - t[0]), rtol=1e-12)
+    np.testing.assert_allclose(s["distance_m"], x[-1] - x[0], rtol=1e-12)
+    for row in flat_run.strides:
+        i0, i1 = np.searchsorted(t, [row["t_start"], row["t_end"]])
+        np.testing.assert_allclose(row["mean_speed_mps"],
+                                   (x[i1] - x[i0]) / (t[i1] - t[i0]), rtol=1e-9)
