@@ -12,7 +12,7 @@ import time
 import mujoco
 import numpy as np
 
-from mjbound.config import RunConfig, replace
+from mjbound.config import RunConfig, load, replace
 from mjbound.model import build_model, initial_state
 from mjbound.simulation import SingleBackend, run_loop
 
@@ -39,8 +39,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per run")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--config", help="a config file (default: the paper's open-loop gait)")
     args = ap.parse_args()
-    config = replace(RunConfig(), {"scenario.duration": args.seconds})
+    base = load(args.config) if args.config else RunConfig()
+    config = replace(base, {"scenario.duration": args.seconds})
     model = build_model(config)
     rows = []
     for _ in range(args.repeat):
@@ -49,7 +51,8 @@ def main() -> None:
         rows.append((steps / t_ours, steps / t_bare))
     ours_sps, bare_sps = np.median(np.array(rows), axis=0)
     print(f"model: {model.nq} qpos, timestep {model.opt.timestep * 1e3:g} ms, control every "
-          f"{config.substeps} steps; {args.seconds:g} s simulated, median of {args.repeat}")
+          f"{config.substeps} steps; {steps} steps ({steps * model.opt.timestep:g} s) "
+          f"simulated, median of {args.repeat}")
     print(f"{'bare mj_step':28s} {bare_sps:12,.0f} steps/s")
     print(f"{'mjbound run loop':28s} {ours_sps:12,.0f} steps/s")
     print(f"{'ratio (ours / bare)':28s} {ours_sps / bare_sps:12.2f}")

@@ -63,3 +63,15 @@ def test_phase_codes_and_events():
     np.testing.assert_array_equal(ev["touchdown"][0], [1.0, 5.0])
     np.testing.assert_array_equal(ev["touchdown"][1], [2.0])
     np.testing.assert_array_equal(ev["liftoff"][0], [3.0])
+
+
+def test_backdate_moves_accepted_changes_to_the_crossing():
+    from mjbound.phase import backdate
+    f = np.zeros((40, 2))
+    f[10:30, 0] = 100.0
+    f[31, 0] = 2.0           # a tail below touch_off: the lift-off began at sample 30
+    online = np.zeros((40, 2), bool)
+    online[12:35, 0] = True  # accepted 2 samples late, lift-off accepted 5 samples late
+    out = backdate(f, online, 20.0, 5.0)
+    np.testing.assert_array_equal(np.flatnonzero(out[:, 0]), np.arange(10, 30))
+    assert not out[:, 1].any()

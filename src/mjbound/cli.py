@@ -78,12 +78,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_search(args: argparse.Namespace) -> int:
-    from .gait_search import search
+    from .gait_search import cma_search, search
 
     config = build_config(args)
     with Progress("searching", enabled=not args.json) as bar:
-        report = search(config, samples=args.samples, seed=args.seed, rounds=args.rounds,
-                        workers=args.workers, refine=args.refine, progress=bar.update)
+        if args.method == "cma":
+            report = cma_search(config, samples=args.samples, seed=args.seed,
+                                rounds=args.rounds, workers=args.workers, progress=bar.update)
+        else:
+            report = search(config, samples=args.samples, seed=args.seed, rounds=args.rounds,
+                            workers=args.workers, refine=args.refine, progress=bar.update)
     if args.write:
         Path(args.write).write_text(json.dumps(report["best_config"], indent=2) + "\n")
     print(json.dumps(report, indent=None if args.json else 2))
@@ -119,6 +123,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rounds", type=int, default=3, help="coarse-to-fine rounds")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=0, help="processes (0: one per core)")
+    p.add_argument("--method", choices=("grid", "cma"), default="grid",
+                   help="coarse-to-fine random boxes (default) or CMA-ES from the config")
     p.add_argument("--refine", action="store_true",
                    help="search around the --config/--set values instead of the whole box")
     p.add_argument("--write", metavar="FILE", help="write the best config as JSON")

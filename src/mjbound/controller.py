@@ -7,10 +7,10 @@ Per leg (index 0 back, 1 front) the controller is in one of three modes:
   constant torque sweeping the leg back (tau1, tau3) and the knee the paper's
   constant torque extending it (tau2, tau4);
 * UNLOAD starts when the leg angle passes the paper's lift-off angle behind the hip,
-  or when a swinging toe scuffs the ground before it is within the touchdown window:
-  the hip torque stops and the hip goes limp while the knee keeps extending, so the
-  leg is a strut the body vaults over until the toe leaves the ground: a leg never
-  swings forward while it carries the body;
+  or when the leg spring has extended back to its free length (the lift-off event of
+  the paper's spring-leg stance model), or when a swinging toe scuffs the ground before it is within the touchdown window:
+  the torques stop, the hip goes limp and the knee folds, until the toe leaves the
+  ground, so that a leg never swings forward while it carries the body;
 * SWING (flight) starts when the toe leaves the ground: a PD servo brings the leg to
   the touchdown posture, the leg angle `touchdown_angle` ahead of the ground normal
   and the knee flexed by `touchdown_knee`; until the leg is within
@@ -100,6 +100,8 @@ class OpenLoopController:
         # Precomputed views and signs for the per-tick path.
         self._columns = np.r_[layout.pitch, layout.hip, layout.knee, layout.spring]
         self._minus_liftoff = -self.liftoff_angle
+        self._rest_extension = free_lower - self.lower0
+        self._spring_dof = layout.spring_dof
         self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame == "ground"))
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
@@ -143,8 +145,12 @@ class OpenLoopController:
         touchdown = landed & near
         # A push that reached the lift-off angle, or a swinging toe that scuffs the ground
         # short of its touchdown angle: go limp and fold, never drag a loaded toe.
-        pushed = ((stance & (phi <= self._minus_liftoff) & (since >= detector.min_stance))
-                  | (landed & ~near))
+        # The push ends at the paper's lift-off angle, or when the leg spring is back at
+        # its free length and still extending (the lift-off event of the paper's stance
+        # model); otherwise the knee torque keeps the unsprung toe pressed down.
+        extended = (q[:, 5:7] >= self._rest_extension) & (qvel[:, self._spring_dof] > 0)
+        pushed = ((stance & ((phi <= self._minus_liftoff) | extended)
+                   & (since >= detector.min_stance)) | (landed & ~near))
         airborne = ~swing & ~detector.contact
         # Priority: touchdown, then lift-off into the air, then the end of the push.
         np.putmask(mode, pushed, UNLOAD)
@@ -156,12 +162,11 @@ class OpenLoopController:
         hip_target = state.touchdown_angle - self._pitch_weight * q[:, :1] - self.touchdown_offset
         knee_target = np.where(swing & near, self.touchdown_knee, self.swing_knee)
         ctrl = self._ctrl
-        # Stance: the hip sweeps the leg back (negative); stance and unload: the knee
-        # extends (negative).
+        # Stance: the hip sweeps the leg back (negative), the knee extends (negative).
         ctrl[:, self._hip_act] = np.where(stance, self._hip_stance, swing * self.kp_hip * hip_target)
-        ctrl[:, self._knee_act] = np.where(swing, self.kp_knee * knee_target, self._knee_stance)
+        ctrl[:, self._knee_act] = np.where(stance, self._knee_stance, self.kp_knee * knee_target)
+        ctrl[:, self._knee_servo] = ~stance
         ctrl[:, self._hip_servo] = swing
-        ctrl[:, self._knee_servo] = swing
         return ctrl
 
 

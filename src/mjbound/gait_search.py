@@ -7,10 +7,14 @@ each later round samples a box around the best candidate so far, half as wide.
 Candidates run in parallel processes. Everything is seeded, so a search reruns
 exactly (`mjbound search-gait --seed S`).
 
+`method="cma"` (needs the optional `cma` package, `pip install "mjbound[search]"`)
+runs CMA-ES instead, in coordinates scaled to the box, from base's values; it is the
+better refiner on this rugged landscape.
+
 The score (lower is better) of a run is infinite unless it survives the whole
 duration, and otherwise
 
-    |v - 1.5| / 1.5  +  2 max(0, double_stance - 0.08)  +  2 (1 - bound_fraction)
+    |v - 1.5| / 1.5  +  4 max(0, double_stance - 0.08)  +  2 (1 - bound_fraction)
     +  0.1 |f - 1.6| / 1.6  +  cv
 
 with v the mean speed (m/s), f the stride frequency (Hz, the paper's 16 cycles in
@@ -38,8 +42,8 @@ SPACE = {
     "gait.back_swing_knee": (0.0, 2.2),
     "gait.front_swing_knee": (0.0, 2.2),
     "gait.touchdown_window": (0.05, 1.0),
-    "gait.servo_frequency": (4.0, 30.0),
-    "robot.spring_free_length": (0.30, 0.37),
+    "gait.servo_frequency": (4.0, 40.0),
+    "robot.spring_free_length": (0.27, 0.37),
 }
 #: Each candidate also runs from these perturbed starts; its score is the worst one,
 #: so that the search prefers an attracting gait to a lucky chaotic survivor.
@@ -61,7 +65,7 @@ def score(summary: dict, periods: np.ndarray) -> float:
     late = periods[len(periods) // 2:]
     return (float(late.std() / late.mean())
             + abs(summary["mean_speed_mps"] - TARGET_SPEED) / TARGET_SPEED
-            + 2 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
+            + 4 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
             + 2 * (1 - summary["bound_cycle_fraction"])
             + 0.1 * abs(summary["stride_frequency_hz"] - TARGET_FREQUENCY) / TARGET_FREQUENCY)
 
@@ -143,3 +147,46 @@ def search(base: cfg.RunConfig, *, samples: int = 96, rounds: int = 3, seed: int
     return {"best_values": values, "best_score": s, "best_summary": summary,
             "best_config": cfg.replace(base, values).to_dict(), "evaluated": evaluated,
             "survived": survived, "rounds": history, "seed": seed}
+
+
+def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed: int = 0,
+               workers: int = 0, sigma: float = 0.15,
+               progress: Callable[[float], None] | None = None) -> dict:
+    """CMA-ES over SPACE (scaled to [0, 1] per field) from base's values.
+
+    samples is the population size, rounds the number of generations. Same return
+    value as `search`.
+    """
+    try:
+        import cma
+    except ImportError:
+        raise cfg.ConfigError("--method cma needs the cma package: pip install 'mjbound[search]'") from None
+    names = list(SPACE)
+    lo = np.array([SPACE[n][0] for n in names])
+    hi = np.array([SPACE[n][1] for n in names])
+    x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
+    x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
+    es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
+                                              "bounds": [0.0, 1.0], "verbose": -9})
+    to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
+    best: tuple[float, dict, dict] = (float("inf"), to_values(x0), {})
+    history, evaluated, survived = [], 0, 0
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(workers or os.cpu_count() or 1) as pool:
+        for r in range(rounds):
+            asked = es.ask()
+            scores = []
+            for values, s, summary in pool.imap(_evaluate, [(base, to_values(u)) for u in asked]):
+                evaluated += 1
+                survived += summary["status"] == "ok"
+                scores.append(s if np.isfinite(s) else 1e3)
+                if s < best[0]:
+                    best = (s, values, summary)
+                if progress is not None:
+                    progress(evaluated / (samples * rounds))
+            es.tell(asked, scores)
+            history.append(best[0])
+    s, values, summary = best
+    return {"best_values": values, "best_score": s, "best_summary": summary,
+            "best_config": cfg.replace(base, values).to_dict(), "evaluated": evaluated,
+            "survived": survived, "rounds": history, "seed": seed, "method": "cma"}

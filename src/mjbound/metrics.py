@@ -13,7 +13,7 @@ import numpy as np
 
 from .config import RunConfig
 from .model import LEGS, Layout
-from .phase import DOUBLE_STANCE, FLIGHT, contact_events, phase_code
+from .phase import DOUBLE_STANCE, FLIGHT, backdate, contact_events, phase_code
 
 #: The keys of log.npz, with their shapes and units (n samples, one per control tick).
 LOG_KEYS = {
@@ -30,7 +30,9 @@ LOG_KEYS = {
     "leg_angle": "(n, 2) rad, hip-to-toe line from the ground normal, toe ahead positive",
     "toe": "(n, 2, 2) m, toe positions (back, front) along and normal to the ground",
     "touch": "(n, 2) N, raw touch-sensor forces (back, front)",
-    "contact": "(n, 2) bool, filtered contact (back, front)",
+    "contact": "(n, 2) bool, contact (back, front): the online filter's accepted changes, "
+               "each back-dated to where its force crossing began",
+    "contact_online": "(n, 2) bool, the online filter's contact, as the controller saw it",
     "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
     "leg_mode": "(n, 2) int8, controller's leg mode: 0 swing, 1 stance (torques on), 2 unload",
     "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
@@ -41,8 +43,12 @@ LOG_KEYS = {
 }
 
 
-def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The documented log (LOG_KEYS) from the recorder's raw samples of one simulation."""
+def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: float,
+               touch_off: float) -> dict[str, np.ndarray]:
+    """The documented log (LOG_KEYS) from the recorder's raw samples of one simulation.
+
+    touch_on, touch_off: N, the phase detector's thresholds (gait.touch_on/off).
+    """
     layout = Layout.of(model)
     data = mujoco.MjData(model)
     n = raw["time"].shape[0]
@@ -65,6 +71,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray]) -> dict[str, n
     rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
     to_ground = lambda p: ((p - origin) @ rot)[..., [0, 2]]  # noqa: E731
     qpos = raw["qpos"]
+    contact = backdate(raw["touch"], raw["contact"], touch_on, touch_off)
     lower0 = model.body("back_shank").ipos[2] * -1.0  # nominal l2 (the toe's offset)
     out = {
         "time": raw["time"],
@@ -76,8 +83,8 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray]) -> dict[str, n
         "back_spring_length": lower0 + qpos[:, layout.spring[0]],
         "front_spring_length": lower0 + qpos[:, layout.spring[1]],
         "toe": to_ground(toe),
-        "touch": raw["touch"], "contact": raw["contact"],
-        "phase": phase_code(raw["contact"]),
+        "touch": raw["touch"], "contact": contact, "contact_online": raw["contact"],
+        "phase": phase_code(contact),
         "leg_mode": raw["mode"], "touchdown_angle": raw["touchdown_angle"],
         "ctrl": raw["ctrl"],
         "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),

@@ -117,3 +117,30 @@ def contact_events(time: np.ndarray, contact: np.ndarray) -> dict[str, list[np.n
     falling = ~contact[1:] & contact[:-1]
     return {"touchdown": [time[1:][rising[:, i]] for i in range(2)],
             "liftoff": [time[1:][falling[:, i]] for i in range(2)]}
+
+
+def backdate(touch: np.ndarray, contact: np.ndarray, touch_on: float,
+             touch_off: float) -> np.ndarray:
+    """Contact with each accepted change moved back to where its crossing began.
+
+    The online filter accepts a change only once the crossing has held for its
+    debounce time, so its contact lags the force; an accepted lift-off really began at
+    the first of the samples below `touch_off` that led to it (likewise touchdowns
+    above `touch_on`). Gait timing (stance, double stance, flight) uses this.
+
+    Args:
+      touch: (n, 2) N, raw forces; contact: (n, 2) bool, the online filter's output.
+
+    Returns:
+      (n, 2) bool.
+    """
+    out = contact.copy()
+    for leg in range(contact.shape[1]):
+        c, f = contact[:, leg], touch[:, leg]
+        for i in np.flatnonzero(c[1:] != c[:-1]) + 1:
+            crossing = (f < touch_off) if c[i - 1] else (f > touch_on)
+            j = i
+            while j > 1 and crossing[j - 1] and out[j - 1, leg] == c[i - 1]:
+                j -= 1
+            out[j:i, leg] = c[i]
+    return out

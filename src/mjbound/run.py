@@ -30,7 +30,7 @@ class RunResult:
 def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -> RunResult:
     """Simulate one configuration and reduce it to log, strides and summary."""
     model, raw, outcome = simulate_one(config, progress=progress)
-    log = derive_log(model, raw)
+    log = derive_log(model, raw, touch_on=config.gait.touch_on, touch_off=config.gait.touch_off)
     rows = strides(log)
     summary = summarize(config, log, rows, status=outcome.status[0], reason=outcome.reason[0],
                         t_end=outcome.t_end[0], sim_steps=outcome.sim_steps[0],

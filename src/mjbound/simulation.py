@@ -37,6 +37,7 @@ class SingleBackend:
         self.model = model
         self.data = mujoco.MjData(model)
         self.nsim = 1
+        self._time = np.zeros(1)
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -46,7 +47,8 @@ class SingleBackend:
 
     @property
     def time(self) -> np.ndarray:
-        return np.array([self.data.time])
+        self._time[0] = self.data.time
+        return self._time
 
     @property
     def qpos(self) -> np.ndarray:
@@ -66,6 +68,9 @@ class SingleBackend:
 
     def diverged_by_warning(self) -> np.ndarray:
         return self.data.warning.number[None, _DIVERGENCE_WARNINGS].any(axis=1)
+
+    def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
+        self.data.ctrl[:] = ctrl[0]
 
     def step(self, nstep: int, active: np.ndarray) -> None:
         if active[0]:
@@ -183,6 +188,9 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
     t_end = np.full(nsim, np.nan)
     steps = np.zeros(nsim, dtype=np.int64)
     guard = _Guard(layout, configs)
+    lo, hi = layout.touch.min(), layout.touch.max()
+    contiguous = hi - lo == 1 and layout.touch[0] == lo
+    touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view, not a copy
     active = np.ones(nsim, bool)
     wall0 = _time.perf_counter()
     every = max(1, nticks // 100)
@@ -190,23 +198,23 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
         t = backend.time
         qpos, qvel = backend.qpos, backend.qvel
         warned = backend.diverged_by_warning()
-        code = guard.codes(qpos, qvel, warned)
-        if (code[active] != 0).any():
+        code = guard.codes(qpos, qvel, warned) * active
+        if code.any():
             for i in np.flatnonzero(active & (code != 0)):
                 status[i], reasons[i], t_end[i] = code[i], guard.reason(i, qpos, qvel, warned), t[i]
                 log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], reasons[i])
             active = status == 0
             if not active.any():
                 break
-        touch = backend.sensordata[:, layout.touch]
+        touch = backend.sensordata[:, touch_cols]
         detector.update(t, touch)
         ctrl = controller(t, qpos, qvel, detector, state)
-        backend.ctrl[active] = ctrl[active]
+        backend.set_ctrl(ctrl, active)
         rec.record(k, active, t, qpos, qvel, ctrl, touch, detector.contact, state)
         if k == nticks:
             break
         backend.step(substeps, active)
-        steps[active] += substeps
+        steps += substeps * active
         if progress is not None and k % every == 0:
             progress(k / nticks)
     t_end = np.where(np.isnan(t_end), rec.time[rec.n - 1, np.arange(nsim)], t_end)
