@@ -17,7 +17,7 @@
 <mujoco model="quadruped_sagittal">
   <compiler angle="radian" autolimits="true"/>
 
-  <option timestep="0.0005" integrator="implicitfast" cone="elliptic"/>
+  <option timestep="0.0005" integrator="RK4" cone="elliptic"/>
 
   <visual>
     <global offwidth="1280" offheight="720" azimuth="90" elevation="-10"/>

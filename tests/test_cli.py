@@ -80,7 +80,7 @@ def test_a_fall_still_ends_with_status_and_outputs(tmp_path, capsys):
 
 def test_a_diverging_run_is_recorded_not_crashed(capsys):
     argv = ["run", "--duration", "2", "--json", "--set", "robot.spring_k=9000000",
-            "--set", "solver.timestep=0.002", "--set", "solver.integrator=euler"]
+            "--set", "solver.timestep=0.005", "--set", "solver.integrator=euler"]
     assert main(argv) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["status"] == "diverged", s["reason"]

@@ -4,7 +4,7 @@ import pytest
 
 from mjbound import config as cfg
 from mjbound.metrics import mechanical_energy
-from mjbound.model import build_model
+from mjbound.model import TOE_RADIUS, build_model
 from mjbound.run import run
 
 G = 9.81
@@ -36,20 +36,29 @@ def test_drop_follows_the_ballistic_law_of_eqs_2_3(incline):
         np.testing.assert_allclose(log["com_vel"][:, 0], log["com_vel"][0, 0], atol=1e-6)
 
 
+def _flights(log, margin=2, shortest=0.04):
+    """Index slices of the samples well inside each flight (no toe force at all).
+
+    A sample's touch force is the last physics step's, so the samples next to a
+    flight's ends may still hold contact impulses from earlier steps of their tick.
+    """
+    clear = log["toe"][:, :, 1] > TOE_RADIUS + 0.002  # a skimming toe touches between samples
+    airborne = (log["touch"] == 0).all(axis=1) & clear.all(axis=1)
+    edges = np.flatnonzero(np.diff(np.r_[0, airborne.astype(int), 0]))
+    for start, stop in zip(edges[::2], edges[1::2]):
+        start, stop = start + margin, stop - margin
+        if stop > start and log["time"][stop] - log["time"][start] >= shortest:
+            yield slice(start, stop)
+
+
 def test_flight_phases_of_the_bound_are_ballistic(flat_run):
     """Every flight of the paper's gait longer than 40 ms is a parabola with g (eq. 3)."""
     log = flat_run.log
-    airborne = (log["touch"] == 0).all(axis=1)
-    edges = np.flatnonzero(np.diff(np.r_[0, airborne.astype(int), 0]))
     checked = 0
-    for start, stop in zip(edges[::2], edges[1::2]):
-        start, stop = start + 1, stop - 1  # the sample at each end may straddle a contact
-        if log["time"][stop] - log["time"][start] < 0.04:
-            continue
-        sl = slice(start, stop)
+    for sl in _flights(log):
         az, res = _flight_fit(log["time"][sl], log["com"][sl, 1])
-        np.testing.assert_allclose(2 * az, -G, rtol=5e-3)
-        assert res < 2e-4
+        np.testing.assert_allclose(2 * az, -G, rtol=1e-3)
+        assert res < 1e-4
         checked += 1
     assert checked >= 5, f"only {checked} flights long enough to check"
 
@@ -101,9 +110,10 @@ def test_reported_speed_is_the_finite_difference_of_position(flat_run):
     log, s = flat_run.log, flat_run.summary
     t, x = log["time"], log["com"][:, 0]
     fd = np.gradient(x, t)
-    # central differences against the engine's CoM velocity, away from impacts
-    smooth = (log["touch"] == 0).all(axis=1)
-    np.testing.assert_allclose(fd[smooth][5:-5], log["com_vel"][smooth, 0][5:-5], atol=0.02)
+    # central differences against the engine's CoM velocity inside flights, where the
+    # velocity is smooth (at an impact a 5 ms difference cannot follow it)
+    for sl in _flights(log):
+        np.testing.assert_allclose(fd[sl], log["com_vel"][sl, 0], atol=1e-3)
     np.testing.assert_allclose(s["mean_speed_mps"], (x[-1] - x[0]) / (t[-1] - t[0]), rtol=1e-12)
     np.testing.assert_allclose(s["distance_m"], x[-1] - x[0], rtol=1e-12)
     for row in flat_run.strides:

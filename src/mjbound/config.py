@@ -54,7 +54,7 @@ class RobotParams:
     spring_damping: float = _f(30.0, "N s/m", "Table 2 (b)", 0.0, 1e5)
     spring_k: float = _f(3600.0, "N/m", "Table 2 (k)", 0.0, 1e7, lo_open=True)
     spring_free_length: float = _f(
-        0.325, "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
+        0.3027963768316592, "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
         0.1, 0.6)
     legs_per_lumped_leg: int = _f(
         2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
@@ -66,30 +66,40 @@ class GaitParams:
     """The open-loop bounding controller: the paper's torques and lift-off angles, our
     touchdown posture and servo."""
 
-    back_hip_torque: float = _f(15.0, "N m", "paper (tau1), stance, sweeps the leg back", 0.0, 500.0)
+    back_hip_torque: float = _f(
+        15.0, "N m", "paper (tau1), stance, sweeps the leg back", 0.0, 500.0)
     back_knee_torque: float = _f(30.0, "N m", "paper (tau2), stance, extends the knee", 0.0, 500.0)
-    front_hip_torque: float = _f(25.0, "N m", "paper (tau3), stance, sweeps the leg back", 0.0, 500.0)
-    front_knee_torque: float = _f(50.0, "N m", "paper (tau4), stance, extends the knee", 0.0, 500.0)
+    front_hip_torque: float = _f(
+        25.0, "N m", "paper (tau3), stance, sweeps the leg back", 0.0, 500.0)
+    front_knee_torque: float = _f(
+        50.0, "N m", "paper (tau4), stance, extends the knee", 0.0, 500.0)
     back_liftoff_angle: float = _f(20 * DEG, "rad", "paper (20 deg): leg angle behind the hip "
                                    "at which stance ends", 0.0, 1.2)
     front_liftoff_angle: float = _f(25 * DEG, "rad", "paper (25 deg): leg angle behind the hip "
                                     "at which stance ends", 0.0, 1.2)
-    back_touchdown_angle: float = _f(0.1, "rad", "ours (search): leg angle ahead of the hip "
+    back_touchdown_angle: float = _f(
+        -0.021813642114339213, "rad", "ours (search): leg angle ahead of the hip "
                                      "at touchdown", -0.6, 0.8)
-    front_touchdown_angle: float = _f(0.1, "rad", "ours (search): leg angle ahead of the hip "
+    front_touchdown_angle: float = _f(
+        0.061947318498352805, "rad", "ours (search): leg angle ahead of the hip "
                                       "at touchdown", -0.6, 0.8)
-    back_touchdown_knee: float = _f(0.9, "rad", "ours (search): knee flexion at touchdown",
+    back_touchdown_knee: float = _f(
+        0.5179214644123483, "rad", "ours (search): knee flexion at touchdown",
                                     0.0, 2.2)
-    front_touchdown_knee: float = _f(0.9, "rad", "ours (search): knee flexion at touchdown",
+    front_touchdown_knee: float = _f(
+        0.8643795547106085, "rad", "ours (search): knee flexion at touchdown",
                                      0.0, 2.2)
-    back_swing_knee: float = _f(1.2, "rad", "ours: knee flexion early in the swing (toe "
+    back_swing_knee: float = _f(
+        1.348158093829593, "rad", "ours: knee flexion early in the swing (toe "
                                 "clearance)", 0.0, 2.2)
-    front_swing_knee: float = _f(1.2, "rad", "ours: knee flexion early in the swing (toe "
+    front_swing_knee: float = _f(
+        1.7515571829958836, "rad", "ours: knee flexion early in the swing (toe "
                                  "clearance)", 0.0, 2.2)
     touchdown_frame: str = _f("ground", "-", "ours: touchdown angles measured from the ground "
                               "normal (absolute) or from the trunk normal",
                               choices=("ground", "trunk"))
-    servo_frequency: float = _f(10.0, "Hz", "ours: natural frequency of the flight-phase leg "
+    servo_frequency: float = _f(
+        29.84344026245896, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)
     servo_damping_ratio: float = _f(0.9, "-", "ours: damping ratio of the flight servo",
                                     0.05, 3.0)
@@ -105,7 +115,8 @@ class GaitParams:
                                    "this long to count (impact bounce)", 0.0, 0.1)
     liftoff_debounce: float = _f(0.010, "s", "ours: touch force must stay below touch_off "
                                  "this long to count (a sliding toe chatters)", 0.0, 0.1)
-    touchdown_window: float = _f(0.35, "rad", "ours: a touchdown counts only once the leg has "
+    touchdown_window: float = _f(
+        0.31303976464586114, "rad", "ours: a touchdown counts only once the leg has "
                                  "swung within this angle of its touchdown angle", 0.0, 3.2)
 
 
@@ -118,7 +129,9 @@ class SolverOptions:
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
                                1e-5, 0.1)
-    integrator: str = _f("implicitfast", "-", "ours: MuJoCo integrator",
+    integrator: str = _f("rk4", "-", "ours: MuJoCo integrator (rk4: the implicit ones damp "
+                         "the servo and springs in a way that breaks momentum conservation "
+                         "in flight by up to 3 %)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
 
 
@@ -189,9 +202,15 @@ def _check_field(section: str, f: dataclasses.Field, value: Any) -> None:
     low_bad = lo is not None and (value <= lo if meta.get("lo_open") else value < lo)
     high_bad = hi is not None and value > hi
     if low_bad or high_bad:
-        left = "(" if meta.get("lo_open") else "["
-        raise ConfigError(f"{name} = {value!r} is out of range: valid is {left}{lo}, {hi}] "
+        raise ConfigError(f"{name} = {value!r} is out of range: valid is {_interval(meta)} "
                           f"{meta.get('unit', '')}".rstrip())
+
+
+def _interval(meta) -> str:
+    lo, hi = meta.get("lo"), meta.get("hi")
+    left = "(" if meta.get("lo_open") or lo is None else "["
+    return (f"{left}{'-inf' if lo is None else lo}, "
+            f"{'inf)' if hi is None else f'{hi}]'}")
 
 
 def validate(config: RunConfig) -> None:
@@ -300,8 +319,7 @@ def describe_fields() -> list[dict[str, Any]]:
     for section, cls in _section_classes().items():
         for f in dataclasses.fields(cls):
             m = f.metadata
-            rng = (", ".join(map(str, m["choices"])) if m.get("choices")
-                   else f"{'(' if m.get('lo_open') else '['}{m.get('lo')}, {m.get('hi')}]")
+            rng = ", ".join(map(str, m["choices"])) if m.get("choices") else _interval(m)
             rows.append({"name": f"{section}.{f.name}",
                          "default": getattr(getattr(defaults, section), f.name),
                          "unit": m["unit"], "source": m["source"], "range": rng})

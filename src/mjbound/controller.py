@@ -8,9 +8,10 @@ Per leg (index 0 back, 1 front) the controller is in one of three modes:
   constant torque extending it (tau2, tau4);
 * UNLOAD starts when the leg angle passes the paper's lift-off angle behind the hip,
   or when the leg spring has extended back to its free length (the lift-off event of
-  the paper's spring-leg stance model), or when a swinging toe scuffs the ground before it is within the touchdown window:
-  the torques stop, the hip goes limp and the knee folds, until the toe leaves the
-  ground, so that a leg never swings forward while it carries the body;
+  the paper's spring-leg stance model), or when a swinging toe scuffs the ground
+  before it is within the touchdown window: the torques stop, the hip goes limp and
+  the knee folds, until the toe leaves the ground, so that a leg never swings forward
+  while it carries the body;
 * SWING (flight) starts when the toe leaves the ground: a PD servo brings the leg to
   the touchdown posture, the leg angle `touchdown_angle` ahead of the ground normal
   and the knee flexed by `touchdown_knee`; until the leg is within
@@ -143,11 +144,11 @@ class OpenLoopController:
         near = phi >= state.touchdown_angle - self.window
         landed = swing & detector.contact & (since >= detector.min_flight)
         touchdown = landed & near
-        # A push that reached the lift-off angle, or a swinging toe that scuffs the ground
-        # short of its touchdown angle: go limp and fold, never drag a loaded toe.
         # The push ends at the paper's lift-off angle, or when the leg spring is back at
         # its free length and still extending (the lift-off event of the paper's stance
-        # model); otherwise the knee torque keeps the unsprung toe pressed down.
+        # model; otherwise the knee torque keeps the unsprung toe pressed down). A toe
+        # that scuffs the ground short of its touchdown angle unloads too: a loaded toe
+        # is never dragged forward.
         extended = (q[:, 5:7] >= self._rest_extension) & (qvel[:, self._spring_dof] > 0)
         pushed = ((stance & ((phi <= self._minus_liftoff) | extended)
                    & (since >= detector.min_stance)) | (landed & ~near))

@@ -14,7 +14,7 @@ better refiner on this rugged landscape.
 The score (lower is better) of a run is infinite unless it survives the whole
 duration, and otherwise
 
-    |v - 1.5| / 1.5  +  4 max(0, double_stance - 0.08)  +  2 (1 - bound_fraction)
+    |v - 1.5| / 1.5  +  6 max(0, double_stance - 0.08)  +  2 (1 - bound_fraction)
     +  0.1 |f - 1.6| / 1.6  +  cv
 
 with v the mean speed (m/s), f the stride frequency (Hz, the paper's 16 cycles in
@@ -47,7 +47,8 @@ SPACE = {
 }
 #: Each candidate also runs from these perturbed starts; its score is the worst one,
 #: so that the search prefers an attracting gait to a lucky chaotic survivor.
-PERTURBATIONS = ({}, {"scenario.initial_speed": 1.2, "scenario.initial_pitch_rate": 0.5})
+PERTURBATIONS = ({}, {"scenario.initial_speed": 1.2, "scenario.initial_pitch_rate": 0.5},
+                 {"scenario.initial_speed": 1.8, "scenario.initial_pitch_rate": 0.0})
 TARGET_SPEED = 1.5  # m/s, paper: "average velocity around 1.5 m/s"
 TARGET_FREQUENCY = 1.6  # Hz, paper: 16 cycles in 10 s
 MAX_DOUBLE_STANCE = 0.08  # share of time; the bound needs under 10 %
@@ -65,7 +66,7 @@ def score(summary: dict, periods: np.ndarray) -> float:
     late = periods[len(periods) // 2:]
     return (float(late.std() / late.mean())
             + abs(summary["mean_speed_mps"] - TARGET_SPEED) / TARGET_SPEED
-            + 4 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
+            + 6 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
             + 2 * (1 - summary["bound_cycle_fraction"])
             + 0.1 * abs(summary["stride_frequency_hz"] - TARGET_FREQUENCY) / TARGET_FREQUENCY)
 
@@ -169,10 +170,13 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
     es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
                                               "bounds": [0.0, 1.0], "verbose": -9})
     to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
-    best: tuple[float, dict, dict] = (float("inf"), to_values(x0), {})
-    history, evaluated, survived = [], 0, 0
+    history, evaluated, survived = [], 1, 0
     ctx = mp.get_context("spawn")
     with ctx.Pool(workers or os.cpu_count() or 1) as pool:
+        # The start is scored first, so the result is never worse than it.
+        best = pool.apply(_evaluate, ((base, to_values(x0)),))
+        best = (best[1], best[0], best[2])
+        survived += best[2]["status"] == "ok"
         for r in range(rounds):
             asked = es.ask()
             scores = []

@@ -4,8 +4,8 @@ A raw touch force chatters at touchdown (impact bounces) and fades slowly at lif
 so a leg's contact state changes only when the force crosses a hysteresis band
 (above `touch_on` to touch down, below `touch_off` to lift off), only once the
 crossing has held for its debounce time (the unsprung toe bounces and a lightly
-loaded sliding toe chatters for a few milliseconds), and only after the previous state has lasted its minimum dwell
-(`min_stance` / `min_flight`).
+loaded sliding toe chatters for a few milliseconds), and only after the previous
+state has lasted its minimum dwell (`min_stance` / `min_flight`).
 
 Phase codes (the `phase` array of a log): 0 flight, 1 back stance (back toe only),
 2 front stance (front toe only), 3 double stance.
