@@ -15,13 +15,13 @@ import multiprocessing as mp
 
 import numpy as np
 
-from mjbound.config import RunConfig, replace
+from mjbound.config import RunConfig, load, replace
 from mjbound.run import run
 
 
 def _one(args):
-    speed, rate, duration = args
-    s = run(replace(RunConfig(), {"scenario.initial_speed": speed,
+    base, speed, rate, duration = args
+    s = run(replace(base, {"scenario.initial_speed": speed,
                                   "scenario.initial_pitch_rate": rate,
                                   "scenario.duration": duration})).summary
     return {"initial_speed": speed, "initial_pitch_rate": rate, "status": s["status"],
@@ -34,9 +34,11 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=16)
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--config", help="a config file (default: the default gait)")
     args = ap.parse_args()
+    base = load(args.config) if args.config else RunConfig()
     rng = np.random.default_rng(args.seed)
-    jobs = [(float(rng.uniform(1.0, 2.0)), float(rng.uniform(-1.0, 2.0)), args.duration)
+    jobs = [(base, float(rng.uniform(1.0, 2.0)), float(rng.uniform(-1.0, 2.0)), args.duration)
             for _ in range(args.starts)]
     with mp.get_context("spawn").Pool() as pool:
         rows = pool.map(_one, jobs)

@@ -31,8 +31,8 @@ def test_open_loop_gait_is_mostly_a_bound(flat_run):
     assert s["flight_fraction"] > 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="default gait: double stance 11.3 %, 92 % of cycles "
-                   "with both single stances (issue 2 asks < 10 % and all)")
+@pytest.mark.xfail(strict=True, reason="default gait: double stance 13.3 %, 29 of 32 cycles "
+                   "with both single stances (issue 2 asks < 10 % and every cycle)")
 def test_open_loop_flat_10s_is_a_true_bound(flat_run):
     s, rows = flat_run.summary, flat_run.strides
     assert s["double_stance_fraction"] < 0.10
