@@ -144,10 +144,14 @@ def search(base: cfg.RunConfig, *, samples: int = 96, rounds: int = 3, seed: int
                 if progress is not None:
                     progress(evaluated / total)
             history.append(best[0])
+    return _report(base, best, evaluated, survived, history, seed, "grid")
+
+
+def _report(base, best, evaluated, survived, history, seed, method) -> dict:
     s, values, summary = best
     return {"best_values": values, "best_score": s, "best_summary": summary,
             "best_config": cfg.replace(base, values).to_dict(), "evaluated": evaluated,
-            "survived": survived, "rounds": history, "seed": seed}
+            "survived": survived, "rounds": history, "seed": seed, "method": method}
 
 
 def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed: int = 0,
@@ -190,7 +194,4 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
                     progress(evaluated / (samples * rounds))
             es.tell(asked, scores)
             history.append(best[0])
-    s, values, summary = best
-    return {"best_values": values, "best_score": s, "best_summary": summary,
-            "best_config": cfg.replace(base, values).to_dict(), "evaluated": evaluated,
-            "survived": survived, "rounds": history, "seed": seed, "method": "cma"}
+    return _report(base, best, evaluated, survived, history, seed, "cma")

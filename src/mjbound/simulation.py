@@ -164,6 +164,10 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
     All configs must share the solver options and duration (one clock for the batch).
     """
     first = configs[0]
+    clocks = {(c.solver, c.scenario.duration) for c in configs}
+    if len(clocks) != 1:
+        raise ValueError("one batch runs one clock: every config must share solver options "
+                         f"and scenario.duration, got {len(clocks)} different")
     layout = Layout.of(model)
     substeps, dt = first.substeps, first.solver.control_period
     nticks = int(round(first.scenario.duration / dt))
