@@ -54,9 +54,11 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     n = raw["time"].shape[0]
     trunk = model.body("trunk").id
     toe_sites = [model.site(f"{leg}_toe").id for leg in LEGS]
+    thighs = [model.body(f"{leg}_thigh").id for leg in LEGS]
     com = np.zeros((n, 3))
     com_vel = np.zeros((n, 3))
     toe = np.zeros((n, 2, 3))
+    hip = np.zeros((n, 2, 3))
     for i in range(n):
         data.qpos[:], data.qvel[:] = raw["qpos"][i], raw["qvel"][i]
         mujoco.mj_kinematics(model, data)
@@ -64,7 +66,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
         mujoco.mj_comVel(model, data)
         mujoco.mj_subtreeVel(model, data)
         com[i], com_vel[i] = data.subtree_com[trunk], data.subtree_linvel[trunk]
-        toe[i] = data.site_xpos[toe_sites]
+        toe[i], hip[i] = data.site_xpos[toe_sites], data.xpos[thighs]
     # Express in the slope frame: x along the ground, z along its normal.
     slope = model.body("slope").id
     mujoco.mj_kinematics(model, data)
@@ -72,7 +74,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     to_ground = lambda p: ((p - origin) @ rot)[..., [0, 2]]  # noqa: E731
     qpos = raw["qpos"]
     contact = backdate(raw["touch"], raw["contact"], touch_on, touch_off)
-    lower0 = model.body("back_shank").ipos[2] * -1.0  # nominal l2 (the toe's offset)
+    lower0 = -model.site("back_toe").pos[2]  # nominal l2: the toe's offset at zero slide
     out = {
         "time": raw["time"],
         "com": to_ground(com),
@@ -90,20 +92,9 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
         "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),
         "qpos": qpos, "qvel": raw["qvel"],
     }
-    hip_pos = _hip_positions(model, data, qpos, to_ground)
-    rel = out["toe"] - hip_pos
+    rel = out["toe"] - to_ground(hip)
     out["leg_angle"] = np.arctan2(rel[..., 0], -rel[..., 1])
     return out
-
-
-def _hip_positions(model, data, qpos, to_ground) -> np.ndarray:
-    thighs = [model.body(f"{leg}_thigh").id for leg in LEGS]
-    hips = np.zeros((qpos.shape[0], 2, 3))
-    for i in range(qpos.shape[0]):
-        data.qpos[:] = qpos[i]
-        mujoco.mj_kinematics(model, data)
-        hips[i] = data.xpos[thighs]
-    return to_ground(hips)
 
 
 def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
