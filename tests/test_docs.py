@@ -31,3 +31,15 @@ def test_model_is_found_from_the_installed_package():
     package_dir = Path(mjbound.__file__).resolve().parent
     if ROOT / "src" not in package_dir.parents:  # an installed wheel, as in CI
         assert package_dir in path.parents, path
+
+
+def test_config_defaults_are_the_committed_search_result():
+    import json
+
+    from mjbound.config import RunConfig, field_of
+
+    result = json.loads((ROOT / "docs" / "gait_search" / "search_30s.json").read_text())
+    defaults = RunConfig()
+    for dotted, value in result["best_values"].items():
+        section, f = field_of(dotted)
+        assert getattr(getattr(defaults, section), f.name) == value, dotted
