@@ -40,6 +40,10 @@ def build_config(args: argparse.Namespace) -> cfg.RunConfig:
         values["scenario.duration"] = args.duration
     if args.incline is not None:
         values["scenario.incline"] = args.incline
+    if args.controller is not None:
+        values["scenario.controller"] = args.controller
+    if args.speed is not None:
+        values["scenario.speed_command"] = args.speed
     config = cfg.replace(base, values)
     return cfg.apply_overrides(config, args.set or [])
 
@@ -51,6 +55,10 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     p.add_argument("--incline", type=float, metavar="RAD",
                    help="ground slope in rad, uphill positive")
+    p.add_argument("--controller", choices=("open-loop", "paper-pd", "passive"),
+                   help="controller (default: the scenario's)")
+    p.add_argument("--speed", metavar="CMD",
+                   help="speed command: 2.0 (m/s) or a schedule 2.5@0,1.6@6.2 (SPEED@TIME)")
     p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
                    help="override any config field, e.g. robot.spring_k=4000 (repeatable)")
 

@@ -121,6 +121,18 @@ class GaitParams:
 
 
 @dataclass(frozen=True)
+class SpeedGains:
+    """Gains of the paper's foot-placement law (eqs. 8-9); the paper gives no values."""
+
+    kp: float = _f(0.0, "m/m", "ours: position-error gain KP of eq. 9 (0 as in the feasibility "
+                   "study: a position term makes eq. 9 an integrator of distance)", 0.0, 1.0)
+    kd: float = _f(0.01, "m/(m/s)", "ours: speed-error gain KD of eq. 9 (0.004-0.015 held "
+                   "2.5 m/s in the feasibility study)", 0.0, 1.0)
+    max_touchdown_angle: float = _f(0.6, "rad", "ours: eq. 9's touchdown angle is clipped to "
+                                    "+-this (legs stay physical)", 0.05, 1.2)
+
+
+@dataclass(frozen=True)
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
@@ -142,8 +154,11 @@ class Scenario:
     name: str = _f("open-loop", "-", "scenario preset", choices=("open-loop",))
     duration: float = _f(10.0, "s", "paper: 10 s runs", 0.0, 3600.0, lo_open=True)
     incline: float = _f(0.0, "rad", "paper: 0 or 0.1 rad; uphill positive", -0.4, 0.4)
-    controller: str = _f("open-loop", "-", "controller kind (passive: zero torques, for "
-                         "validation)", choices=("open-loop", "passive"))
+    controller: str = _f("open-loop", "-", "controller kind (paper-pd: eq. 9 sets each "
+                         "touchdown angle; passive: zero torques, for validation)",
+                         choices=("open-loop", "paper-pd", "passive"))
+    speed_command: str = _f("", "m/s", "forward-speed command: '' none, '2.0' constant, "
+                            "'2.5@0,1.6@6.2' piecewise (SPEED@TIME, paper's schedule)")
     initial_speed: float = _f(1.5, "m/s", "ours: forward speed at t = 0 (Table 1 gives only "
                               "positions)", -5.0, 5.0)
     initial_pitch_rate: float = _f(1.0, "rad/s", "ours: pitch rate at t = 0, nose up positive, "
@@ -163,6 +178,7 @@ class RunConfig:
 
     robot: RobotParams = field(default_factory=RobotParams)
     gait: GaitParams = field(default_factory=GaitParams)
+    speed: SpeedGains = field(default_factory=SpeedGains)
     solver: SolverOptions = field(default_factory=SolverOptions)
     scenario: Scenario = field(default_factory=Scenario)
 
@@ -189,6 +205,10 @@ def _section_classes() -> dict[str, type]:
 def _check_field(section: str, f: dataclasses.Field, value: Any) -> None:
     name = f"{section}.{f.name}"
     meta = f.metadata
+    if isinstance(f.default, str) and not meta.get("choices"):
+        if not isinstance(value, str):
+            raise ConfigError(f"{name} = {value!r} must be text")
+        return
     if meta.get("choices"):
         if value not in meta["choices"]:
             raise ConfigError(f"{name} = {value!r} is not valid: choose one of "
@@ -223,6 +243,9 @@ def validate(config: RunConfig) -> None:
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigError(f"solver.control_period = {config.solver.control_period!r} must be a "
                           f"whole multiple of solver.timestep = {config.solver.timestep!r}")
+    from .speed import parse  # late: speed.py imports ConfigError from here
+
+    parse(config.scenario.speed_command, name="scenario.speed_command")
     if config.gait.touch_off > config.gait.touch_on:
         raise ConfigError(f"gait.touch_off = {config.gait.touch_off!r} must not exceed "
                           f"gait.touch_on = {config.gait.touch_on!r} (hysteresis)")
@@ -319,7 +342,12 @@ def describe_fields() -> list[dict[str, Any]]:
     for section, cls in _section_classes().items():
         for f in dataclasses.fields(cls):
             m = f.metadata
-            rng = ", ".join(map(str, m["choices"])) if m.get("choices") else _interval(m)
+            if m.get("choices"):
+                rng = ", ".join(map(str, m["choices"]))
+            elif isinstance(f.default, str):
+                rng = "text"
+            else:
+                rng = _interval(m)
             rows.append({"name": f"{section}.{f.name}",
                          "default": getattr(getattr(defaults, section), f.name),
                          "unit": m["unit"], "source": m["source"], "range": rng})
@@ -327,5 +355,5 @@ def describe_fields() -> list[dict[str, Any]]:
 
 
 __all__ = ["ConfigError", "RobotParams", "GaitParams", "SolverOptions", "Scenario",
-           "RunConfig", "validate", "apply_overrides", "replace", "from_dict", "load",
+           "SpeedGains", "RunConfig", "validate", "apply_overrides", "replace", "from_dict", "load",
            "describe_fields", "field_of"]

@@ -113,6 +113,13 @@ class OpenLoopController:
                                t_switch=np.repeat(time[:, None], 2, axis=1),
                                touchdown_angle=self.touchdown_angle0.copy())
 
+    def place_feet(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
+                   lifted: np.ndarray, state: ControllerState) -> None:
+        """Choose touchdown angles for the legs that just lifted off ((nsim, 2) bool).
+
+        Open loop keeps them fixed; speed controllers override this.
+        """
+
     def leg_angle(self, qpos: np.ndarray) -> np.ndarray:
         """(nsim, 2) rad, leg angles phi from (nsim, nq) qpos."""
         return self._leg_angle(qpos[:, self._columns])
@@ -158,6 +165,7 @@ class OpenLoopController:
         np.putmask(mode, airborne, SWING)
         np.putmask(mode, touchdown, STANCE)
         np.putmask(state.t_switch, touchdown | airborne | pushed, time[:, None])
+        self.place_feet(time, qpos, qvel, airborne, state)
         stance, swing = mode == STANCE, mode == SWING
 
         hip_target = state.touchdown_angle - self._pitch_weight * q[:, :1] - self.touchdown_offset
@@ -169,6 +177,55 @@ class OpenLoopController:
         ctrl[:, self._knee_servo] = ~stance
         ctrl[:, self._hip_servo] = swing
         return ctrl
+
+
+class PaperPDController(OpenLoopController):
+    """The paper's speed control: eq. 9 sets each leg's next touchdown angle at lift-off.
+
+    sin(phi_td,n+1) = sin(phi_td,n) - (KP / l) (x_d - x_a) - (KD / l) (xdot_d - xdot_a)
+
+    with x_d the integral of the commanded speed, x_a and xdot_a the trunk's position
+    and speed along the ground, and l the leg's hip-to-toe length in the touchdown
+    posture. The paper writes the corrections with a plus sign and says that a robot
+    slower than desired gets a smaller touchdown angle; our angles are positive ahead
+    of the hip (braking), so the signs here do what the paper's words say. The sine is
+    clipped to the asin domain and the angle to +-speed.max_touchdown_angle.
+    """
+
+    def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
+        super().__init__(configs, layout, kp)
+        from .speed import parse, stack
+
+        col = lambda f: np.array([[f(c)] for c in configs], dtype=float)  # noqa: E731
+        self.gain_p, self.gain_d = col(lambda c: c.speed.kp), col(lambda c: c.speed.kd)
+        self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
+        free = col(lambda c: c.robot.spring_free_length)
+        self.leg_length = np.sqrt(self.thigh ** 2 + free ** 2
+                                  + 2 * self.thigh * free * np.cos(self.touchdown_knee))
+        self.command_times, self.command_speeds = stack(
+            [parse(c.scenario.speed_command, name="scenario.speed_command") for c in configs])
+        self._rootx, self._rootx_dof = layout.rootx, layout.rootx_dof
+        self._x0 = None
+
+    def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
+        self._x0 = None
+        return super().reset(time, detector)
+
+    def place_feet(self, time, qpos, qvel, lifted, state) -> None:
+        from .speed import batch_command, batch_integral
+
+        if self._x0 is None:
+            self._x0 = qpos[:, self._rootx].copy()
+        if not lifted.any():
+            return
+        x_err = (self._x0 + batch_integral(self.command_times, self.command_speeds, time)
+                 - qpos[:, self._rootx])[:, None]
+        v_err = (batch_command(self.command_times, self.command_speeds, time)
+                 - qvel[:, self._rootx_dof])[:, None]
+        sine = (np.sin(state.touchdown_angle)
+                - (self.gain_p * x_err + self.gain_d * v_err) / self.leg_length)
+        new = np.clip(np.arcsin(np.clip(sine, -1.0, 1.0)), -self.max_angle, self.max_angle)
+        np.copyto(state.touchdown_angle, new, where=lifted)
 
 
 class PassiveController:
@@ -185,7 +242,8 @@ class PassiveController:
         return self._ctrl
 
 
-CONTROLLERS = {"open-loop": OpenLoopController, "passive": PassiveController}
+CONTROLLERS = {"open-loop": OpenLoopController, "paper-pd": PaperPDController,
+               "passive": PassiveController}
 
 
 def make_controller(configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):

@@ -36,7 +36,8 @@ LOG_KEYS = {
     "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
     "leg_mode": "(n, 2) int8, controller's leg mode: 0 swing, 1 stance (torques on), 2 unload",
     "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
-    "ctrl": "(n, nu) N m, actuator commands held until the next sample",
+    "ctrl": "(n, nu) actuator commands held until the next sample (N m; servo switches 0-1)",
+    "speed_command": "(n,) m/s, commanded forward speed (NaN without a command)",
     "actuator_names": "(nu,) str, names of the ctrl columns",
     "qpos": "(n, nq) generalised positions (MuJoCo order)",
     "qvel": "(n, nv) generalised velocities",
@@ -128,6 +129,10 @@ def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
             "flight_s": float(dt[sl][ph == FLIGHT].sum()),
             "max_abs_pitch_rad": float(np.abs(log["pitch"][sl]).max()),
         })
+        if "speed_command" in log:
+            cmd = float(np.mean(log["speed_command"][sl]))
+            rows[-1]["commanded_speed_mps"] = cmd
+            rows[-1]["speed_error_mps"] = rows[-1]["mean_speed_mps"] - cmd
     return rows
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from .config import RunConfig
 from .metrics import derive_log, strides, summarize
 from .simulation import simulate_one
+from .speed import parse
 
 
 @dataclass
@@ -31,6 +32,9 @@ def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -
     """Simulate one configuration and reduce it to log, strides and summary."""
     model, raw, outcome = simulate_one(config, progress=progress)
     log = derive_log(model, raw, touch_on=config.gait.touch_on, touch_off=config.gait.touch_off)
+    schedule = parse(config.scenario.speed_command, name="scenario.speed_command")
+    log["speed_command"] = (schedule.at(log["time"]) if schedule is not None
+                            else np.full(log["time"].shape, np.nan))
     rows = strides(log)
     summary = summarize(config, log, rows, status=outcome.status[0], reason=outcome.reason[0],
                         t_end=outcome.t_end[0], sim_steps=outcome.sim_steps[0],
@@ -41,7 +45,8 @@ def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -
 STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
                   "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
                   "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
-                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad")
+                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
+                  "commanded_speed_mps", "speed_error_mps")
 
 
 def write_outputs(result: RunResult, out: str | Path) -> Path:
