@@ -126,8 +126,9 @@ class SpeedGains:
 
     kp: float = _f(0.0, "m/m", "ours: position-error gain KP of eq. 9 (0 as in the feasibility "
                    "study: a position term makes eq. 9 an integrator of distance)", 0.0, 1.0)
-    kd: float = _f(0.01, "m/(m/s)", "ours: speed-error gain KD of eq. 9 (0.004-0.015 held "
-                   "2.5 m/s in the feasibility study)", 0.0, 1.0)
+    kd: float = _f(0.004, "m/(m/s)", "ours: speed-error gain KD of eq. 9 (0.004 runs the "
+                   "paper's schedule for 12 s on the default gait; 0.01 falls at 4.8 s)",
+                   0.0, 1.0)
     max_touchdown_angle: float = _f(0.6, "rad", "ours: eq. 9's touchdown angle is clipped to "
                                     "+-this (legs stay physical)", 0.05, 1.2)
 
