@@ -84,3 +84,24 @@ def test_a_diverging_run_is_recorded_not_crashed(capsys):
     assert main(argv) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["status"] == "diverged", s["reason"]
+
+
+def test_fields_lists_every_config_field_as_json(capsys):
+    assert main(["fields", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    names = {r["name"] for r in rows}
+    assert {"robot.spring_k", "robot.spring_damping", "robot.body_mass", "robot.friction",
+            "scenario.speed_command", "speed.kd"} <= names
+
+
+def test_search_gait_writes_a_config_that_run_accepts(tmp_path, capsys):
+    best = tmp_path / "best.json"
+    assert main(["search-gait", "--samples", "2", "--rounds", "1", "--duration", "0.5",
+                 "--workers", "1", "--json", "--write", str(best)]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["evaluated"] == 2 and "best_values" in report
+    assert main(["run", "--config", str(best), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    for dotted, value in report["best_values"].items():
+        section, name = dotted.split(".")
+        assert s["config"][section][name] == value
