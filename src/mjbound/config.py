@@ -98,6 +98,9 @@ class GaitParams:
     touchdown_frame: str = _f("ground", "-", "ours: touchdown angles measured from the ground "
                               "normal (absolute) or from the trunk normal",
                               choices=("ground", "trunk"))
+    unload_knee: str = _f("fold", "-", "ours: the knee after the push: fold to swing_knee, "
+                          "hold the touchdown flexion, or extend as in stance",
+                          choices=("fold", "hold", "extend"))
     servo_frequency: float = _f(
         29.84344026245896, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)

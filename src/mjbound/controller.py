@@ -104,6 +104,8 @@ class OpenLoopController:
         self._rest_extension = free_lower - self.lower0
         self._spring_dof = layout.spring_dof
         self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame == "ground"))
+        self._unload_extends = col(lambda c: c.gait.unload_knee == "extend").astype(bool)
+        self._unload_holds = col(lambda c: c.gait.unload_knee == "hold").astype(bool)
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
         self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
@@ -173,8 +175,13 @@ class OpenLoopController:
         ctrl = self._ctrl
         # Stance: the hip sweeps the leg back (negative), the knee extends (negative).
         ctrl[:, self._hip_act] = np.where(stance, self._hip_stance, swing * self.kp_hip * hip_target)
-        ctrl[:, self._knee_act] = np.where(stance, self._knee_stance, self.kp_knee * knee_target)
-        ctrl[:, self._knee_servo] = ~stance
+        # Unload: the knee folds (servo to swing_knee), holds the touchdown flexion, or
+        # keeps extending like in stance (gait.unload_knee).
+        pushing = stance | (self._unload_extends & (mode == UNLOAD))
+        knee_target = np.where(self._unload_holds & (mode == UNLOAD), self.touchdown_knee,
+                               knee_target)
+        ctrl[:, self._knee_act] = np.where(pushing, self._knee_stance, self.kp_knee * knee_target)
+        ctrl[:, self._knee_servo] = ~pushing
         ctrl[:, self._hip_servo] = swing
         return ctrl
 
