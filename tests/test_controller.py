@@ -51,14 +51,18 @@ def test_batch_rows_equal_single_runs(model):
     assert not np.array_equal(out[0], out[1])  # the configs really differ
 
 
-def test_stance_applies_the_papers_torques_with_propulsive_signs(model):
+def _one_leg_setup(model, contact):
+    """A default controller, detector and state for one simulation at home."""
     c = cfg.RunConfig()
     ctl = _controller(model, [c])
-    layout = ctl.layout
-    det = _detector(np.array([[True, True]]))
+    det = _detector(np.array([contact]))
     state = ctl.reset(np.zeros(1), det)
+    return c, ctl, ctl.layout, det, state, model.keyframe("home").qpos[None].copy()
+
+
+def test_stance_applies_the_papers_torques_with_propulsive_signs(model):
+    c, ctl, layout, det, state, qpos = _one_leg_setup(model, [True, True])
     assert (state.mode == STANCE).all()
-    qpos = model.keyframe("home").qpos[None].copy()
     u = ctl(np.array([0.01]), qpos, np.zeros((1, model.nv)), det, state)
     g = c.gait
     np.testing.assert_allclose(u[0, layout.hip_act], [-g.back_hip_torque, -g.front_hip_torque])
@@ -67,12 +71,7 @@ def test_stance_applies_the_papers_torques_with_propulsive_signs(model):
 
 
 def test_liftoff_angle_ends_the_push_and_airborne_leg_swings(model):
-    c = cfg.RunConfig()
-    ctl = _controller(model, [c])
-    layout = ctl.layout
-    det = _detector(np.array([[True, False]]))
-    state = ctl.reset(np.zeros(1), det)
-    qpos = model.keyframe("home").qpos[None].copy()
+    c, ctl, layout, det, state, qpos = _one_leg_setup(model, [True, False])
     qpos[0, layout.hip[0]] = -c.gait.back_liftoff_angle - 0.01  # swept past the lift-off angle
     ctl(np.array([0.1]), qpos, np.zeros((1, model.nv)), det, state)
     assert state.mode[0, 0] == UNLOAD
