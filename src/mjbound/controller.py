@@ -41,6 +41,7 @@ import numpy as np
 from .config import RunConfig
 from .model import Layout
 from .phase import PhaseDetector
+from .speed import batch_command, batch_integral, parse, stack
 
 #: Leg modes of the controller.
 SWING, STANCE, UNLOAD = 0, 1, 2
@@ -201,8 +202,6 @@ class PaperPDController(OpenLoopController):
 
     def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
         super().__init__(configs, layout, kp)
-        from .speed import parse, stack
-
         col = lambda f: np.array([[f(c)] for c in configs], dtype=float)  # noqa: E731
         self.gain_p, self.gain_d = col(lambda c: c.speed.kp), col(lambda c: c.speed.kd)
         self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
@@ -219,8 +218,6 @@ class PaperPDController(OpenLoopController):
         return super().reset(time, detector)
 
     def place_feet(self, time, qpos, qvel, lifted, state) -> None:
-        from .speed import batch_command, batch_integral
-
         if self._x0 is None:
             self._x0 = qpos[:, self._rootx].copy()
         if not lifted.any():
@@ -235,18 +232,11 @@ class PaperPDController(OpenLoopController):
         np.copyto(state.touchdown_angle, new, where=lifted)
 
 
-class PassiveController:
+class PassiveController(OpenLoopController):
     """Zero torque on every motor: for validation (energy, drops), not a gait."""
 
-    def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
-        self._open_loop = OpenLoopController(configs, layout, kp)
-        self._ctrl = np.zeros_like(self._open_loop._ctrl)
-
-    def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
-        return self._open_loop.reset(time, detector)
-
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
-        return self._ctrl
+        return np.zeros_like(self._ctrl)
 
 
 CONTROLLERS = {"open-loop": OpenLoopController, "paper-pd": PaperPDController,

@@ -26,17 +26,18 @@ class Schedule:
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """Commanded speed at times t (any shape)."""
-        idx = np.searchsorted(np.asarray(self.times), t, side="right") - 1
-        return np.asarray(self.speeds)[np.clip(idx, 0, None)]
+        return self._each(batch_command, t)
 
     def integral(self, t: np.ndarray) -> np.ndarray:
         """Desired distance x_d(t) - x_d(0): the integral of the command from 0 to t."""
-        times, speeds = np.asarray(self.times), np.asarray(self.speeds)
+        return self._each(batch_integral, t)
+
+    def _each(self, batched, t) -> np.ndarray:
+        """Apply a batch_* function with this schedule as every row, one row per time."""
         t = np.asarray(t, dtype=float)
-        ends = np.r_[times[1:], np.inf]
-        spans = np.clip(t[..., None] - times, 0.0, None)
-        spans = np.minimum(spans, ends - times)
-        return (spans * speeds).sum(axis=-1)
+        flat = t.reshape(-1)
+        times, speeds = (np.repeat(a, flat.size, axis=0) for a in stack([self]))
+        return batched(times, speeds, flat).reshape(t.shape)
 
 
 def parse(text: str, *, name: str = "--speed") -> Schedule | None:
