@@ -22,7 +22,7 @@
   <visual>
     <global offwidth="1280" offheight="720" azimuth="90" elevation="-10"/>
     <quality shadowsize="2048"/>
-    <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45"/>
   </visual>
 
   <default>
@@ -45,7 +45,7 @@
                range="-0.2 0.05" solreflimit="0.004 1"/>
       </default>
       <default class="visual">
-        <geom type="capsule" rgba="0.75 0.75 0.8 1" density="0"/>
+        <geom type="capsule" density="0"/>
       </default>
       <default class="collision">
         <geom contype="2" conaffinity="1" group="3" density="0"/>
@@ -100,11 +100,13 @@
           <inertial pos="0 0 -0.1625" mass="1.7" diaginertia="0.04 0.04 0.004"/>
           <geom name="back_thigh_visual" class="visual" fromto="0 0 0 0 0 -0.325" size="0.025"
                 material="back_leg"/>
+          <geom name="back_knee_visual" class="visual" type="sphere" pos="0 0 -0.325" size="0.035"
+                material="back_leg"/>
           <body name="back_shank" pos="0 0 -0.325">
             <joint name="back_knee" class="knee"/>
             <joint name="back_spring" class="spring"/>
             <inertial pos="0 0 -0.325" mass="1.64" diaginertia="0.038 0.038 0.004"/>
-            <geom name="back_shank_visual" class="visual" fromto="0 0 -0.06 0 0 -0.325" size="0.017"
+            <geom name="back_shank_visual" class="visual" fromto="0 0 0 0 0 -0.325" size="0.017"
                   material="back_leg"/>
             <geom name="back_toe" class="foot" pos="0 0 -0.325"/>
             <site name="back_toe" pos="0 0 -0.325" size="0.02"/>
@@ -116,11 +118,13 @@
           <inertial pos="0 0 -0.1625" mass="1.7" diaginertia="0.04 0.04 0.004"/>
           <geom name="front_thigh_visual" class="visual" fromto="0 0 0 0 0 -0.325" size="0.025"
                 material="front_leg"/>
+          <geom name="front_knee_visual" class="visual" type="sphere" pos="0 0 -0.325" size="0.035"
+                material="front_leg"/>
           <body name="front_shank" pos="0 0 -0.325">
             <joint name="front_knee" class="knee"/>
             <joint name="front_spring" class="spring"/>
             <inertial pos="0 0 -0.325" mass="1.64" diaginertia="0.038 0.038 0.004"/>
-            <geom name="front_shank_visual" class="visual" fromto="0 0 -0.06 0 0 -0.325" size="0.017"
+            <geom name="front_shank_visual" class="visual" fromto="0 0 0 0 0 -0.325" size="0.017"
                   material="front_leg"/>
             <geom name="front_toe" class="foot" pos="0 0 -0.325"/>
             <site name="front_toe" pos="0 0 -0.325" size="0.02"/>

@@ -55,7 +55,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     p.add_argument("--incline", type=float, metavar="RAD",
                    help="ground slope in rad, uphill positive")
-    p.add_argument("--controller", choices=("open-loop", "paper-pd", "passive"),
+    p.add_argument("--controller", choices=("open-loop", "paper-pd", "tracking", "passive"),
                    help="controller (default: the scenario's)")
     p.add_argument("--speed", metavar="CMD",
                    help="speed command: 2.0 (m/s) or a schedule 2.5@0,1.6@6.2 (SPEED@TIME)")

@@ -137,6 +137,40 @@ class SpeedGains:
 
 
 @dataclass(frozen=True)
+class TrackingGains:
+    """The tracking speed controller (tracking.py): feedforward maps from the command
+    and feedback on the filtered speed error; the paper has no such controller."""
+
+    nominal_speed: float = _f(1.33, "m/s", "ours: speed of the open-loop gait, where every "
+                              "feedforward term is zero", 0.0, 5.0)
+    speed_filter: float = _f(0.25, "s", "ours: time constant of the low-pass filter on the "
+                             "trunk's forward speed (about one stride)", 0.01, 5.0)
+    angle_per_speed: float = _f(0.0, "rad/(m/s)", "ours: feedforward, touchdown angle change "
+                                "per m/s of command above nominal_speed (the neutral point "
+                                "moves ahead with speed)", -1.0, 1.0)
+    angle_kv: float = _f(0.05, "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
+                         "of speed above the command (Raibert's k_v / l)", -1.0, 1.0)
+    angle_ki: float = _f(0.0, "rad/m", "ours: integral feedback, touchdown angle removed per "
+                         "m of accumulated speed deficit", -1.0, 1.0)
+    torque_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance-torque "
+                                 "change per m/s of command above nominal_speed", -2.0, 2.0)
+    torque_kv: float = _f(0.0, "1/(m/s)", "ours: feedback, relative stance-torque change "
+                          "per m/s of speed below the command", -2.0, 2.0)
+    torque_ki: float = _f(0.0, "1/m", "ours: integral feedback, relative stance-torque "
+                          "change per m of accumulated speed deficit", -2.0, 2.0)
+    knee_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance knee-torque "
+                               "change per m/s of command above nominal_speed", -2.0, 2.0)
+    pitch_rate_gain: float = _f(0.0, "N m s/rad", "ours: stance hip torque per rad/s of "
+                                "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
+    integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed deficit "
+                               "(anti-windup)", 0.0, 10.0)
+    torque_scale_limits: float = _f(2.5, "-", "ours: stance torques stay within [1/this, "
+                                    "this] times the paper's", 1.0, 10.0)
+    slope_compensation: float = _f(1.0, "-", "ours: share of the gravity component along "
+                                   "the slope that the stance hips add as torque", 0.0, 3.0)
+
+
+@dataclass(frozen=True)
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
@@ -160,7 +194,7 @@ class Scenario:
     incline: float = _f(0.0, "rad", "paper: 0 or 0.1 rad; uphill positive", -0.4, 0.4)
     controller: str = _f("open-loop", "-", "controller kind (paper-pd: eq. 9 sets each "
                          "touchdown angle; passive: zero torques, for validation)",
-                         choices=("open-loop", "paper-pd", "passive"))
+                         choices=("open-loop", "paper-pd", "tracking", "passive"))
     speed_command: str = _f("", "m/s", "forward-speed command: '' none, '2.0' constant, "
                             "'2.5@0,1.6@6.2' piecewise (SPEED@TIME, paper's schedule)")
     initial_speed: float = _f(1.5, "m/s", "ours: forward speed at t = 0 (Table 1 gives only "
@@ -183,6 +217,7 @@ class RunConfig:
     robot: RobotParams = field(default_factory=RobotParams)
     gait: GaitParams = field(default_factory=GaitParams)
     speed: SpeedGains = field(default_factory=SpeedGains)
+    tracking: TrackingGains = field(default_factory=TrackingGains)
     solver: SolverOptions = field(default_factory=SolverOptions)
     scenario: Scenario = field(default_factory=Scenario)
 
@@ -359,5 +394,5 @@ def describe_fields() -> list[dict[str, Any]]:
 
 
 __all__ = ["ConfigError", "RobotParams", "GaitParams", "SolverOptions", "Scenario",
-           "SpeedGains", "RunConfig", "validate", "apply_overrides", "replace", "from_dict", "load",
+           "SpeedGains", "TrackingGains", "RunConfig", "validate", "apply_overrides", "replace", "from_dict", "load",
            "describe_fields", "field_of"]

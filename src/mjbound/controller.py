@@ -239,8 +239,14 @@ class PassiveController(OpenLoopController):
         return np.zeros_like(self._ctrl)
 
 
-CONTROLLERS = {"open-loop": OpenLoopController, "paper-pd": PaperPDController,
-               "passive": PassiveController}
+def _tracking():
+    from .tracking import TrackingController  # tracking.py builds on this module
+
+    return TrackingController
+
+
+CONTROLLERS = {"open-loop": lambda: OpenLoopController, "paper-pd": lambda: PaperPDController,
+               "tracking": _tracking, "passive": lambda: PassiveController}
 
 
 def make_controller(configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
@@ -248,4 +254,4 @@ def make_controller(configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray
     kinds = {c.scenario.controller for c in configs}
     if len(kinds) != 1:
         raise ValueError(f"one batch runs one controller kind, got {sorted(kinds)}")
-    return CONTROLLERS[kinds.pop()](configs, layout, kp)
+    return CONTROLLERS[kinds.pop()]()(configs, layout, kp)

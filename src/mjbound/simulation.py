@@ -157,75 +157,114 @@ class _Guard:
         return f"trunk height {height:.3f} m below scenario.min_height {self.min_height[i]:g}"
 
 
+class Loop:
+    """The control loop, one tick at a time: what `run_loop` runs to the end and the
+    live viewer runs at wall-clock pace.
+
+    Each `tick()` checks the guard, updates the phase detector and the controller,
+    writes ctrl, records a sample and advances `substeps` physics steps.
+    """
+
+    def __init__(self, configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
+                 record: bool = True):
+        first = configs[0]
+        clocks = {(c.solver, c.scenario.duration) for c in configs}
+        if len(clocks) != 1:
+            raise ValueError("one batch runs one clock: every config must share solver "
+                             f"options and scenario.duration, got {len(clocks)} different")
+        self.configs, self.backend, self.model = list(configs), backend, model
+        self.layout = layout = Layout.of(model)
+        self.substeps = first.substeps
+        self.nticks = int(round(first.scenario.duration / first.solver.control_period))
+        self.nsim = nsim = len(configs)
+        g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
+        self._gait = g
+        kp = np.repeat(servo_gains(model)[0][None], nsim, axis=0)
+        self.controller = make_controller(configs, layout, kp)
+        self.guard = _Guard(layout, configs)
+        lo, hi = layout.touch.min(), layout.touch.max()
+        contiguous = hi - lo == 1 and layout.touch[0] == lo
+        self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
+        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu)
+                    if record else None)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to each config's initial state, controller and detector fresh."""
+        backend, layout, g = self.backend, self.layout, self._gait
+        qpos0, qvel0 = zip(*(initial_state(self.model, c) for c in self.configs))
+        backend.reset(np.array(qpos0), np.array(qvel0))
+        touch = backend.sensordata[:, layout.touch]
+        self.detector = PhaseDetector.create(
+            g("touch_on"), g("touch_off"), g("min_stance"), g("min_flight"),
+            g("touchdown_debounce"), g("liftoff_debounce"),
+            initial_contact=touch > g("touch_on")[:, None])
+        self.state = self.controller.reset(backend.time, self.detector)
+        self.status = np.zeros(self.nsim, dtype=np.int64)
+        self.reasons = [""] * self.nsim
+        self.t_end = np.full(self.nsim, np.nan)
+        self.steps = np.zeros(self.nsim, dtype=np.int64)
+        self.active = np.ones(self.nsim, bool)
+        self.k = 0
+
+    def tick(self, *, step: bool = True) -> bool:
+        """One control tick; False once no simulation is active (fallen, diverged).
+
+        With step=False the commands are written and recorded but the engine is not
+        advanced (the last sample of a run).
+        """
+        backend, active = self.backend, self.active
+        t = backend.time
+        qpos, qvel = backend.qpos, backend.qvel
+        warned = backend.diverged_by_warning()
+        code = self.guard.codes(qpos, qvel, warned) * active
+        if code.any():
+            for i in np.flatnonzero(active & (code != 0)):
+                self.status[i], self.t_end[i] = code[i], t[i]
+                self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
+                log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], self.reasons[i])
+            active = self.active = self.status == 0
+            if not active.any():
+                return False
+        touch = backend.sensordata[:, self._touch_cols]
+        self.detector.update(t, touch)
+        ctrl = self.controller(t, qpos, qvel, self.detector, self.state)
+        backend.set_ctrl(ctrl, active)
+        if self.rec is not None and self.k <= self.nticks:
+            self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
+                            self.state)
+        if step:
+            backend.step(self.substeps, active)
+            self.steps += self.substeps * active
+        self.k += 1
+        return True
+
+    def outcome(self, wall_time_s: float) -> Outcome:
+        rec, nsim = self.rec, self.nsim
+        t_end = self.t_end
+        if rec is not None:
+            t_end = np.where(np.isnan(t_end), rec.time[rec.n - 1, np.arange(nsim)], t_end)
+        names = (OK, FELL, DIVERGED)
+        return Outcome([names[s] for s in self.status], list(self.reasons), t_end,
+                       self.steps.copy(), wall_time_s)
+
+
 def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
              progress: Callable[[float], None] | None = None) -> tuple[Recorder, Outcome]:
     """Run every simulation of the backend to its scenario's duration or its end.
 
     All configs must share the solver options and duration (one clock for the batch).
     """
-    first = configs[0]
-    clocks = {(c.solver, c.scenario.duration) for c in configs}
-    if len(clocks) != 1:
-        raise ValueError("one batch runs one clock: every config must share solver options "
-                         f"and scenario.duration, got {len(clocks)} different")
-    layout = Layout.of(model)
-    substeps, dt = first.substeps, first.solver.control_period
-    nticks = int(round(first.scenario.duration / dt))
-    nsim = len(configs)
-
-    qpos0, qvel0 = zip(*(initial_state(model, c) for c in configs))
-    backend.reset(np.array(qpos0), np.array(qvel0))
-    time0 = backend.time
-    touch = backend.sensordata[:, layout.touch]
-    g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
-    detector = PhaseDetector.create(g("touch_on"), g("touch_off"), g("min_stance"),
-                                    g("min_flight"), g("touchdown_debounce"),
-                                    g("liftoff_debounce"),
-                                    initial_contact=touch > g("touch_on")[:, None])
-    kp = np.repeat(servo_gains(model)[0][None], nsim, axis=0)
-    controller = make_controller(configs, layout, kp)
-    state = controller.reset(time0, detector)
-    rec = Recorder(nsim, nticks + 1, model.nq, model.nv, model.nu)
-
-    status = np.zeros(nsim, dtype=np.int64)
-    reasons = [""] * nsim
-    t_end = np.full(nsim, np.nan)
-    steps = np.zeros(nsim, dtype=np.int64)
-    guard = _Guard(layout, configs)
-    lo, hi = layout.touch.min(), layout.touch.max()
-    contiguous = hi - lo == 1 and layout.touch[0] == lo
-    touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view, not a copy
-    active = np.ones(nsim, bool)
+    loop = Loop(configs, backend, model)
+    nticks = loop.nticks
     wall0 = _time.perf_counter()
     every = max(1, nticks // 100)
     for k in range(nticks + 1):
-        t = backend.time
-        qpos, qvel = backend.qpos, backend.qvel
-        warned = backend.diverged_by_warning()
-        code = guard.codes(qpos, qvel, warned) * active
-        if code.any():
-            for i in np.flatnonzero(active & (code != 0)):
-                status[i], reasons[i], t_end[i] = code[i], guard.reason(i, qpos, qvel, warned), t[i]
-                log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], reasons[i])
-            active = status == 0
-            if not active.any():
-                break
-        touch = backend.sensordata[:, touch_cols]
-        detector.update(t, touch)
-        ctrl = controller(t, qpos, qvel, detector, state)
-        backend.set_ctrl(ctrl, active)
-        rec.record(k, active, t, qpos, qvel, ctrl, touch, detector.contact, state)
-        if k == nticks:
+        if not loop.tick(step=k < nticks):
             break
-        backend.step(substeps, active)
-        steps += substeps * active
         if progress is not None and k % every == 0:
             progress(k / nticks)
-    t_end = np.where(np.isnan(t_end), rec.time[rec.n - 1, np.arange(nsim)], t_end)
-    names = (OK, FELL, DIVERGED)
-    outcome = Outcome([names[s] for s in status], reasons, t_end, steps,
-                      _time.perf_counter() - wall0)
-    return rec, outcome
+    return loop.rec, loop.outcome(_time.perf_counter() - wall0)
 
 
 def simulate_one(config: RunConfig, *, progress: Callable[[float], None] | None = None):

@@ -1,0 +1,105 @@
+"""Tune the tracking controller's gains (tracking.*) by CMA-ES on speed-tracking runs.
+
+Each candidate runs the commands of issue 3 (the paper's schedule, 1.0 and 2.0 m/s
+held, a step 1.6 -> 2.5 m/s); its cost is the sum over runs of the RMS relative
+per-stride speed error after the first `SETTLE_S` seconds following each command
+step, plus a penalty for a run that falls (larger the earlier it falls).
+
+    python scripts/tune_tracking.py --evals 300 --seed 3 --out docs/tracking/tune.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import sys
+import time
+
+import numpy as np
+
+from mjbound import config as cfg
+from mjbound.run import run
+
+SPACE = {
+    "tracking.angle_per_speed": (-0.3, 0.3),
+    "tracking.angle_kv": (-0.3, 0.3),
+    "tracking.angle_ki": (-0.3, 0.3),
+    "tracking.torque_per_speed": (-1.0, 1.5),
+    "tracking.torque_kv": (-1.0, 1.5),
+    "tracking.torque_ki": (-1.0, 2.0),
+    "tracking.knee_per_speed": (-1.0, 1.5),
+    "tracking.pitch_rate_gain": (-20.0, 20.0),
+    "tracking.speed_filter": (0.1, 0.6),
+}
+#: (speed command, duration s)
+RUNS = (("2.5@0,1.6@6.2", 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.5@5", 10.0))
+SETTLE_S = 1.5
+
+
+def cost_of(result, command: str) -> float:
+    s = result.summary
+    duration = s["config"]["scenario"]["duration"]
+    if s["status"] != "ok":
+        return 10.0 + 10.0 * (1 - s["t_end_s"] / duration)
+    steps = [float(item.partition("@")[2] or 0) for item in command.split(",")]
+    errs = [r["speed_error_mps"] / r["commanded_speed_mps"] for r in result.strides
+            if all(not (t <= r["t_start"] < t + SETTLE_S) for t in steps)]
+    return float(np.sqrt(np.mean(np.square(errs)))) if errs else 10.0
+
+
+def evaluate(args):
+    base, values = args
+    costs = []
+    for command, duration in RUNS:
+        c = cfg.replace(base, {**values, "scenario.controller": "tracking",
+                               "scenario.speed_command": command,
+                               "scenario.duration": duration})
+        costs.append(cost_of(run(c), command))
+    return values, float(sum(costs)), costs
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--evals", type=int, default=300)
+    p.add_argument("--seed", type=int, default=3)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--sigma", type=float, default=0.25)
+    p.add_argument("--out", default="tune_tracking.json")
+    args = p.parse_args(argv)
+    import cma
+
+    base = cfg.RunConfig()
+    names = list(SPACE)
+    lo = np.array([SPACE[n][0] for n in names])
+    hi = np.array([SPACE[n][1] for n in names])
+    x0 = np.array([(getattr(base.tracking, n.split(".")[1]) - l) / (h - l)
+                   for n, l, h in zip(names, lo, hi)])
+    es = cma.CMAEvolutionStrategy(x0, args.sigma, {"bounds": [0, 1], "seed": args.seed,
+                                                   "verbose": -9})
+    best = (np.inf, None, None)
+    history = []
+    t0 = time.time()
+    with mp.get_context("spawn").Pool(args.workers) as pool:
+        while es.countevals < args.evals:
+            xs = es.ask()
+            cands = [{n: float(l + x_i * (h - l)) for n, l, h, x_i in zip(names, lo, hi, x)}
+                     for x in xs]
+            results = pool.map(evaluate, [(base, c) for c in cands])
+            es.tell(xs, [r[1] for r in results])
+            for values, total, costs in results:
+                history.append({"values": values, "cost": total, "costs": costs})
+                if total < best[0]:
+                    best = (total, values, costs)
+            print(f"{es.countevals:4d} evals {time.time() - t0:6.0f} s  best {best[0]:.3f} "
+                  f"{[round(c, 3) for c in best[2]]}", file=sys.stderr, flush=True)
+            with open(args.out, "w") as fh:
+                json.dump({"space": SPACE, "runs": RUNS, "settle_s": SETTLE_S,
+                           "seed": args.seed, "evals": es.countevals, "best_cost": best[0],
+                           "best_costs": best[2], "best_values": best[1],
+                           "history": history}, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
