@@ -25,10 +25,10 @@ SPACE = {
     "tracking.angle_per_speed": (-0.3, 0.3),
     "tracking.angle_kv": (-0.3, 0.3),
     "tracking.angle_ki": (-0.3, 0.3),
-    "tracking.torque_per_speed": (-1.0, 1.5),
-    "tracking.torque_kv": (-1.0, 1.5),
-    "tracking.torque_ki": (-1.0, 2.0),
-    "tracking.knee_per_speed": (-1.0, 1.5),
+    "tracking.torque_per_speed": (-1.0, 3.0),
+    "tracking.torque_kv": (-1.0, 8.0),
+    "tracking.torque_ki": (-2.0, 8.0),
+    "tracking.knee_per_speed": (-1.0, 3.0),
     "tracking.pitch_rate_gain": (-20.0, 20.0),
     "tracking.speed_filter": (0.1, 0.6),
 }
@@ -66,10 +66,14 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--sigma", type=float, default=0.25)
     p.add_argument("--out", default="tune_tracking.json")
+    p.add_argument("--start", metavar="JSON", help="start from this file's best_values")
     args = p.parse_args(argv)
     import cma
 
     base = cfg.RunConfig()
+    if args.start:
+        with open(args.start) as fh:
+            base = cfg.replace(base, json.load(fh)["best_values"])
     names = list(SPACE)
     lo = np.array([SPACE[n][0] for n in names])
     hi = np.array([SPACE[n][1] for n in names])

@@ -1,7 +1,8 @@
 """The `mjbound` command: thin parsing around one library call per subcommand.
 
 Exit status: 0 when the work ran (whatever a simulation's status), 2 for bad input
-(one line on stderr, no traceback, no output folder written).
+(one line on stderr, no traceback, no output folder written), 3 when this machine
+cannot do it (no headless OpenGL for rendering, no display for the viewer).
 """
 
 from __future__ import annotations
@@ -16,10 +17,14 @@ from . import config as cfg
 from .progress import Progress
 
 EXIT_BAD_INPUT = 2
+EXIT_ENVIRONMENT = 3
+PAPER_SCHEDULE = "2.5@0,1.6@6.2"  # m/s: 2.5 until 6.2 s, then 1.6 (the paper's Fig. 6)
 
 #: Scenario presets: the config fields each sets before --incline, --duration, --set.
 SCENARIOS = {
     "open-loop": {"scenario.name": "open-loop", "scenario.controller": "open-loop"},
+    "speed-control": {"scenario.name": "speed-control", "scenario.controller": "tracking",
+                      "scenario.speed_command": PAPER_SCHEDULE, "scenario.duration": 12.0},
 }
 
 
@@ -55,7 +60,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     p.add_argument("--incline", type=float, metavar="RAD",
                    help="ground slope in rad, uphill positive")
-    p.add_argument("--controller", choices=("open-loop", "paper-pd", "tracking", "passive"),
+    p.add_argument("--controller", choices=("tracking", "paper-pd", "open-loop", "passive"),
                    help="controller (default: the scenario's)")
     p.add_argument("--speed", metavar="CMD",
                    help="speed command: 2.0 (m/s) or a schedule 2.5@0,1.6@6.2 (SPEED@TIME)")
@@ -63,14 +68,96 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                    help="override any config field, e.g. robot.spring_k=4000 (repeatable)")
 
 
+def _add_render_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--slowdown", type=float, default=1.0, metavar="X",
+                   help="video plays X times slower than real time (default 1: real time)")
+    p.add_argument("--fps", type=float, default=30.0, help="video frames per second")
+    p.add_argument("--size", default="640x480", metavar="WxH", help="video size in pixels")
+    p.add_argument("--quality", choices=("fast", "standard", "high"), default="standard",
+                   help="render preset: fast (no shadows, reflections, anti-aliasing), "
+                        "standard (reflections), high (everything; slow on software GL)")
+    p.add_argument("--no-overlay", action="store_true",
+                   help="no time/phase/speed overlay on the video")
+
+
+def _video_options(args: argparse.Namespace):
+    from .render_options import RenderError, VideoOptions
+
+    width, x, height = args.size.lower().partition("x")
+    try:
+        w, h = int(width), int(height)
+    except ValueError:
+        raise RenderError(f"--size {args.size!r} is not WIDTHxHEIGHT in pixels") from None
+    if not x:
+        raise RenderError(f"--size {args.size!r} is not WIDTHxHEIGHT in pixels")
+    opt = VideoOptions(width=w, height=h, fps=args.fps, slowdown=args.slowdown,
+                       quality=args.quality, overlay=not args.no_overlay)
+    opt.check()
+    return opt
+
+
+def _check_image_path(path: str | None, suffixes: tuple[str, ...], flag: str) -> None:
+    if path is not None and Path(path).suffix.lower() not in suffixes:
+        raise UsageError(f"{flag} {path!r} must end in {' or '.join(suffixes)}")
+
+
+def _render_outputs(args, model_config, log, rows, *, quiet: bool) -> list[str]:
+    """Video, filmstrip and figures that a run or render command asked for."""
+    from .model import build_model
+    from .render import filmstrip, write_video
+
+    written = []
+    if args.video:
+        with Progress("rendering", enabled=not quiet) as bar:
+            info = write_video(build_model(model_config), log, args.video,
+                               options=_video_options(args), progress=bar.update)
+        written.append(f"{info['path']} ({info['frames']} frames)")
+    if args.filmstrip:
+        if not rows:
+            raise UsageError("--filmstrip needs at least one complete bounding cycle")
+        k = min(args.cycle, len(rows) - 1)
+        info = filmstrip(build_model(model_config), log, args.filmstrip,
+                         t_start=rows[k]["t_start"], t_end=rows[k]["t_end"])
+        written.append(info["path"])
+    if args.figures:
+        from . import figures
+
+        written += [str(p) for p in figures.plot_all(log, args.figures).values()]
+    return written
+
+
+def _add_output_render_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--video", metavar="PATH", help="render the run to an MP4 (or .gif)")
+    p.add_argument("--filmstrip", metavar="PNG", help="snapshots across one cycle, one PNG")
+    p.add_argument("--cycle", type=int, default=10,
+                   help="cycle of the filmstrip (default 10, as the paper's Fig. 4)")
+    p.add_argument("--figures", metavar="DIR", help="write the Figs. 4-6 style plots here")
+    _add_render_options(p)
+
+
+def _prepare_render(args) -> None:
+    """Check render options and pick the GL backend before anything is simulated."""
+    _check_image_path(args.video, (".mp4", ".gif"), "--video")
+    _check_image_path(args.filmstrip, (".png",), "--filmstrip")
+    if args.video:
+        _video_options(args)
+    if args.video or args.filmstrip:
+        from . import gl
+
+        gl.ensure()
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
+    config = build_config(args)
+    _prepare_render(args)
     from .run import run, write_outputs
 
-    config = build_config(args)
     with Progress("simulating", enabled=not args.json and not args.quiet) as bar:
         result = run(config, progress=bar.update)
     if args.out:
         write_outputs(result, args.out)
+    written = _render_outputs(args, config, result.log, result.strides,
+                              quiet=args.json or args.quiet)
     if args.json:
         print(json.dumps(result.summary))
     elif not args.quiet:
@@ -82,6 +169,85 @@ def _cmd_run(args: argparse.Namespace) -> int:
               + (f" - {s['reason']}" if s["reason"] else ""))
         if args.out:
             print(f"wrote {args.out}/summary.json, log.npz, strides.csv")
+        for item in written:
+            print(f"wrote {item}")
+    return 0
+
+
+def _load_run(folder: str):
+    """(config, log, strides) of a run folder written by `mjbound run --out`."""
+    from .metrics import strides
+    from .run import read_log
+
+    path = Path(folder)
+    if not (path / "summary.json").is_file() or not (path / "log.npz").is_file():
+        raise UsageError(f"{folder!r} is not a run folder: it needs summary.json and log.npz "
+                         "(write one with `mjbound run --out DIR`)")
+    config = cfg.load(path / "summary.json")
+    log = read_log(path)
+    return config, log, strides(log)
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    if not (args.video or args.filmstrip or args.figures):
+        raise UsageError("nothing to render: give --video PATH, --filmstrip PNG or "
+                         "--figures DIR")
+    _prepare_render(args)
+    config, log, rows = _load_run(args.run)
+    for item in _render_outputs(args, config, log, rows, quiet=args.quiet):
+        if not args.quiet:
+            print(f"wrote {item}")
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from . import figures
+
+    _, log, _ = _load_run(args.run)
+    for path in figures.plot_all(log, args.out or args.run).values():
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    if args.seconds is not None and not args.seconds > 0:
+        raise UsageError(f"--seconds {args.seconds!r} must be positive")
+    config = build_config(args)
+    from .viewer import view
+
+    summary = view(config, seconds=args.seconds)
+    print(json.dumps(summary) if args.json else
+          f"viewer closed after {summary['wall_time_s']:.1f} s: simulated "
+          f"{summary['sim_time_s']:.2f} s ({summary['real_time_factor']:.2f}x real time), "
+          f"status {summary['status']}")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {args.out!r} exists and is not a folder")
+    from . import gl
+
+    gl.ensure()
+    from .reproduce import reproduce
+
+    bars: dict[str, Progress] = {}
+
+    def progress(name: str, fraction: float) -> None:
+        bar = bars.get(name)
+        if bar is None:
+            bar = bars[name] = Progress(f"  {name}", enabled=not args.json).__enter__()
+        bar.update(fraction)
+        if fraction >= 1.0:
+            bar.__exit__(None, None, None)
+
+    summary = reproduce(out, fast=args.fast, quality=args.quality, progress=progress)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"wrote {out}/report.md, reproduce.json, videos, filmstrips and figures "
+              f"in {summary['wall_time_s']:.0f} s")
     return 0
 
 
@@ -123,7 +289,32 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="write summary.json, log.npz, strides.csv")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="print nothing unless --json")
+    _add_output_render_flags(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("render", help="re-render a saved run (video, filmstrip, figures)")
+    p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
+    p.add_argument("--quiet", action="store_true")
+    _add_output_render_flags(p)
+    p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("plot", help="the Figs. 4-6 style plots of a saved run")
+    p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
+    p.add_argument("--out", metavar="DIR", help="where to write (default: the run folder)")
+    p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("view", help="watch a scenario live in mujoco.viewer")
+    _add_run_options(p)
+    p.add_argument("--seconds", type=float, metavar="N", help="close by itself after N s")
+    p.add_argument("--json", action="store_true", help="print the session summary as JSON")
+    p.set_defaults(func=_cmd_view)
+
+    p = sub.add_parser("reproduce", help="the paper's experiments, videos, figures, report.md")
+    p.add_argument("--out", default="renders", metavar="DIR", help="default: renders/")
+    p.add_argument("--fast", action="store_true", help="2 s runs, small videos (smoke test)")
+    p.add_argument("--quality", choices=("fast", "standard", "high"), default="standard")
+    p.add_argument("--json", action="store_true", help="print reproduce.json's content")
+    p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("search-gait", help="search the paper's unspecified gait parameters")
     _add_run_options(p)
@@ -155,6 +346,16 @@ def main(argv: list[str] | None = None) -> int:
     except (UsageError, cfg.ConfigError) as exc:
         print(f"mjbound: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as exc:  # environment and render-option errors, by class name
+        # (their modules import mujoco, which this module must not do at import time)
+        kind = type(exc).__name__
+        if kind in ("GLError", "ViewerError"):
+            print(f"mjbound: error: {exc}", file=sys.stderr)
+            return EXIT_ENVIRONMENT
+        if kind == "RenderError":
+            print(f"mjbound: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        raise
     except KeyboardInterrupt:
         print("mjbound: interrupted", file=sys.stderr)
         return 130

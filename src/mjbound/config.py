@@ -153,13 +153,13 @@ class TrackingGains:
     angle_ki: float = _f(0.0, "rad/m", "ours: integral feedback, touchdown angle removed per "
                          "m of accumulated speed deficit", -1.0, 1.0)
     torque_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance-torque "
-                                 "change per m/s of command above nominal_speed", -2.0, 2.0)
+                                 "change per m/s of command above nominal_speed", -10.0, 10.0)
     torque_kv: float = _f(0.0, "1/(m/s)", "ours: feedback, relative stance-torque change "
-                          "per m/s of speed below the command", -2.0, 2.0)
+                          "per m/s of speed below the command", -10.0, 10.0)
     torque_ki: float = _f(0.0, "1/m", "ours: integral feedback, relative stance-torque "
-                          "change per m of accumulated speed deficit", -2.0, 2.0)
+                          "change per m of accumulated speed deficit", -10.0, 10.0)
     knee_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance knee-torque "
-                               "change per m/s of command above nominal_speed", -2.0, 2.0)
+                               "change per m/s of command above nominal_speed", -10.0, 10.0)
     pitch_rate_gain: float = _f(0.0, "N m s/rad", "ours: stance hip torque per rad/s of "
                                 "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
     integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed deficit "
@@ -189,7 +189,8 @@ class SolverOptions:
 class Scenario:
     """What is run: duration, ground, controller and start."""
 
-    name: str = _f("open-loop", "-", "scenario preset", choices=("open-loop",))
+    name: str = _f("open-loop", "-", "scenario preset",
+                   choices=("open-loop", "speed-control"))
     duration: float = _f(10.0, "s", "paper: 10 s runs", 0.0, 3600.0, lo_open=True)
     incline: float = _f(0.0, "rad", "paper: 0 or 0.1 rad; uphill positive", -0.4, 0.4)
     controller: str = _f("open-loop", "-", "controller kind (paper-pd: eq. 9 sets each "

@@ -136,6 +136,51 @@ def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
     return rows
 
 
+#: A stride is on its command within this relative error (issue 3: +-10 %).
+TRACKING_TOLERANCE = 0.10
+
+
+def tracking_summary(rows: list[dict], command: str,
+                     tolerance: float = TRACKING_TOLERANCE) -> dict:
+    """How well the per-stride mean speed tracked a speed command.
+
+    For each constant segment of the command, the strides that start in it are taken
+    in order; the segment has settled at the first stride from which every later
+    stride of the segment is within `tolerance` of the command.
+
+    Returns {"settle_strides": the largest over segments of the strides before
+    settling (None if a segment never settles), "speed_rms_error_mps": RMS speed
+    error of the settled strides (None if none), "segments": [{"t_start",
+    "speed_mps", "strides", "settle_strides", "rms_error_mps"}]}.
+    """
+    from .speed import parse
+
+    schedule = parse(command, name="scenario.speed_command")
+    if schedule is None:
+        return {"settle_strides": None, "speed_rms_error_mps": None, "segments": []}
+    ends = schedule.times[1:] + (float("inf"),)
+    segments, settled_errors = [], []
+    for t0, t1, v in zip(schedule.times, ends, schedule.speeds):
+        seg = [r for r in rows if t0 <= r["t_start"] < t1]
+        ok = [abs(r["mean_speed_mps"] - v) <= tolerance * abs(v) for r in seg]
+        settle = None
+        for k in range(len(seg)):
+            if all(ok[k:]):
+                settle = k
+                break
+        errors = [r["mean_speed_mps"] - v for r in seg[settle:]] if settle is not None else []
+        settled_errors += errors
+        segments.append({"t_start": t0, "speed_mps": v, "strides": len(seg),
+                         "settle_strides": settle,
+                         "rms_error_mps": float(np.sqrt(np.mean(np.square(errors))))
+                         if errors else None})
+    settles = [s["settle_strides"] for s in segments if s["strides"]]
+    return {"settle_strides": None if (not settles or None in settles) else max(settles),
+            "speed_rms_error_mps": float(np.sqrt(np.mean(np.square(settled_errors))))
+            if settled_errors else None,
+            "segments": segments}
+
+
 def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
               status: str, reason: str, t_end: float, sim_steps: int,
               wall_time_s: float) -> dict:
@@ -148,6 +193,7 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
     cycles = len(rows)
     bound_cycles = sum(1 for r in rows if r["back_stance_s"] > 0 and r["front_stance_s"] > 0)
     span = rows[-1]["t_end"] - rows[0]["t_start"] if rows else 0.0
+    tracking = tracking_summary(rows, config.scenario.speed_command)
     return {
         "status": status,
         "reason": reason,
@@ -162,6 +208,10 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "flight_fraction": float(dt[log["phase"] == FLIGHT].sum() / covered),
         "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
         "incline_rad": config.scenario.incline,
+        "speed_command": config.scenario.speed_command,
+        "settle_strides": tracking["settle_strides"],
+        "speed_rms_error_mps": tracking["speed_rms_error_mps"],
+        "tracking_segments": tracking["segments"],
         "sim_steps": int(sim_steps),
         "wall_time_s": float(wall_time_s),
         "config": config.to_dict(),

@@ -12,7 +12,6 @@ trunk up the tilted ground.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -20,47 +19,11 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from .phase import DOUBLE_STANCE, FLIGHT
+from .phase import PHASE_NAMES as _CODES
+from .render_options import QUALITY, RenderError, VideoOptions  # noqa: F401 (re-exported)
 
-#: Render quality presets. On software GL (llvmpipe, 640x480) shadows and 4x
-#: anti-aliasing cost most of a frame's time (benchmarks/bench_render.py).
-QUALITY = {
-    "fast": {"shadow": False, "reflection": False, "offsamples": 0},
-    "standard": {"shadow": False, "reflection": True, "offsamples": 0},
-    "high": {"shadow": True, "reflection": True, "offsamples": 4},
-}
-PHASE_NAMES = {FLIGHT: "flight", 1: "back stance", 2: "front stance",
-               DOUBLE_STANCE: "double stance"}
+PHASE_NAMES = {code: name.replace("_", " ") for code, name in enumerate(_CODES)}
 LEG_COLOURS = ((51, 115, 204), (64, 178, 89))  # the model's back_leg / front_leg materials
-
-
-class RenderError(ValueError):
-    """Bad rendering options (size, speed, times)."""
-
-
-@dataclass(frozen=True)
-class VideoOptions:
-    width: int = 640
-    height: int = 480
-    fps: float = 30.0
-    slowdown: float = 1.0  # 1 real time, 4 plays four times slower
-    quality: str = "standard"
-    overlay: bool = True
-    distance: float = 2.6  # m, camera to trunk
-
-    def check(self) -> None:
-        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
-            raise RenderError(f"video size {self.width}x{self.height} is out of range: "
-                              "16 to 4096 pixels each way")
-        if not (1 <= self.fps <= 240):
-            raise RenderError(f"fps {self.fps!r} is out of range: valid is [1, 240]")
-        if not (0.01 <= self.slowdown <= 100):
-            raise RenderError(f"slowdown {self.slowdown!r} is out of range: valid is "
-                              "[0.01, 100] (1 is real time)")
-        if self.quality not in QUALITY:
-            raise RenderError(f"quality {self.quality!r} is not valid: choose one of "
-                              f"{', '.join(QUALITY)}")
-
 
 def smooth(t: np.ndarray, x: np.ndarray, tau: float) -> np.ndarray:
     """Causal first-order low-pass of x(t) with time constant tau (s)."""

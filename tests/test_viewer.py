@@ -1,0 +1,68 @@
+"""The live viewer: runs under a virtual screen, refuses to start without one."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mjbound.viewer import _Keys, set_constant_command
+
+
+def test_view_runs_for_three_seconds_under_xvfb():
+    if shutil.which("xvfb-run") is None:
+        if os.environ.get("MJBOUND_REQUIRE_XVFB") == "1":
+            pytest.fail("xvfb-run is not installed (CI installs the xvfb package)")
+        pytest.skip("xvfb-run is not installed")
+    proc = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "mjbound", "view",
+                           "--seconds", "3", "--json", "--speed", "1.4",
+                           "--controller", "tracking"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert summary["status"] == "ok"
+    assert summary["ticks"] > 20  # the controller ran in the loop
+    assert 2.5 < summary["wall_time_s"] < 20
+
+
+def test_view_without_a_display_says_how_to_get_one():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run([sys.executable, "-m", "mjbound", "view", "--seconds", "1"],
+                          capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode == 3
+    assert "xvfb-run -a mjbound view" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_keys_pause_reset_and_change_the_speed_command():
+    keys = _Keys()
+    keys(32)
+    assert keys.paused
+    keys(32)
+    assert not keys.paused
+    keys(259)
+    assert keys.reset
+    keys(61)
+    keys(61)
+    keys(45)
+    assert keys.speed_delta == pytest.approx(0.1)
+
+
+def test_constant_command_replaces_a_schedule():
+    from mjbound.config import RunConfig, replace
+    from mjbound.model import Layout, build_model, servo_gains
+    from mjbound.controller import make_controller
+    from mjbound.speed import batch_command
+
+    config = replace(RunConfig(), {"scenario.controller": "tracking",
+                                   "scenario.speed_command": "2.5@0,1.6@6.2"})
+    model = build_model(config)
+    ctrl = make_controller([config], Layout.of(model), servo_gains(model)[0][None])
+    assert set_constant_command(ctrl, 1.2)
+    for t in (0.0, 7.0, 100.0):
+        assert batch_command(ctrl.command_times, ctrl.command_speeds, np.array([t]))[0] == 1.2
+    open_loop = make_controller([RunConfig()], Layout.of(model), servo_gains(model)[0][None])
+    assert not set_constant_command(open_loop, 1.2)
