@@ -22,15 +22,14 @@ from mjbound import config as cfg
 from mjbound.run import run
 
 SPACE = {
-    "tracking.angle_per_speed": (-0.3, 0.3),
-    "tracking.angle_kv": (-0.3, 0.3),
+    "tracking.angle_kv": (-0.3, 0.4),
     "tracking.angle_ki": (-0.3, 0.3),
-    "tracking.torque_per_speed": (-1.0, 3.0),
-    "tracking.torque_kv": (-1.0, 8.0),
-    "tracking.torque_ki": (-2.0, 8.0),
-    "tracking.knee_per_speed": (-1.0, 3.0),
-    "tracking.pitch_rate_gain": (-20.0, 20.0),
-    "tracking.speed_filter": (0.1, 0.6),
+    "tracking.torque_kv": (-1.0, 4.0),
+    "tracking.torque_ki": (-2.0, 4.0),
+    "tracking.pitch_gain": (-60.0, 60.0),
+    "tracking.pitch_rate_gain": (-15.0, 15.0),
+    "tracking.speed_filter": (0.05, 0.5),
+    "tracking.command_rate": (0.3, 5.0),
 }
 #: (speed command, duration s)
 RUNS = (("2.5@0,1.6@6.2", 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.5@5", 10.0))

@@ -15,7 +15,7 @@ def _readme_commands():
 
 def test_ci_runs_the_readme_test_command():
     install_and_run, test = _readme_commands()[:2]
-    assert "mjbound run" in install_and_run and "pytest" in test
+    assert "mjbound reproduce" in install_and_run and "pytest" in test
     assert test in (ROOT / ".ci" / "run").read_text().splitlines()
 
 

@@ -258,7 +258,10 @@ def _cmd_search(args: argparse.Namespace) -> int:
     with Progress("searching", enabled=not args.json) as bar:
         if args.method == "cma":
             report = cma_search(config, samples=args.samples, seed=args.seed,
-                                rounds=args.rounds, workers=args.workers, progress=bar.update)
+                                rounds=args.rounds, workers=args.workers,
+                                target_speed=args.target_speed, space=args.space,
+                                sigma=args.sigma,
+                                progress=bar.update)
         else:
             report = search(config, samples=args.samples, seed=args.seed, rounds=args.rounds,
                             workers=args.workers, refine=args.refine, progress=bar.update)
@@ -326,6 +329,16 @@ def make_parser() -> argparse.ArgumentParser:
                    help="coarse-to-fine random boxes (default) or CMA-ES from the config")
     p.add_argument("--refine", action="store_true",
                    help="search around the --config/--set values instead of the whole box")
+    p.add_argument("--sigma", type=float, default=0.15,
+                   help="CMA-ES initial step, as a share of each field's box (cma only)")
+    p.add_argument("--target-speed", type=float, default=1.5, metavar="MPS",
+                   help="mean speed the score aims at (default 1.5, the paper's; cma only)")
+    p.add_argument("--space", choices=("full", "library", "effort", "effort-wide"),
+                   default="full",
+                   help="searched fields: full (default) or library (controller posture "
+                        "only, for the tracking controller's gait library), effort (library "
+                        "plus the stance torques), effort-wide (with wider touchdown "
+                        "posture boxes); cma only")
     p.add_argument("--write", metavar="FILE", help="write the best config as JSON")
     p.add_argument("--json", action="store_true", help="one-line JSON report")
     p.set_defaults(func=_cmd_search)

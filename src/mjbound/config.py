@@ -138,34 +138,32 @@ class SpeedGains:
 
 @dataclass(frozen=True)
 class TrackingGains:
-    """The tracking speed controller (tracking.py): feedforward maps from the command
-    and feedback on the filtered speed error; the paper has no such controller."""
+    """The tracking speed controller (tracking.py): a gait library interpolated at the
+    command (feedforward) and feedback on the filtered speed error; the paper has no
+    such controller."""
 
-    nominal_speed: float = _f(1.33, "m/s", "ours: speed of the open-loop gait, where every "
-                              "feedforward term is zero", 0.0, 5.0)
+    library: str = _f("builtin", "-", "ours: gait library, 'builtin' (the package's "
+                      "gait_library.json, made by scripts/build_gait_library.py) or a path")
+    command_rate: float = _f(1.5, "m/s^2", "ours: the library's feedforward follows the "
+                             "command at most this fast (a step becomes a ramp)", 0.01, 100.0)
     speed_filter: float = _f(0.25, "s", "ours: time constant of the low-pass filter on the "
                              "trunk's forward speed (about one stride)", 0.01, 5.0)
-    angle_per_speed: float = _f(0.0, "rad/(m/s)", "ours: feedforward, touchdown angle change "
-                                "per m/s of command above nominal_speed (the neutral point "
-                                "moves ahead with speed)", -1.0, 1.0)
-    angle_kv: float = _f(0.05, "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
+    angle_kv: float = _f(0.1, "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
                          "of speed above the command (Raibert's k_v / l)", -1.0, 1.0)
     angle_ki: float = _f(0.0, "rad/m", "ours: integral feedback, touchdown angle removed per "
                          "m of accumulated speed deficit", -1.0, 1.0)
-    torque_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance-torque "
-                                 "change per m/s of command above nominal_speed", -10.0, 10.0)
-    torque_kv: float = _f(0.0, "1/(m/s)", "ours: feedback, relative stance-torque change "
+    torque_kv: float = _f(0.5, "1/(m/s)", "ours: feedback, relative stance-torque change "
                           "per m/s of speed below the command", -10.0, 10.0)
     torque_ki: float = _f(0.0, "1/m", "ours: integral feedback, relative stance-torque "
                           "change per m of accumulated speed deficit", -10.0, 10.0)
-    knee_per_speed: float = _f(0.0, "1/(m/s)", "ours: feedforward, relative stance knee-torque "
-                               "change per m/s of command above nominal_speed", -10.0, 10.0)
+    pitch_gain: float = _f(0.0, "N m/rad", "ours: stance hip torque per rad of trunk pitch "
+                           "(the hips' reaction levels the trunk)", -200.0, 200.0)
     pitch_rate_gain: float = _f(0.0, "N m s/rad", "ours: stance hip torque per rad/s of "
                                 "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
     integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed deficit "
                                "(anti-windup)", 0.0, 10.0)
-    torque_scale_limits: float = _f(2.5, "-", "ours: stance torques stay within [1/this, "
-                                    "this] times the paper's", 1.0, 10.0)
+    torque_scale_limits: float = _f(2.0, "-", "ours: feedback keeps the stance torques "
+                                    "within [1/this, this] times the library's", 1.0, 10.0)
     slope_compensation: float = _f(1.0, "-", "ours: share of the gravity component along "
                                    "the slope that the stance hips add as torque", 0.0, 3.0)
 

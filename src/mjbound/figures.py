@@ -152,7 +152,7 @@ def speed(log: dict[str, np.ndarray], path: str | Path) -> Path:
     if rows:
         edges = np.array([r["t_start"] for r in rows] + [rows[-1]["t_end"]])
         means = np.array([r["mean_speed_mps"] for r in rows])
-        ax.stairs(means, edges, color="C0", lw=2, label="per-stride mean speed")
+        ax.stairs(means, edges, color="C0", lw=2, baseline=None, label="per-stride mean speed")
     if "speed_command" in log and np.isfinite(log["speed_command"]).any():
         ax.plot(t, log["speed_command"], color="C3", lw=1.5, ls="--", label="command")
     ax.set_xlabel("time (s)")

@@ -45,6 +45,24 @@ SPACE = {
     "gait.servo_frequency": (4.0, 40.0),
     "robot.spring_free_length": (0.27, 0.37),
 }
+#: The smaller space of a gait library entry (tracking.py): only the controller's
+#: posture moves; the robot (free length) and the servo stay those of the default gait.
+LIBRARY_SPACE = {name: SPACE[name] for name in (
+    "gait.back_touchdown_angle", "gait.front_touchdown_angle", "gait.back_touchdown_knee",
+    "gait.front_touchdown_knee", "gait.back_swing_knee", "gait.front_swing_knee",
+    "gait.touchdown_window")}
+#: The library space plus the stance torques (which the tracking controller scales).
+EFFORT_SPACE = {**LIBRARY_SPACE, "gait.back_hip_torque": (5.0, 60.0),
+                "gait.back_knee_torque": (10.0, 120.0), "gait.front_hip_torque": (5.0, 75.0),
+                "gait.front_knee_torque": (15.0, 140.0)}
+#: The effort space with room for a fast gait's touchdown posture: at 2.5 m/s a
+#: 0.19 s stance covers 0.48 m, a leg sweep from about +0.45 rad to the lift-off angle.
+WIDE_EFFORT_SPACE = {**EFFORT_SPACE, "gait.back_touchdown_angle": (-0.1, 0.6),
+                     "gait.front_touchdown_angle": (-0.1, 0.6),
+                     "gait.back_touchdown_knee": (0.0, 1.4),
+                     "gait.front_touchdown_knee": (0.0, 1.4)}
+SPACES = {"full": SPACE, "library": LIBRARY_SPACE, "effort": EFFORT_SPACE,
+          "effort-wide": WIDE_EFFORT_SPACE}
 #: Each candidate also runs from these perturbed starts; its score is the worst one,
 #: so that the search prefers an attracting gait to a lucky chaotic survivor.
 PERTURBATIONS = ({}, {"scenario.initial_speed": 1.2, "scenario.initial_pitch_rate": 0.5},
@@ -54,7 +72,7 @@ TARGET_FREQUENCY = 1.6  # Hz, paper: 16 cycles in 10 s
 MAX_DOUBLE_STANCE = 0.08  # share of time; the issue's bound needs under 10 %
 
 
-def score(summary: dict, periods: np.ndarray) -> float:
+def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED) -> float:
     """Lower is better; inf for a run that did not last its whole duration.
 
     Args:
@@ -65,22 +83,25 @@ def score(summary: dict, periods: np.ndarray) -> float:
         return float("inf")
     late = periods[len(periods) // 2:]
     return (float(late.std() / late.mean())
-            + abs(summary["mean_speed_mps"] - TARGET_SPEED) / TARGET_SPEED
+            + abs(summary["mean_speed_mps"] - target_speed) / target_speed
             + 6 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
             + 2 * (1 - summary["bound_cycle_fraction"])
             + 0.1 * abs(summary["stride_frequency_hz"] - TARGET_FREQUENCY) / TARGET_FREQUENCY)
 
 
-def _evaluate(args: tuple[cfg.RunConfig, dict[str, float]]) -> tuple[dict[str, float], float, dict]:
-    """(values, worst score over PERTURBATIONS, summary of the unperturbed run)."""
+def _evaluate(args: tuple) -> tuple[dict[str, float], float, dict]:
+    """(values, worst score over PERTURBATIONS, summary of the unperturbed run).
+
+    args: (base, values) or (base, values, target_speed).
+    """
     from .run import run
 
-    base, values = args
+    base, values, target = (*args, TARGET_SPEED) if len(args) == 2 else args
     worst, first = -1.0, None
     for extra in PERTURBATIONS:
         result = run(cfg.replace(base, {**values, **extra}))
         periods = np.array([r["duration_s"] for r in result.strides])
-        worst = max(worst, score(result.summary, periods))
+        worst = max(worst, score(result.summary, periods, target))
         if first is None:
             first = result.summary
             first.pop("config")
@@ -155,20 +176,26 @@ def _report(base, best, evaluated, survived, history, seed, method) -> dict:
 
 
 def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed: int = 0,
-               workers: int = 0, sigma: float = 0.15,
-               progress: Callable[[float], None] | None = None) -> dict:
-    """CMA-ES over SPACE (scaled to [0, 1] per field) from base's values.
+               workers: int = 0, sigma: float = 0.15, target_speed: float = TARGET_SPEED,
+               space: str = "full", progress: Callable[[float], None] | None = None) -> dict:
+    """CMA-ES over a space (SPACES[space], scaled to [0, 1] per field) from base's values.
 
-    samples is the population size, rounds the number of generations. Same return
-    value as `search`.
+    samples is the population size, rounds the number of generations, target_speed
+    the mean speed the score aims at. Same return value as `search`.
     """
+    if space not in SPACES:
+        raise cfg.ConfigError(f"--space {space!r} is not valid: choose one of {', '.join(SPACES)}")
+    if not 0.1 <= target_speed <= 5.0:
+        raise cfg.ConfigError(f"--target-speed {target_speed!r} is out of range: valid is "
+                              "[0.1, 5.0] m/s")
+    box = SPACES[space]
     try:
         import cma
     except ImportError:
         raise cfg.ConfigError("--method cma needs the cma package: pip install 'mjbound[search]'") from None
-    names = list(SPACE)
-    lo = np.array([SPACE[n][0] for n in names])
-    hi = np.array([SPACE[n][1] for n in names])
+    names = list(box)
+    lo = np.array([box[n][0] for n in names])
+    hi = np.array([box[n][1] for n in names])
     x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
     x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
     es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
@@ -178,13 +205,14 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
     ctx = mp.get_context("spawn")
     with ctx.Pool(workers or os.cpu_count() or 1) as pool:
         # The start is scored first, so the result is never worse than it.
-        best = pool.apply(_evaluate, ((base, to_values(x0)),))
+        best = pool.apply(_evaluate, ((base, to_values(x0), target_speed),))
         best = (best[1], best[0], best[2])
         survived += best[2]["status"] == "ok"
         for r in range(rounds):
             asked = es.ask()
             scores = []
-            for values, s, summary in pool.imap(_evaluate, [(base, to_values(u)) for u in asked]):
+            jobs = [(base, to_values(u), target_speed) for u in asked]
+            for values, s, summary in pool.imap(_evaluate, jobs):
                 evaluated += 1
                 survived += summary["status"] == "ok"
                 scores.append(s if np.isfinite(s) else 1e3)
@@ -194,4 +222,6 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
                     progress(evaluated / (samples * rounds))
             es.tell(asked, scores)
             history.append(best[0])
-    return _report(base, best, evaluated, survived, history, seed, "cma")
+    report = _report(base, best, evaluated, survived, history, seed, "cma")
+    report.update(target_speed=target_speed, space=space)
+    return report

@@ -195,7 +195,7 @@ def write_video(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | P
         with Replayer(model, log, options=options, camera=camera) as rep, \
                 mediapy.VideoWriter(tmp, (options.height, options.width), fps=options.fps,
                                     codec="gif" if path.suffix.lower() == ".gif" else "h264",
-                                    crf=23) as writer:
+                                    crf=23, ffmpeg_args=["-preset", "veryfast"]) as writer:
             for k, t in enumerate(times):
                 writer.add_image(rep.frame(float(t)))
                 if progress is not None:

@@ -1,26 +1,32 @@
-"""A speed controller that tracks its command: foot placement and stance effort with
-feedforward from the command and feedback on the filtered speed error.
+"""A speed controller that tracks its command: a gait library interpolated at the
+command (feedforward) and feedback on the filtered speed error.
+
+With the paper's torques the open-loop gait runs at 1.3-1.4 m/s whatever its touchdown
+posture (docs/gait_library/README.md): forward speed is set by the stance effort, not
+by foot placement alone. So the feedforward is a library of open-loop gaits, each
+found by search for one speed with its posture and stance torques free
+(`mjbound.gait_library`), interpolated at a ramped copy of the command, v_ff (it
+follows the command at most `tracking.command_rate` fast).
 
 Per simulation, every control tick:
 
 * v_f, the trunk's forward speed along the ground, low-passed with time constant
-  `tracking.speed_filter` (the gait's speed swings within a stride);
+  `tracking.speed_filter` (the speed swings within a stride);
 * e, the accumulated speed deficit, the integral of (v_d - v_f), clipped to
   +-`tracking.integral_limit` (anti-windup);
+* the library's gait at v_ff, with the stance torques scaled by
 
-at each lift-off, the leg's next touchdown angle (Raibert-style placement):
+      s = 1 + t_v (v_d - v_f) + t_i e      (clipped to [1/S, S])
 
-    phi_td = phi_0 + a_ff (v_d - v_0) + a_v (v_f - v_d) - a_i e
+  and, on a slope, each stance hip adding the torque that carries its share of the
+  weight's component along the ground; a pitch and pitch-rate term (the stance
+  hips' reaction on the trunk) levels and damps the trunk;
 
-and in stance the paper's torques scaled (the stance effort that sets the hop):
+and at each lift-off, the leg's next touchdown angle (Raibert-style placement):
 
-    s = 1 + t_ff (v_d - v_0) + t_v (v_d - v_f) + t_i e,   hip: -s tau_hip,
-    knee: -(1 + k_ff (v_d - v_0)) tau_knee,
+      phi_td = phi_lib(v_ff) + a_v (v_f - v_d) - a_i e.
 
-with v_0 = `tracking.nominal_speed`, the open-loop gait's speed, where both reduce
-to the open-loop controller. On a slope the stance hips add the torque that carries
-the weight's component along the ground, and a pitch-rate term damps the trunk's
-pitch through the hips' reaction.
+The gains' derivation is in docs/gait_library/README.md.
 """
 
 from __future__ import annotations
@@ -29,8 +35,9 @@ from typing import Sequence
 
 import numpy as np
 
+from . import gait_library
 from .config import RunConfig
-from .controller import STANCE, ControllerState, OpenLoopController
+from .controller import STANCE, ControllerState, OpenLoopController, leg_offset
 from .model import Layout
 from .phase import PhaseDetector
 from .speed import batch_command, parse, stack
@@ -45,70 +52,100 @@ class TrackingController(OpenLoopController):
         super().__init__(configs, layout, kp)
         col = lambda f: np.array([[f(c)] for c in configs], dtype=float)  # noqa: E731
         tr = lambda name: col(lambda c: getattr(c.tracking, name))  # noqa: E731
-        self.v0 = tr("nominal_speed")
+        self.rate = tr("command_rate")[:, 0]
         self.tau = tr("speed_filter")
-        self.a_ff, self.a_v, self.a_i = tr("angle_per_speed"), tr("angle_kv"), tr("angle_ki")
-        self.t_ff, self.t_v, self.t_i = tr("torque_per_speed"), tr("torque_kv"), tr("torque_ki")
-        self.k_ff = tr("knee_per_speed")
-        self.k_pitch = tr("pitch_rate_gain")
+        self.a_v, self.a_i = tr("angle_kv"), tr("angle_ki")
+        self.t_v, self.t_i = tr("torque_kv"), tr("torque_ki")
+        self.k_pitch, self.k_pitch_rate = tr("pitch_gain"), tr("pitch_rate_gain")
         self.e_max = tr("integral_limit")
         self.s_max = tr("torque_scale_limits")
         self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
         self.dt = col(lambda c: c.solver.control_period)
-        free = col(lambda c: c.robot.spring_free_length)
-        leg = np.sqrt(self.thigh ** 2 + free ** 2
-                      + 2 * self.thigh * free * np.cos(self.touchdown_knee))
+        self._free = col(lambda c: c.robot.spring_free_length)
         mass = col(lambda c: c.robot.body_mass + 2 * c.robot.legs_per_lumped_leg
                    * (c.robot.thigh_mass + c.robot.shank_mass))
         incline = col(lambda c: c.scenario.incline)
-        # Uphill, the weight's component along the ground, M g sin(alpha), has to come
-        # from the stance hips: a hip torque tau pushes with about tau / l, and with
-        # the two legs' stances covering about half the time each, each stance hip adds
-        # M g sin(alpha) l (times the compensation share).
-        self.slope_torque = (col(lambda c: c.tracking.slope_compensation)
-                             * mass * GRAVITY * np.sin(incline) * leg)
+        self._slope_force = (col(lambda c: c.tracking.slope_compensation)
+                             * mass * GRAVITY * np.sin(incline))
+        self.lib_speeds, self.lib_values = gait_library.stack([c.tracking.library
+                                                              for c in configs])
         self.command_times, self.command_speeds = stack(
             [parse(c.scenario.speed_command, name="scenario.speed_command") for c in configs])
-        self._paper_hip, self._paper_knee = self.hip_torque.copy(), self.knee_torque.copy()
         self._rootx_dof, self._pitch_dof = layout.rootx_dof, layout.pitch_dof
+        self._pitch = layout.pitch
         self.v_f = np.zeros((self.nsim, 1))
+        self.v_ff = np.zeros(self.nsim)
         self.deficit = np.zeros((self.nsim, 1))
         self._started = False
+        self._apply_library(np.full(self.nsim, np.nan))
+
+    def _apply_library(self, v_ff: np.ndarray) -> None:
+        """Set the open-loop controller's gait arrays to the library's gait at v_ff."""
+        g = (self.lib_values[:, 0] if np.isnan(v_ff).all()
+             else gait_library.interpolate(self.lib_speeds, self.lib_values, v_ff))
+        self.lib_touchdown_angle = g[:, 0:2]
+        self.touchdown_knee = g[:, 2:4]
+        self.swing_knee = g[:, 4:6]
+        self.lib_hip_torque, self.lib_knee_torque = g[:, 6:8], g[:, 8:10]
+        self.window = g[:, 10:11]
+        self.touchdown_offset = leg_offset(self.touchdown_knee, self.thigh, self._free)
+        self.leg_length = np.sqrt(self.thigh ** 2 + self._free ** 2 + 2 * self.thigh
+                                  * self._free * np.cos(self.touchdown_knee))
 
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
         self._started = False
         self.deficit[:] = 0.0
-        return super().reset(time, detector)
+        state = super().reset(time, detector)
+        return state
 
-    def _update_speed(self, time, qvel) -> np.ndarray:
+    def _update(self, time: np.ndarray, qvel: np.ndarray) -> np.ndarray:
         v = qvel[:, self._rootx_dof][:, None]
+        v_d = batch_command(self.command_times, self.command_speeds, time)
         if not self._started:
             self.v_f[:] = v
+            # The feedforward starts at the gait that matches the start's own speed.
+            self.v_ff[:] = v[:, 0]
             self._started = True
         else:
             self.v_f += (self.dt / self.tau) * (v - self.v_f)
-        v_d = batch_command(self.command_times, self.command_speeds, time)[:, None]
-        self.deficit += self.dt * (v_d - self.v_f)
+        step = self.rate * self.dt[:, 0]
+        self.v_ff += np.clip(v_d - self.v_ff, -step, step)
+        self.deficit += self.dt * (v_d[:, None] - self.v_f)
         np.clip(self.deficit, -self.e_max, self.e_max, out=self.deficit)
-        return v_d
+        self._apply_library(self.v_ff)
+        return v_d[:, None]
 
     def place_feet(self, time, qpos, qvel, lifted, state) -> None:
         if not lifted.any():
             return
         v_d = self._v_d
-        new = (self.touchdown_angle0 + self.a_ff * (v_d - self.v0)
-               + self.a_v * (self.v_f - v_d) - self.a_i * self.deficit)
+        new = (self.lib_touchdown_angle + self.a_v * (self.v_f - v_d)
+               - self.a_i * self.deficit)
         np.clip(new, -self.max_angle, self.max_angle, out=new)
         np.copyto(state.touchdown_angle, new, where=lifted)
 
+    def reset_state_angles(self, state: ControllerState) -> None:
+        state.touchdown_angle[:] = self.lib_touchdown_angle
+
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
-        v_d = self._v_d = self._update_speed(time, qvel)
-        scale = np.clip(1 + self.t_ff * (v_d - self.v0) + self.t_v * (v_d - self.v_f)
-                        + self.t_i * self.deficit, 1 / self.s_max, self.s_max)
-        knee_scale = np.clip(1 + self.k_ff * (v_d - self.v0), 1 / self.s_max, self.s_max)
-        self._hip_stance = -(scale * self._paper_hip + self.slope_torque)
-        self._knee_stance = -knee_scale * self._paper_knee
+        first = not self._started
+        v_d = self._v_d = self._update(time, qvel)
+        if first:
+            self.reset_state_angles(state)
+        scale = np.clip(1 + self.t_v * (v_d - self.v_f) + self.t_i * self.deficit,
+                        1 / self.s_max, self.s_max)
+        # Uphill, the weight's component along the ground, M g sin(alpha), must come
+        # from the stance hips: a hip torque tau pushes with about tau / l, and the two
+        # legs' stances cover about half the time each, so each stance hip adds
+        # M g sin(alpha) l (times the compensation share).
+        slope = self._slope_force * self.leg_length
+        self._hip_stance = -(scale * self.lib_hip_torque + slope)
+        self._knee_stance = -scale * self.lib_knee_torque
         ctrl = super().__call__(time, qpos, qvel, detector, state)
         stance = state.mode == STANCE
-        ctrl[:, self._hip_act] += stance * (self.k_pitch * qvel[:, self._pitch_dof][:, None])
+        # Attitude: a hip torque tau on the leg pushes the trunk with -tau, so positive
+        # gains level a nose-up trunk and damp its pitching.
+        attitude = (self.k_pitch * qpos[:, self._pitch][:, None]
+                    + self.k_pitch_rate * qvel[:, self._pitch_dof][:, None])
+        ctrl[:, self._hip_act] += stance * attitude
         return ctrl

@@ -1,0 +1,116 @@
+"""Build the tracking controller's gait library (src/mjbound/gait_library.json).
+
+Every entry is an open-loop gait; its `speed` is the mean speed it runs at, measured
+over strides 3-20 s of a 20 s open-loop run (not its search target). The entries:
+
+* `slow`: the default gait with both touchdown angles moved ahead by the largest
+  offset of `OFFSETS` whose 20 s run survives (the paper's torques): placing the feet
+  further ahead brakes;
+* `default`: the default gait (docs/gait_search/);
+* `fast`, `fastest`: CMA-ES searches in the `effort` space (posture and stance
+  torques) aiming at 2.5 m/s, the second continuing from the first. These are the
+  exact `mjbound search-gait` calls whose results are recorded in the file.
+
+    python scripts/build_gait_library.py [--out src/mjbound/gait_library.json]
+
+It takes about 15 minutes on 2 cores (the two searches dominate).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from mjbound import config as cfg
+from mjbound.gait_library import FIELDS
+from mjbound.run import run
+
+OFFSETS = (0.02, 0.04, 0.06)  # rad, touchdown-angle offsets tried for the slow entry
+SEARCHES = (
+    ("fast", None, ["--target-speed", "2.5", "--samples", "12", "--rounds", "16", "--seed", "12",
+                    "--sigma", "0.25", "--set", "scenario.initial_speed=2.5"]),
+    ("fastest", "fast", ["--target-speed", "2.5", "--samples", "12", "--rounds", "24", "--seed",
+                         "15", "--sigma", "0.2", "--set", "scenario.initial_speed=2.5"]),
+)
+
+
+def measure(config: cfg.RunConfig) -> dict:
+    c = cfg.replace(config, {"scenario.duration": 20.0, "scenario.controller": "open-loop",
+                             "scenario.speed_command": ""})
+    r = run(c)
+    v = [row["mean_speed_mps"] for row in r.strides if row["t_start"] >= 3.0]
+    return {"status": r.summary["status"], "t_end_s": r.summary["t_end_s"],
+            "speed": float(np.mean(v)) if v else float("nan"),
+            "stride_speed_sd": float(np.std(v)) if v else float("nan")}
+
+
+def values_of(config: cfg.RunConfig) -> dict:
+    return {f: float(getattr(config.gait, f.split(".")[1])) for f in FIELDS}
+
+
+def search(name: str, start: Path | None, extra: list[str], workdir: Path) -> cfg.RunConfig:
+    cmd = [sys.executable, "-m", "mjbound", "search-gait", "--method", "cma", "--space",
+           "effort", "--workers", "1", "--json", *extra]
+    if start is not None:
+        cmd += ["--config", str(start)]
+    print("running:", " ".join(cmd[2:]), file=sys.stderr, flush=True)
+    report = json.loads(subprocess.run(cmd, capture_output=True, text=True,
+                                       check=True).stdout)
+    path = workdir / f"{name}.json"
+    path.write_text(json.dumps({"config": report["best_config"]}))
+    return cfg.load(path), report, " ".join(["mjbound", *cmd[3:]])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="src/mjbound/gait_library.json")
+    args = ap.parse_args(argv)
+    base = cfg.RunConfig()
+    entries = []
+    # Slow: the largest surviving touchdown-angle offset.
+    slow = None
+    for d in OFFSETS:
+        c = cfg.replace(base, {"gait.back_touchdown_angle": base.gait.back_touchdown_angle + d,
+                               "gait.front_touchdown_angle": base.gait.front_touchdown_angle + d})
+        m = measure(c)
+        print(f"offset {d:+.2f} rad: {m}", file=sys.stderr, flush=True)
+        if m["status"] == "ok":
+            slow = (d, c, m)
+    if slow is not None:
+        d, c, m = slow
+        entries.append({"name": "slow", "speed": m["speed"], "measured": m,
+                        "source": f"default gait, touchdown angles {d:+.2f} rad",
+                        "values": values_of(c)})
+    entries.append({"name": "default", "speed": measure(base)["speed"],
+                    "measured": measure(base), "source": "default gait (docs/gait_search)",
+                    "values": values_of(base)})
+    with tempfile.TemporaryDirectory() as tmp:
+        found = {}
+        for name, start, extra in SEARCHES:
+            config, report, command = search(name, found.get(start), extra, Path(tmp))
+            found[name] = Path(tmp) / f"{name}.json"
+            m = measure(config)
+            print(f"{name}: {m}", file=sys.stderr, flush=True)
+            if m["status"] == "ok":
+                entries.append({"name": name, "speed": m["speed"], "measured": m,
+                                "source": command + (f" (from {start})" if start else ""),
+                                "search_score": report["best_score"],
+                                "values": values_of(config)})
+    entries.sort(key=lambda e: e["speed"])
+    out = {"about": "mjbound tracking controller gait library; made by "
+                    "scripts/build_gait_library.py", "fields": list(FIELDS),
+           "entries": entries}
+    Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+    for e in entries:
+        print(f"{e['name']:8s} {e['speed']:.3f} m/s  ({e['source']})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

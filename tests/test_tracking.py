@@ -1,0 +1,117 @@
+"""The tracking speed controller and its gait library."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound import gait_library
+from mjbound.controller import STANCE, make_controller
+from mjbound.model import Layout, build_model, servo_gains
+from mjbound.phase import PhaseDetector
+from mjbound.run import run
+
+
+def tracking(command: str, duration: float, **extra) -> cfg.RunConfig:
+    return cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
+                                         "scenario.speed_command": command,
+                                         "scenario.duration": duration, **extra})
+
+
+def late_speed(result, t0: float) -> float:
+    return float(np.mean([r["mean_speed_mps"] for r in result.strides if r["t_start"] >= t0]))
+
+
+def test_builtin_library_is_sorted_and_interpolates_between_entries():
+    speeds, values = gait_library.load("builtin")
+    assert len(speeds) >= 3 and np.all(np.diff(speeds) > 0)
+    assert values.shape == (len(speeds), len(gait_library.FIELDS))
+    s, v = gait_library.stack(["builtin", "builtin"])
+    at = gait_library.interpolate(s, v, np.array([speeds[1], 0.5 * (speeds[1] + speeds[2])]))
+    np.testing.assert_allclose(at[0], values[1])
+    np.testing.assert_allclose(at[1], 0.5 * (values[1] + values[2]))
+    outside = gait_library.interpolate(s, v, np.array([0.0, 9.0]))
+    np.testing.assert_allclose(outside, [values[0], values[-1]])  # flat beyond the ends
+
+
+def test_library_holds_the_default_gait_with_the_papers_torques():
+    speeds, values = gait_library.load("builtin")
+    default = cfg.RunConfig().gait
+    row = [getattr(default, f.split(".")[1]) for f in gait_library.FIELDS]
+    assert any(np.allclose(r, row) for r in values)
+
+
+def test_bad_library_file_is_refused(tmp_path):
+    bad = tmp_path / "lib.json"
+    bad.write_text(json.dumps({"entries": [{"speed": 1.0, "values": {}}]}))
+    with pytest.raises(cfg.ConfigError, match="every entry needs a speed and values"):
+        gait_library.load(str(bad))
+    proc = subprocess.run([sys.executable, "-m", "mjbound", "run", "--controller", "tracking",
+                           "--speed", "1.5", "--set", "tracking.library=/nope.json",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "tracking.library '/nope.json': no such file" in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def _controller(configs):
+    model = build_model(configs[0])
+    layout = Layout.of(model)
+    kp = np.repeat(servo_gains(model)[0][None], len(configs), axis=0)
+    return model, layout, make_controller(configs, layout, kp)
+
+
+def test_uphill_stance_hips_add_the_weights_share_along_the_slope():
+    configs = [tracking("1.5", 1.0, **{"scenario.incline": a}) for a in (0.0, 0.1)]
+    model, layout, ctl = _controller(configs)
+    det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
+                               initial_contact=np.ones((2, 2), bool))
+    state = ctl.reset(np.zeros(2), det)
+    qpos = np.tile(model.keyframe("home").qpos, (2, 1))
+    qvel = np.zeros((2, model.nv))
+    qvel[:, layout.rootx_dof] = 1.5
+    out = ctl(np.zeros(2), qpos, qvel, det, state).copy()
+    assert (state.mode == STANCE).all()
+    mass = sum(model.body_mass)
+    extra = -(out[1, layout.hip_act] - out[0, layout.hip_act])  # hip torque sweeping back
+    np.testing.assert_allclose(extra, mass * 9.81 * np.sin(0.1) * ctl.leg_length[1], rtol=1e-6)
+
+
+def test_faster_command_runs_faster():
+    slow, fast = (run(tracking(v, 8.0)) for v in ("1.2", "1.9"))
+    assert slow.summary["status"] == fast.summary["status"] == "ok"
+    assert late_speed(fast, 3.0) - late_speed(slow, 3.0) > 0.4
+
+
+def test_holds_a_mid_range_command_on_average():
+    r = run(tracking("1.6", 10.0))
+    assert r.summary["status"] == "ok"
+    assert late_speed(r, 3.0) == pytest.approx(1.6, rel=0.10)
+
+
+def test_tracking_bounds_up_the_papers_incline():
+    r = run(tracking("1.4", 10.0, **{"scenario.incline": 0.1}))
+    assert r.summary["status"] == "ok"
+    assert r.summary["cycles"] >= 10
+    assert late_speed(r, 3.0) > 0.8
+
+
+def test_open_loop_bounds_up_the_papers_incline():
+    r = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1}))
+    assert r.summary["status"] == "ok" and r.summary["cycles"] >= 10
+
+
+@pytest.mark.xfail(strict=True, reason="issue 3: per-stride speed settles within +-10 % "
+                   "in 4 strides after each step (8 from the start) - not met; see "
+                   "docs/gait_library/README.md")
+def test_speed_control_scenario_meets_issue_3():
+    from mjbound.cli import SCENARIOS
+
+    r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
+    segs = r.summary["tracking_segments"]
+    assert r.summary["status"] == "ok"
+    assert segs[0]["settle_strides"] is not None and segs[0]["settle_strides"] <= 8
+    assert segs[1]["settle_strides"] is not None and segs[1]["settle_strides"] <= 4
