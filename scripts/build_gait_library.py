@@ -7,9 +7,11 @@ over strides 3-20 s of a 20 s open-loop run (not its search target). The entries
   offset of `OFFSETS` whose 20 s run survives (the paper's torques): placing the feet
   further ahead brakes;
 * `default`: the default gait (docs/gait_search/);
-* `fast`, `fastest`: CMA-ES searches in the `effort` space (posture and stance
-  torques) aiming at 2.5 m/s, the second continuing from the first. These are the
-  exact `mjbound search-gait` calls whose results are recorded in the file.
+* `fast`: CMA-ES in the `effort` space (posture and stance torques) aiming at 2.5 m/s,
+  in two stages, the second continuing from the first (only the second's result is
+  kept). These are the exact `mjbound search-gait` calls whose results are in the
+  file. Neither stage nor a third in the `effort-wide` space (touchdown angles up to
+  0.6 rad, seed 16, from the second) found an open-loop gait faster than 1.93 m/s.
 
     python scripts/build_gait_library.py [--out src/mjbound/gait_library.json]
 
@@ -32,11 +34,11 @@ from mjbound.gait_library import FIELDS
 from mjbound.run import run
 
 OFFSETS = (0.02, 0.04, 0.06)  # rad, touchdown-angle offsets tried for the slow entry
-SEARCHES = (
-    ("fast", None, ["--target-speed", "2.5", "--samples", "12", "--rounds", "16", "--seed", "12",
-                    "--sigma", "0.25", "--set", "scenario.initial_speed=2.5"]),
-    ("fastest", "fast", ["--target-speed", "2.5", "--samples", "12", "--rounds", "24", "--seed",
-                         "15", "--sigma", "0.2", "--set", "scenario.initial_speed=2.5"]),
+SEARCHES = (  # (name, start, arguments, kept in the library)
+    ("fast_stage1", None, ["--target-speed", "2.5", "--samples", "12", "--rounds", "16", "--seed", "12",
+                    "--sigma", "0.25", "--set", "scenario.initial_speed=2.5"], False),
+    ("fast", "fast_stage1", ["--target-speed", "2.5", "--samples", "12", "--rounds", "24", "--seed",
+                         "15", "--sigma", "0.2", "--set", "scenario.initial_speed=2.5"], True),
 )
 
 
@@ -87,17 +89,17 @@ def main(argv=None) -> int:
         entries.append({"name": "slow", "speed": m["speed"], "measured": m,
                         "source": f"default gait, touchdown angles {d:+.2f} rad",
                         "values": values_of(c)})
-    entries.append({"name": "default", "speed": measure(base)["speed"],
-                    "measured": measure(base), "source": "default gait (docs/gait_search)",
-                    "values": values_of(base)})
+    m = measure(base)
+    entries.append({"name": "default", "speed": m["speed"], "measured": m,
+                    "source": "default gait (docs/gait_search)", "values": values_of(base)})
     with tempfile.TemporaryDirectory() as tmp:
         found = {}
-        for name, start, extra in SEARCHES:
+        for name, start, extra, keep in SEARCHES:
             config, report, command = search(name, found.get(start), extra, Path(tmp))
             found[name] = Path(tmp) / f"{name}.json"
             m = measure(config)
             print(f"{name}: {m}", file=sys.stderr, flush=True)
-            if m["status"] == "ok":
+            if keep and m["status"] == "ok":
                 entries.append({"name": name, "speed": m["speed"], "measured": m,
                                 "source": command + (f" (from {start})" if start else ""),
                                 "search_score": report["best_score"],

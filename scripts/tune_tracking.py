@@ -1,7 +1,7 @@
 """Tune the tracking controller's gains (tracking.*) by CMA-ES on speed-tracking runs.
 
 Each candidate runs the commands of issue 3 (the paper's schedule, 1.0 and 2.0 m/s
-held, a step 1.6 -> 2.5 m/s); its cost is the sum over runs of the RMS relative
+held, a step 1.6 -> 2.0 m/s: 2.5 m/s is beyond every gait found); its cost is the sum over runs of the RMS relative
 per-stride speed error after the first `SETTLE_S` seconds following each command
 step, plus a penalty for a run that falls (larger the earlier it falls).
 
@@ -32,7 +32,7 @@ SPACE = {
     "tracking.command_rate": (0.3, 5.0),
 }
 #: (speed command, duration s)
-RUNS = (("2.5@0,1.6@6.2", 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.5@5", 10.0))
+RUNS = (("2.5@0,1.6@6.2", 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.0@5", 10.0))
 SETTLE_S = 1.5
 
 

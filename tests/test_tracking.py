@@ -80,10 +80,13 @@ def test_uphill_stance_hips_add_the_weights_share_along_the_slope():
     np.testing.assert_allclose(extra, mass * 9.81 * np.sin(0.1) * ctl.leg_length[1], rtol=1e-6)
 
 
-def test_faster_command_runs_faster():
-    slow, fast = (run(tracking(v, 8.0)) for v in ("1.2", "1.9"))
-    assert slow.summary["status"] == fast.summary["status"] == "ok"
-    assert late_speed(fast, 3.0) - late_speed(slow, 3.0) > 0.4
+def test_holds_one_and_two_metres_per_second_on_average():
+    """Issue 3's constant commands: the mean of the strides after 3 s is within 10 %
+    (each stride is not: see the xfail below)."""
+    for command in (1.0, 2.0):
+        r = run(tracking(str(command), 10.0))
+        assert r.summary["status"] == "ok", command
+        assert late_speed(r, 3.0) == pytest.approx(command, rel=0.10), command
 
 
 def test_holds_a_mid_range_command_on_average():
@@ -92,21 +95,28 @@ def test_holds_a_mid_range_command_on_average():
     assert late_speed(r, 3.0) == pytest.approx(1.6, rel=0.10)
 
 
-def test_tracking_bounds_up_the_papers_incline():
-    r = run(tracking("1.4", 10.0, **{"scenario.incline": 0.1}))
+def test_tracking_bounds_up_the_papers_incline_at_its_fastest_held_command():
+    """1.8 m/s is the fastest constant command held for 10 s uphill (2.0 falls)."""
+    r = run(tracking("1.8", 10.0, **{"scenario.incline": 0.1}))
     assert r.summary["status"] == "ok"
     assert r.summary["cycles"] >= 10
-    assert late_speed(r, 3.0) > 0.8
+    assert late_speed(r, 3.0) == pytest.approx(1.8, rel=0.10)
 
 
 def test_open_loop_bounds_up_the_papers_incline():
-    r = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1}))
-    assert r.summary["status"] == "ok" and r.summary["cycles"] >= 10
+    """Touchdown angles from the vertical (gait.touchdown_frame=gravity) keep the
+    paper's open loop moving uphill; from the ground normal it stalls and slides back."""
+    uphill = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1}))
+    assert uphill.summary["status"] == "ok" and uphill.summary["cycles"] >= 10
+    assert late_speed(uphill, 3.0) > 0.5
+    ground = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1,
+                                               "gait.touchdown_frame": "ground"}))
+    assert late_speed(ground, 3.0) < 0.3
 
 
 @pytest.mark.xfail(strict=True, reason="issue 3: per-stride speed settles within +-10 % "
                    "in 4 strides after each step (8 from the start) - not met; see "
-                   "docs/gait_library/README.md")
+                   "docs/tracking/README.md")
 def test_speed_control_scenario_meets_issue_3():
     from mjbound.cli import SCENARIOS
 
@@ -115,3 +125,20 @@ def test_speed_control_scenario_meets_issue_3():
     assert r.summary["status"] == "ok"
     assert segs[0]["settle_strides"] is not None and segs[0]["settle_strides"] <= 8
     assert segs[1]["settle_strides"] is not None and segs[1]["settle_strides"] <= 4
+
+
+def test_speed_control_scenario_follows_the_papers_step_down():
+    from mjbound.cli import SCENARIOS
+
+    r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
+    assert r.summary["status"] == "ok" and r.summary["duration_s"] == pytest.approx(12.0)
+    fast = [x["mean_speed_mps"] for x in r.strides if 3.0 <= x["t_start"] < 6.2]
+    slow = [x["mean_speed_mps"] for x in r.strides if 8.0 <= x["t_start"]]
+    assert np.mean(fast) > 2.0  # the open loop never gets past 1.5
+    assert np.mean(slow) == pytest.approx(1.6, rel=0.10)
+    assert r.summary["tracking_segments"][1]["settle_strides"] is not None
+
+
+def test_paper_pd_runs_the_papers_schedule_to_the_end():
+    r = run(tracking("2.5@0,1.6@6.2", 12.0, **{"scenario.controller": "paper-pd"}))
+    assert r.summary["status"] == "ok" and r.summary["t_end_s"] == pytest.approx(12.0)

@@ -95,9 +95,10 @@ class GaitParams:
     front_swing_knee: float = _f(
         1.7515571829958836, "rad", "ours: knee flexion early in the swing (toe "
                                  "clearance)", 0.0, 2.2)
-    touchdown_frame: str = _f("ground", "-", "ours: touchdown angles measured from the ground "
-                              "normal (absolute) or from the trunk normal",
-                              choices=("ground", "trunk"))
+    touchdown_frame: str = _f("gravity", "-", "ours: touchdown angles measured from the "
+                              "vertical (gravity; on flat ground the same as ground), from "
+                              "the ground normal (ground) or from the trunk normal (trunk)",
+                              choices=("gravity", "ground", "trunk"))
     unload_knee: str = _f("fold", "-", "ours: the knee after the push: fold to swing_knee, "
                           "hold the touchdown flexion, or extend as in stance",
                           choices=("fold", "hold", "extend"))
@@ -144,21 +145,21 @@ class TrackingGains:
 
     library: str = _f("builtin", "-", "ours: gait library, 'builtin' (the package's "
                       "gait_library.json, made by scripts/build_gait_library.py) or a path")
-    command_rate: float = _f(1.5, "m/s^2", "ours: the library's feedforward follows the "
+    command_rate: float = _f(0.8481815749920494, "m/s^2", "ours: the library's feedforward follows the "
                              "command at most this fast (a step becomes a ramp)", 0.01, 100.0)
-    speed_filter: float = _f(0.25, "s", "ours: time constant of the low-pass filter on the "
+    speed_filter: float = _f(0.251728373097567, "s", "ours: time constant of the low-pass filter on the "
                              "trunk's forward speed (about one stride)", 0.01, 5.0)
-    angle_kv: float = _f(0.1, "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
+    angle_kv: float = _f(0.03916763172395016, "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
                          "of speed above the command (Raibert's k_v / l)", -1.0, 1.0)
-    angle_ki: float = _f(0.0, "rad/m", "ours: integral feedback, touchdown angle removed per "
+    angle_ki: float = _f(0.002541655313344382, "rad/m", "ours: integral feedback, touchdown angle removed per "
                          "m of accumulated speed deficit", -1.0, 1.0)
-    torque_kv: float = _f(0.5, "1/(m/s)", "ours: feedback, relative stance-torque change "
+    torque_kv: float = _f(0.6663134361380314, "1/(m/s)", "ours: feedback, relative stance-torque change "
                           "per m/s of speed below the command", -10.0, 10.0)
-    torque_ki: float = _f(0.0, "1/m", "ours: integral feedback, relative stance-torque "
+    torque_ki: float = _f(0.24898471016383894, "1/m", "ours: integral feedback, relative stance-torque "
                           "change per m of accumulated speed deficit", -10.0, 10.0)
-    pitch_gain: float = _f(0.0, "N m/rad", "ours: stance hip torque per rad of trunk pitch "
+    pitch_gain: float = _f(-14.324017289222596, "N m/rad", "ours: stance hip torque per rad of trunk pitch "
                            "(the hips' reaction levels the trunk)", -200.0, 200.0)
-    pitch_rate_gain: float = _f(0.0, "N m s/rad", "ours: stance hip torque per rad/s of "
+    pitch_rate_gain: float = _f(1.6915744690750323, "N m s/rad", "ours: stance hip torque per rad/s of "
                                 "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
     integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed deficit "
                                "(anti-windup)", 0.0, 10.0)

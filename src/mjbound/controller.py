@@ -13,7 +13,8 @@ Per leg (index 0 back, 1 front) the controller is in one of three modes:
   the knee folds, until the toe leaves the ground, so that a leg never swings forward
   while it carries the body;
 * SWING (flight) starts when the toe leaves the ground: a PD servo brings the leg to
-  the touchdown posture, the leg angle `touchdown_angle` ahead of the ground normal
+  the touchdown posture, the leg angle `touchdown_angle` ahead of the vertical (the ground
+  normal with `gait.touchdown_frame=ground`)
   and the knee flexed by `touchdown_knee`; until the leg is within
   `touchdown_window` of that angle the knee is folded to `swing_knee` so that the
   toe clears the ground.
@@ -104,7 +105,11 @@ class OpenLoopController:
         self._minus_liftoff = -self.liftoff_angle
         self._rest_extension = free_lower - self.lower0
         self._spring_dof = layout.spring_dof
-        self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame == "ground"))
+        self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame != "trunk"))
+        # In the gravity frame a touchdown angle is measured from the vertical: uphill
+        # (incline > 0) the vertical leans back from the ground normal by the incline.
+        self._frame_shift = col(lambda c: -c.scenario.incline
+                                if c.gait.touchdown_frame == "gravity" else 0.0)
         self._unload_extends = col(lambda c: c.gait.unload_knee == "extend").astype(bool)
         self._unload_holds = col(lambda c: c.gait.unload_knee == "hold").astype(bool)
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
@@ -151,7 +156,8 @@ class OpenLoopController:
         mode = state.mode
         swing, stance = mode == SWING, mode == STANCE
         since = time[:, None] - state.t_switch
-        near = phi >= state.touchdown_angle - self.window
+        td = state.touchdown_angle + self._frame_shift  # from the ground normal
+        near = phi >= td - self.window
         landed = swing & detector.contact & (since >= detector.min_flight)
         touchdown = landed & near
         # The push ends at the paper's lift-off angle, or when the leg spring is back at
@@ -171,7 +177,8 @@ class OpenLoopController:
         self.place_feet(time, qpos, qvel, airborne, state)
         stance, swing = mode == STANCE, mode == SWING
 
-        hip_target = state.touchdown_angle - self._pitch_weight * q[:, :1] - self.touchdown_offset
+        td = state.touchdown_angle + self._frame_shift  # place_feet may have moved it
+        hip_target = td - self._pitch_weight * q[:, :1] - self.touchdown_offset
         knee_target = np.where(swing & near, self.touchdown_knee, self.swing_knee)
         ctrl = self._ctrl
         # Stance: the hip sweeps the leg back (negative), the knee extends (negative).

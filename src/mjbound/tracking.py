@@ -2,7 +2,7 @@
 command (feedforward) and feedback on the filtered speed error.
 
 With the paper's torques the open-loop gait runs at 1.3-1.4 m/s whatever its touchdown
-posture (docs/gait_library/README.md): forward speed is set by the stance effort, not
+posture (docs/tracking/README.md): forward speed is set by the stance effort, not
 by foot placement alone. So the feedforward is a library of open-loop gaits, each
 found by search for one speed with its posture and stance torques free
 (`mjbound.gait_library`), interpolated at a ramped copy of the command, v_ff (it
@@ -26,7 +26,7 @@ and at each lift-off, the leg's next touchdown angle (Raibert-style placement):
 
       phi_td = phi_lib(v_ff) + a_v (v_f - v_d) - a_i e.
 
-The gains' derivation is in docs/gait_library/README.md.
+The gains' derivation is in docs/tracking/README.md.
 """
 
 from __future__ import annotations
