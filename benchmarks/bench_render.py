@@ -1,7 +1,11 @@
 """Video frames per second: mjbound's render-and-encode path (replay, overlay, h264)
 against bare mujoco.Renderer on the same model and poses, side by side in one run.
 
-    python benchmarks/bench_render.py [--frames 120] [--size 640x480]
+    python benchmarks/bench_render.py [--frames 300] [--size 640x480]
+
+Ours includes everything `write_video` does per video (renderer context, replay,
+overlay, h264 encoding in the ffmpeg subprocess, the final move); bare is the render
+loop alone on an already-made renderer.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from mjbound import gl
 
 gl.ensure()  # before mujoco is imported
 
+import mediapy  # noqa: E402,F401  (imported once per process, outside the timings)
 import mujoco  # noqa: E402
 
 from mjbound.config import RunConfig, replace  # noqa: E402
@@ -56,7 +61,7 @@ def ours_fps(config, log, n, width, height, quality: str) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=120)
+    ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--size", default="640x480")
     args = ap.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
