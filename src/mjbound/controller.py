@@ -173,7 +173,8 @@ class OpenLoopController:
         np.putmask(mode, pushed, UNLOAD)
         np.putmask(mode, airborne, SWING)
         np.putmask(mode, touchdown, STANCE)
-        np.putmask(state.t_switch, touchdown | airborne | pushed, time[:, None])
+        # copyto broadcasts time per simulation (putmask would cycle through its values)
+        np.copyto(state.t_switch, time[:, None], where=touchdown | airborne | pushed)
         self.place_feet(time, qpos, qvel, airborne, state)
         stance, swing = mode == STANCE, mode == SWING
 

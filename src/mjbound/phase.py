@@ -97,7 +97,9 @@ class PhaseDetector:
         self.touchdowns = changed & ~contact
         self.liftoffs = changed & contact
         contact ^= changed
-        np.putmask(self.t_change, changed, now)
+        # copyto broadcasts each simulation's time; putmask would cycle through the
+        # values and give a leg another simulation's time once the clocks differ
+        np.copyto(self.t_change, now, where=changed)
         np.putmask(pending, changed, np.inf)
         self.cycles += self.touchdowns[:, 0]
         return self.contact

@@ -31,13 +31,18 @@ class RunResult:
 def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -> RunResult:
     """Simulate one configuration and reduce it to log, strides and summary."""
     model, raw, outcome = simulate_one(config, progress=progress)
+    return reduce_run(config, model, raw, outcome, 0)
+
+
+def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int) -> RunResult:
+    """Log, strides and summary of simulation i of an outcome (single run or batch)."""
     log = derive_log(model, raw, touch_on=config.gait.touch_on, touch_off=config.gait.touch_off)
     schedule = parse(config.scenario.speed_command, name="scenario.speed_command")
     log["speed_command"] = (schedule.at(log["time"]) if schedule is not None
                             else np.full(log["time"].shape, np.nan))
     rows = strides(log)
-    summary = summarize(config, log, rows, status=outcome.status[0], reason=outcome.reason[0],
-                        t_end=outcome.t_end[0], sim_steps=outcome.sim_steps[0],
+    summary = summarize(config, log, rows, status=outcome.status[i], reason=outcome.reason[i],
+                        t_end=outcome.t_end[i], sim_steps=outcome.sim_steps[i],
                         wall_time_s=outcome.wall_time_s)
     return RunResult(config, log, rows, summary)
 

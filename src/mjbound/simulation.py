@@ -165,21 +165,28 @@ class Loop:
     writes ctrl, records a sample and advances `substeps` physics steps.
     """
 
-    def __init__(self, configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
-                 record: bool = True):
+    def __init__(self, configs: Sequence[RunConfig], backend,
+                 model: mujoco.MjModel | Sequence[mujoco.MjModel], *, record: bool = True):
+        """model: the model every simulation runs, or one per simulation (same layout:
+        models compiled from the one MJCF with different parameters)."""
         first = configs[0]
+        models = [model] * len(configs) if isinstance(model, mujoco.MjModel) else list(model)
+        if len(models) != len(configs):
+            raise ValueError(f"{len(models)} models for {len(configs)} configs")
+        model = models[0]
         clocks = {(c.solver, c.scenario.duration) for c in configs}
         if len(clocks) != 1:
             raise ValueError("one batch runs one clock: every config must share solver "
                              f"options and scenario.duration, got {len(clocks)} different")
         self.configs, self.backend, self.model = list(configs), backend, model
+        self.models = models
         self.layout = layout = Layout.of(model)
         self.substeps = first.substeps
         self.nticks = int(round(first.scenario.duration / first.solver.control_period))
         self.nsim = nsim = len(configs)
         g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
         self._gait = g
-        kp = np.repeat(servo_gains(model)[0][None], nsim, axis=0)
+        kp = np.array([servo_gains(m)[0] for m in models])
         self.controller = make_controller(configs, layout, kp)
         self.guard = _Guard(layout, configs)
         lo, hi = layout.touch.min(), layout.touch.max()
@@ -192,7 +199,7 @@ class Loop:
     def reset(self) -> None:
         """Back to each config's initial state, controller and detector fresh."""
         backend, layout, g = self.backend, self.layout, self._gait
-        qpos0, qvel0 = zip(*(initial_state(self.model, c) for c in self.configs))
+        qpos0, qvel0 = zip(*(initial_state(m, c) for m, c in zip(self.models, self.configs)))
         backend.reset(np.array(qpos0), np.array(qvel0))
         touch = backend.sensordata[:, layout.touch]
         self.detector = PhaseDetector.create(
