@@ -23,8 +23,9 @@ from .model import build_model
 from .run import RunResult, reduce_run
 from .simulation import _DIVERGENCE_WARNINGS, Loop
 
-#: Simulations whose clocks differ (duration, solver) run in separate batches.
-ClockKey = tuple
+#: Simulations whose clocks (duration, solver) or controller kinds differ run in
+#: separate batches.
+GroupKey = tuple
 
 
 class BatchBackend:
@@ -86,8 +87,8 @@ class BatchBackend:
                 self.messages[i] = self.batch.error(int(i))
 
 
-def _clock(config: RunConfig) -> ClockKey:
-    return (config.solver, config.scenario.duration)
+def _group(config: RunConfig) -> GroupKey:
+    return (config.solver, config.scenario.duration, config.scenario.controller)
 
 
 def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
@@ -95,9 +96,9 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
     """Run every config; results in input order, each equal to `run(config)` (but for
     wall_time_s, the batch's wall time)."""
     configs = list(configs)
-    groups: dict[ClockKey, list[int]] = {}
+    groups: dict[GroupKey, list[int]] = {}
     for i, c in enumerate(configs):
-        groups.setdefault(_clock(c), []).append(i)
+        groups.setdefault(_group(c), []).append(i)
     results: list[RunResult | None] = [None] * len(configs)
     done_ticks, total_ticks = 0, sum(
         len(ix) * int(round(configs[ix[0]].scenario.duration

@@ -223,6 +223,26 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import define, plot, run_sweep
+
+    config = build_config(args)
+    if args.threads < 0:
+        raise UsageError(f"--threads {args.threads} must be >= 0 (0: one per core)")
+    sweep = define(config, args.grid or [], samples=args.samples, seed=args.seed)
+    with Progress(f"sweep of {len(sweep.points)}", enabled=not args.json) as bar:
+        summary = run_sweep(sweep, args.out, chunk=args.chunk, nthread=args.threads,
+                            scheduler=args.scheduler, progress=bar.update)
+    summary["plot"] = str(plot(args.out, args.plot))
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{summary['points']} runs ({summary['computed']} computed, {summary['reused']} "
+              f"reused): {summary['ok']} ok, {summary['fell']} fell, {summary['diverged']} "
+              f"diverged; wrote {args.out}/results.csv, sweep.json, {summary['plot']}")
+    return 0
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -311,6 +331,24 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--seconds", type=float, metavar="N", help="close by itself after N s")
     p.add_argument("--json", action="store_true", help="print the session summary as JSON")
     p.set_defaults(func=_cmd_view)
+
+    p = sub.add_parser("sweep", help="a grid or random sample over config fields, batched")
+    _add_run_options(p)
+    p.add_argument("--grid", action="append", metavar="FIELD=START:STOP:N",
+                   help="N evenly spaced values (repeatable: the grid is the product); "
+                        "with --samples, FIELD=LO:HI ranges")
+    p.add_argument("--samples", type=int, metavar="N", help="N random points instead of a grid")
+    p.add_argument("--seed", type=int, default=0, help="seed of --samples")
+    p.add_argument("--threads", type=int, default=0, help="batch threads (0: one per core)")
+    p.add_argument("--chunk", type=int, default=32, help="simulations per batch")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="sweep folder: sweep.json, results.csv, plot (rerun to resume)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the chunks on this Dask scheduler (mjbound[distributed])")
+    p.add_argument("--plot", default="mean_speed_mps", metavar="FIGURE",
+                   help="summary figure to plot (default mean_speed_mps)")
+    p.add_argument("--json", action="store_true", help="print the sweep summary as JSON")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("reproduce", help="the paper's experiments, videos, figures, report.md")
     p.add_argument("--out", default="renders", metavar="DIR", help="default: renders/")

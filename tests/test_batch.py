@@ -1,0 +1,148 @@
+"""The batch engine and sweeps: equal to single runs, thread-count invariant, a
+diverging member isolated, resumable, and the same on a Dask cluster."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound.batch import run_batch
+from mjbound.run import run
+from mjbound.sweep import define, run_sweep
+
+DIVERGING = {"robot.spring_damping": 1e5}  # RK4 at 0.5 ms cannot integrate this damper
+
+
+def short(**values):
+    return cfg.replace(cfg.RunConfig(), {"scenario.duration": 1.5, **values})
+
+
+def same_result(a, b) -> bool:
+    sa = {k: v for k, v in a.summary.items() if k != "wall_time_s"}
+    sb = {k: v for k, v in b.summary.items() if k != "wall_time_s"}
+    logs = all(np.array_equal(a.log[k], b.log[k], equal_nan=a.log[k].dtype.kind == "f")
+               for k in a.log)
+    # json turns NaN (no command) into a comparable token
+    return sa == sb and logs and json.dumps(a.strides) == json.dumps(b.strides)
+
+
+@pytest.fixture(scope="module")
+def configs():
+    return [short(**{"robot.spring_k": 3000.0}), short(),
+            short(**{"scenario.controller": "tracking", "scenario.speed_command": "1.6"}),
+            short(**DIVERGING), short(**{"scenario.incline": 0.1})]
+
+
+@pytest.fixture(scope="module")
+def batch_results(configs):
+    return run_batch(configs, nthread=2)
+
+
+def test_batch_member_equals_single_run_even_beside_a_diverging_one(configs, batch_results):
+    assert [r.summary["status"] for r in batch_results] == ["ok", "ok", "ok", "diverged", "ok"]
+    for c, r in zip(configs, batch_results):
+        assert same_result(r, run(c)), c.scenario
+    assert batch_results[3].summary["t_end_s"] < 0.01
+
+
+def test_results_do_not_depend_on_the_thread_count(configs, batch_results):
+    for a, b in zip(run_batch(configs, nthread=1), batch_results):
+        assert same_result(a, b)
+
+
+def test_members_with_different_durations_run_in_separate_batches():
+    cs = [short(), cfg.replace(short(), {"scenario.duration": 0.5})]
+    rs = run_batch(cs, nthread=1)
+    assert [r.summary["duration_s"] for r in rs] == pytest.approx([1.5, 0.5])
+
+
+def rows(path):
+    with open(path, newline="") as fh:
+        return sorted(csv.DictReader(fh), key=lambda r: int(r["index"]))
+
+
+def test_sweep_marks_the_diverging_row_and_keeps_the_rest(tmp_path):
+    sweep = define(short(), ["robot.spring_damping=30:100000:2", "robot.spring_k=3000:4000:2"])
+    summary = run_sweep(sweep, tmp_path / "s", chunk=4, nthread=2)
+    got = rows(tmp_path / "s" / "results.csv")
+    assert [r["status"] for r in got] == ["ok", "ok", "diverged", "diverged"]
+    assert summary["diverged"] == 2 and summary["ok"] == 2
+    assert list(got[0])[:3] == ["index", "robot.spring_damping", "robot.spring_k"]
+    single = run(cfg.replace(short(), {"robot.spring_damping": 30.0, "robot.spring_k": 4000.0}))
+    assert float(got[1]["mean_speed_mps"]) == single.summary["mean_speed_mps"]
+    definition = json.loads((tmp_path / "s" / "sweep.json").read_text())
+    assert definition["shape"] == [2, 2] and len(definition["points"]) == 4
+
+
+def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
+    sweep = define(short(), ["robot.friction=0.3:0.5:3"])
+    full = tmp_path / "full"
+    run_sweep(sweep, full, chunk=1, nthread=1)
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_first(fraction):
+        raise Stop
+
+    part = tmp_path / "part"
+    with pytest.raises(Stop):
+        run_sweep(sweep, part, chunk=1, nthread=1, progress=stop_after_first)
+    assert len(rows(part / "results.csv")) == 1
+    summary = run_sweep(sweep, part, chunk=1, nthread=1)
+    assert summary["reused"] == 1 and summary["computed"] == 2
+    assert rows(part / "results.csv") == rows(full / "results.csv")
+
+
+def test_random_sample_is_seeded_and_in_range():
+    a = define(short(), ["robot.spring_k=2000:6000"], samples=5, seed=3)
+    b = define(short(), ["robot.spring_k=2000:6000"], samples=5, seed=3)
+    assert a.points == b.points
+    assert all(2000 <= p["robot.spring_k"] <= 6000 for p in a.points)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--grid", "robot.bogus=1:2:3"], "unknown config field 'robot.bogus'"),
+    (["--grid", "robot.spring_k=1:2"], "N must be a whole number >= 1"),
+    (["--grid", "robot.spring_k=-5:10:2"], "robot.spring_k = -5.0 is out of range"),
+    ([], "nothing to sweep"),
+])
+def test_bad_sweep_exits_2_and_writes_nothing(tmp_path, argv, message):
+    out = tmp_path / "s"
+    proc = subprocess.run([sys.executable, "-m", "mjbound", "sweep", "--out", str(out),
+                           "--duration", "0.5", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_a_different_sweep_in_the_same_folder_is_refused(tmp_path):
+    run_sweep(define(short(), ["robot.friction=0.3:0.4:2"]), tmp_path / "s", nthread=1)
+    with pytest.raises(cfg.ConfigError, match="holds a different sweep"):
+        run_sweep(define(short(), ["robot.friction=0.3:0.5:2"]), tmp_path / "s", nthread=1)
+
+
+def test_sweep_command_writes_csv_json_and_plot(tmp_path, capsys):
+    from mjbound.cli import main
+
+    out = tmp_path / "s"
+    assert main(["sweep", "--duration", "1", "--grid", "robot.spring_k=3000:4000:2",
+                 "--out", str(out), "--json", "--threads", "2"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["points"] == 2 and (out / "mean_speed_mps.png").stat().st_size > 1000
+
+
+def test_dask_local_cluster_gives_the_local_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    sweep = define(short(), ["robot.spring_k=3000:4000:3"])
+    run_sweep(sweep, tmp_path / "local", chunk=1, nthread=1)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  host="127.0.0.1", protocol="tcp",
+                                  dashboard_address=None) as cluster:
+        run_sweep(sweep, tmp_path / "dask", chunk=1, nthread=1,
+                  scheduler=cluster.scheduler_address)
+    assert rows(tmp_path / "dask" / "results.csv") == rows(tmp_path / "local" / "results.csv")
