@@ -68,14 +68,14 @@
   </default>
 
   <asset>
-    <texture name="grid" type="2d" builtin="checker" width="512" height="512"
+    <texture name="grid" type="2d" builtin="checker" width="64" height="64"
              rgb1="0.32 0.36 0.40" rgb2="0.24 0.27 0.30"/>
     <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.05"/>
     <material name="trunk" rgba="0.85 0.45 0.15 1"/>
     <material name="back_leg" rgba="0.2 0.45 0.8 1"/>
     <material name="front_leg" rgba="0.25 0.7 0.35 1"/>
     <texture name="skybox" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.85" rgb2="0.1 0.12 0.15"
-             width="512" height="512"/>
+             width="128" height="128"/>
   </asset>
 
   <worldbody>

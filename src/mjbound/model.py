@@ -60,7 +60,7 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
         shank.ipos = [0.0, 0.0, -l2]  # the lower link's mass sits at the toe (paper)
         i2 = n * robot.shank_inertia
         shank.inertia = [i2, i2, 0.1 * i2]
-        spec.geom(f"{leg}_shank_visual").fromto = [0, 0, -0.2 * l2, 0, 0, -l2]
+        spec.geom(f"{leg}_shank_visual").fromto = [0, 0, 0, 0, 0, -l2]
         spec.geom(f"{leg}_toe").pos = [0.0, 0.0, -l2]
         spec.geom(f"{leg}_toe").friction = [robot.friction, 0.005, 0.0001]
         spec.site(f"{leg}_toe").pos = [0.0, 0.0, -l2]

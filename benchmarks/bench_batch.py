@@ -1,0 +1,82 @@
+"""Batch throughput, side by side in one run: mjbound's batch engine (controller,
+phase detection, logging, reductions) on 2 and 1 threads, bare `mujoco.rollout` of
+the same models and step count with no controller, and the same configurations one
+by one through `mjbound run`'s code path.
+
+    python benchmarks/bench_batch.py [--nsim 64] [--seconds 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from mjbound.batch import run_batch
+from mjbound.config import RunConfig, replace
+from mjbound.model import build_model, initial_state
+from mjbound.run import run
+
+
+def configs(nsim: int, seconds: float) -> list[RunConfig]:
+    springs = np.linspace(3000.0, 4200.0, nsim)
+    return [replace(RunConfig(), {"scenario.duration": seconds, "robot.spring_k": float(k)})
+            for k in springs]
+
+
+def bare_rollout(cs: list[RunConfig], nthread: int) -> tuple[float, int]:
+    models = [build_model(c) for c in cs]
+    nstep = int(round(cs[0].scenario.duration / cs[0].solver.timestep))
+    datas = [mujoco.MjData(models[0]) for _ in range(nthread)]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    states = []
+    for m, c in zip(models, cs):
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = initial_state(m, c)
+        state = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state, spec)
+        states.append(state)
+    states = np.array(states)
+    control = np.zeros((len(cs), 1, models[0].nu))
+    t0 = time.perf_counter()
+    rollout.rollout(models, datas, states, control, nstep=nstep)
+    return time.perf_counter() - t0, nstep * len(cs)
+
+
+def ours(cs, nthread: int) -> tuple[float, int]:
+    t0 = time.perf_counter()
+    results = run_batch(cs, nthread=nthread)
+    return time.perf_counter() - t0, sum(r.summary["sim_steps"] for r in results)
+
+
+def one_by_one(cs) -> tuple[float, int]:
+    t0 = time.perf_counter()
+    steps = sum(run(c).summary["sim_steps"] for c in cs)
+    return time.perf_counter() - t0, steps
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nsim", type=int, default=64)
+    ap.add_argument("--seconds", type=float, default=2.0)
+    args = ap.parse_args()
+    cs = configs(args.nsim, args.seconds)
+    rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(cs, 2)),
+            ("mjbound batch, 2 threads", *ours(cs, 2)),
+            ("mjbound batch, 1 thread", *ours(cs, 1)),
+            ("mjbound run, one by one", *one_by_one(cs))]
+    print(f"{args.nsim} simulations x {args.seconds:g} s of the default gait (spring_k "
+          "3000-4200 N/m), 0.5 ms steps")
+    bare = rows[0][2] / rows[0][1]
+    for name, seconds, steps in rows:
+        sps = steps / seconds
+        print(f"{name:34s} {sps:12,.0f} steps/s  ({seconds:6.2f} s)  ratio to bare "
+              f"{sps / bare:5.2f}")
+    print(f"{'2 threads / 1 thread':34s} {rows[1][2] / rows[1][1] / (rows[2][2] / rows[2][1]):12.2f}")
+
+
+if __name__ == "__main__":
+    main()
