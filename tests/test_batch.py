@@ -146,3 +146,29 @@ def test_dask_local_cluster_gives_the_local_results(tmp_path):
         run_sweep(sweep, tmp_path / "dask", chunk=1, nthread=1,
                   scheduler=cluster.scheduler_address)
     assert rows(tmp_path / "dask" / "results.csv") == rows(tmp_path / "local" / "results.csv")
+
+
+def test_batched_candidate_scores_equal_the_process_pool_ones():
+    from mjbound.gait_search import _evaluate, evaluate_batch
+
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0})
+    candidates = [{"gait.back_touchdown_angle": 0.0}, {"gait.front_touchdown_knee": 0.7}]
+    batched = evaluate_batch(base, candidates, nthread=2)
+    for values, (v, s, summary) in zip(candidates, batched):
+        v1, s1, summary1 = _evaluate((base, values))
+        assert v == v1 and (s == s1 or (np.isinf(s) and np.isinf(s1)))
+        assert summary["mean_speed_mps"] == summary1["mean_speed_mps"]
+
+
+def test_calibrate_writes_a_config_that_reruns_its_best(tmp_path, capsys):
+    pytest.importorskip("cma")
+    from mjbound.cli import main
+
+    out = tmp_path / "cal.json"
+    assert main(["calibrate", "--duration", "2", "--samples", "3", "--rounds", "1",
+                 "--space", "library", "--write", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["evaluated"] == 4 and report["method"] == "cma-batch"
+    assert main(["run", "--config", str(out), "--json"]) == 0
+    rerun = json.loads(capsys.readouterr().out)
+    assert rerun["mean_speed_mps"] == report["best_summary"]["mean_speed_mps"]

@@ -291,6 +291,32 @@ def _cmd_search(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from .gait_search import calibrate
+
+    config = build_config(args)
+    out = Path(args.write)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"--write {args.write!r} must end in .json")
+    with Progress("calibrating", enabled=not args.json) as bar:
+        report = calibrate(config, target_speed=args.target_speed,
+                           target_cycles=args.target_cycles, space=args.space,
+                           samples=args.samples, rounds=args.rounds, seed=args.seed,
+                           sigma=args.sigma, nthread=args.threads, progress=bar.update)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".json.partial")
+    tmp.write_text(json.dumps({"config": report["best_config"],
+                               "calibration": {k: v for k, v in report.items()
+                                               if k != "best_config"}}, indent=2) + "\n")
+    tmp.replace(out)
+    s = report["best_summary"]
+    print(json.dumps(report) if args.json else
+          f"best score {report['best_score']:.3f} after {report['evaluated']} candidates: "
+          f"{s['mean_speed_mps']:.2f} m/s, {s['cycles']} cycles; wrote {out} "
+          f"(mjbound run --config {out})")
+    return 0
+
+
 def _cmd_fields(args: argparse.Namespace) -> int:
     rows = cfg.describe_fields()
     if args.json:
@@ -380,6 +406,25 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--write", metavar="FILE", help="write the best config as JSON")
     p.add_argument("--json", action="store_true", help="one-line JSON report")
     p.set_defaults(func=_cmd_search)
+
+    p = sub.add_parser("calibrate", help="fit the paper's free parameters to a target, "
+                       "batched CMA-ES; writes a config file")
+    _add_run_options(p)
+    p.add_argument("--target-speed", type=float, default=1.5, metavar="MPS",
+                   help="mean speed to fit (default 1.5, the paper's)")
+    p.add_argument("--target-cycles", type=float, default=16.0, metavar="N",
+                   help="bounding cycles in the run's duration (default 16, the paper's)")
+    p.add_argument("--space", choices=("full", "library", "effort", "effort-wide"),
+                   default="full", help="fitted fields (see search-gait)")
+    p.add_argument("--samples", type=int, default=16, help="CMA-ES population")
+    p.add_argument("--rounds", type=int, default=20, help="CMA-ES generations")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--sigma", type=float, default=0.15)
+    p.add_argument("--threads", type=int, default=0, help="batch threads (0: one per core)")
+    p.add_argument("--write", default="calibrated.json", metavar="FILE",
+                   help="config file for `mjbound run --config` (default calibrated.json)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("fields", help="list every config field with unit, range and source")
     p.add_argument("--json", action="store_true")

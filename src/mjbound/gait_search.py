@@ -72,7 +72,8 @@ TARGET_FREQUENCY = 1.6  # Hz, paper: 16 cycles in 10 s
 MAX_DOUBLE_STANCE = 0.08  # share of time; the issue's bound needs under 10 %
 
 
-def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED) -> float:
+def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED,
+          target_frequency: float = TARGET_FREQUENCY) -> float:
     """Lower is better; inf for a run that did not last its whole duration.
 
     Args:
@@ -86,7 +87,7 @@ def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED
             + abs(summary["mean_speed_mps"] - target_speed) / target_speed
             + 6 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
             + 2 * (1 - summary["bound_cycle_fraction"])
-            + 0.1 * abs(summary["stride_frequency_hz"] - TARGET_FREQUENCY) / TARGET_FREQUENCY)
+            + 0.1 * abs(summary["stride_frequency_hz"] - target_frequency) / target_frequency)
 
 
 def _evaluate(args: tuple) -> tuple[dict[str, float], float, dict]:
@@ -108,6 +109,80 @@ def _evaluate(args: tuple) -> tuple[dict[str, float], float, dict]:
         if not np.isfinite(worst):
             break
     return values, worst, first
+
+
+def evaluate_batch(base: cfg.RunConfig, candidates: list[dict[str, float]], *,
+                   target_speed: float = TARGET_SPEED,
+                   target_frequency: float = TARGET_FREQUENCY,
+                   nthread: int = 0) -> list[tuple[dict[str, float], float, dict]]:
+    """Like `_evaluate` for many candidates at once: every candidate from every start
+    of PERTURBATIONS in one `mujoco.batch` run. Same (values, worst score, summary)."""
+    from .batch import run_batch
+
+    configs = [cfg.replace(base, {**v, **extra}) for v in candidates for extra in PERTURBATIONS]
+    results = run_batch(configs, nthread=nthread)
+    out = []
+    k = len(PERTURBATIONS)
+    for i, values in enumerate(candidates):
+        mine = results[i * k:(i + 1) * k]
+        worst = max(score(r.summary, np.array([row["duration_s"] for row in r.strides]),
+                          target_speed, target_frequency) for r in mine)
+        first = {key: v for key, v in mine[0].summary.items() if key != "config"}
+        out.append((values, worst, first))
+    return out
+
+
+def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
+              target_cycles: float = 16.0, space: str = "full", samples: int = 16,
+              rounds: int = 20, seed: int = 0, sigma: float = 0.15, nthread: int = 0,
+              progress: Callable[[float], None] | None = None) -> dict:
+    """CMA-ES (the `cma` package) over a space, each generation one batch: fits the
+    paper's free parameters to a mean speed and a cycle count over base's duration."""
+    try:
+        import cma
+    except ImportError:
+        raise cfg.ConfigError("calibrate needs the cma package: pip install 'mjbound[search]'") from None
+    if space not in SPACES:
+        raise cfg.ConfigError(f"--space {space!r} is not valid: choose one of {', '.join(SPACES)}")
+    if not 0.1 <= target_speed <= 5.0:
+        raise cfg.ConfigError(f"--target-speed {target_speed!r} is out of range: valid is "
+                              "[0.1, 5.0] m/s")
+    if not 1 <= target_cycles <= 1000:
+        raise cfg.ConfigError(f"--target-cycles {target_cycles!r} is out of range: valid is "
+                              "[1, 1000]")
+    if samples < 2 or rounds < 1:
+        raise cfg.ConfigError(f"--samples {samples} must be >= 2 and --rounds {rounds} >= 1")
+    box = SPACES[space]
+    names = list(box)
+    lo = np.array([box[n][0] for n in names])
+    hi = np.array([box[n][1] for n in names])
+    x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
+    x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
+    es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
+                                              "bounds": [0.0, 1.0], "verbose": -9})
+    to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
+    frequency = target_cycles / base.scenario.duration
+    kw = dict(target_speed=target_speed, target_frequency=frequency, nthread=nthread)
+    best = evaluate_batch(base, [to_values(x0)], **kw)[0]
+    best = (best[1], best[0], best[2])
+    history, evaluated, survived = [], 1, int(best[2]["status"] == "ok")
+    for r in range(rounds):
+        asked = es.ask()
+        results = evaluate_batch(base, [to_values(u) for u in asked], **kw)
+        scores = []
+        for values, s, summary in results:
+            evaluated += 1
+            survived += summary["status"] == "ok"
+            scores.append(s if np.isfinite(s) else 1e3)
+            if s < best[0]:
+                best = (s, values, summary)
+        es.tell(asked, scores)
+        history.append(best[0])
+        if progress is not None:
+            progress((r + 1) / rounds)
+    report = _report(base, best, evaluated, survived, history, seed, "cma-batch")
+    report.update(target_speed=target_speed, target_cycles=target_cycles, space=space)
+    return report
 
 
 def _sample(rng: np.random.Generator, centre: dict[str, float] | None, width: float,
