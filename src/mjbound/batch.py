@@ -69,6 +69,9 @@ class BatchBackend:
     def sensordata(self) -> np.ndarray:
         return self._sensordata
 
+    def integration_state(self) -> np.ndarray:
+        return self.batch.state  # the batch's rows are mjSTATE_INTEGRATION states
+
     def diverged_by_warning(self) -> np.ndarray:
         return self.batch.warning[:, _DIVERGENCE_WARNINGS, 1].any(axis=1) | self.raised
 

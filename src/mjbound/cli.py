@@ -123,6 +123,9 @@ def _render_outputs(args, model_config, log, rows, *, quiet: bool) -> list[str]:
         from . import figures
 
         written += [str(p) for p in figures.plot_all(log, args.figures).values()]
+        written.append(str(figures.energy(build_model(model_config), log,
+                                          Path(args.figures) / "energy.png",
+                                          model_config.substeps)))
     return written
 
 
@@ -153,7 +156,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .run import run, write_outputs
 
     with Progress("simulating", enabled=not args.json and not args.quiet) as bar:
-        result = run(config, progress=bar.update)
+        result = run(config, progress=bar.update, energetics=not args.no_energetics)
     if args.out:
         write_outputs(result, args.out)
     written = _render_outputs(args, config, result.log, result.strides,
@@ -317,6 +320,20 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .validate import as_dicts, table, validate
+
+    with Progress("validating", enabled=not args.json) as bar:
+        rows = validate(progress=bar.update)
+    failed = [r for r in rows if not r.passed]
+    if args.json:
+        print(json.dumps({"passed": not failed, "rows": as_dicts(rows)}))
+    else:
+        print(table(rows))
+        print(f"{len(rows) - len(failed)} of {len(rows)} rows pass")
+    return 1 if failed else 0
+
+
 def _cmd_fields(args: argparse.Namespace) -> int:
     rows = cfg.describe_fields()
     if args.json:
@@ -338,6 +355,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="write summary.json, log.npz, strides.csv")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="print nothing unless --json")
+    p.add_argument("--no-energetics", action="store_true",
+                   help="skip the energy bookkeeping (a replay of the log, ~7 %% of a run)")
     _add_output_render_flags(p)
     p.set_defaults(func=_cmd_run)
 
@@ -425,6 +444,11 @@ def make_parser() -> argparse.ArgumentParser:
                    help="config file for `mjbound run --config` (default calibrated.json)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_calibrate)
+
+    p = sub.add_parser("validate", help="the simulation against analytic results (exit 1 "
+                       "if a row fails)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("fields", help="list every config field with unit, range and source")
     p.add_argument("--json", action="store_true")

@@ -173,7 +173,8 @@ class TrackingGains:
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
-    timestep: float = _f(0.0005, "s", "ours: physics step (0.5 ms and 0.25 ms give the same gait)",
+    timestep: float = _f(0.0005, "s", "ours: physics step (0.5 and 0.25 ms give the same 60 s "
+                         "gait statistics within 1 %: mjbound validate)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",

@@ -173,3 +173,33 @@ def plot_all(log: dict[str, np.ndarray], out: str | Path, prefix: str = "") -> d
     if strides(log):
         paths["phase_portraits"] = phase_portraits(log, out / f"{prefix}phase_portraits.png")
     return paths
+
+
+def energy(model, log: dict[str, np.ndarray], path: str | Path, substeps: int) -> Path:
+    """Energy bookkeeping (energetics.py): cumulative works and the energy's parts."""
+    from .energetics import replay
+
+    r = replay(model, log, substeps)
+    t, w = log["time"], r["work"]
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    ax.plot(t, w["actuator_positive"], label="actuator work, positive")
+    ax.plot(t, w["actuator_negative"], label="actuator work, negative")
+    ax.plot(t, w["damper"], label="spring dampers")
+    ax.plot(t, w["constraint"], label="contacts and limits (impacts, friction)")
+    balance = r["energy"] - r["energy"][0]
+    ax.plot(t, balance, "k", lw=1.5, label="ΔE (mechanical)")
+    ax.plot(t, sum(w.values()), "k:", lw=1.5, label="Σ work")
+    ax.set_ylabel("cumulative energy (J)")
+    ax.legend(fontsize=8, ncol=2)
+    ax.grid(alpha=0.3)
+    bx.plot(t, r["kinetic"], label="kinetic")
+    bx.plot(t, r["gravity"] - r["gravity"][0], label="gravitational (from start)")
+    bx.plot(t, r["spring"], label="leg springs")
+    bx.set_ylabel("energy (J)")
+    bx.set_xlabel("time (s)")
+    bx.legend(fontsize=8)
+    bx.grid(alpha=0.3)
+    shade_phases(bx, log)
+    fig.suptitle(f"Energetics ({_title(log)}): work in = change in energy + losses")
+    fig.tight_layout()
+    return _save(fig, path)

@@ -41,6 +41,8 @@ LOG_KEYS = {
     "actuator_names": "(nu,) str, names of the ctrl columns",
     "qpos": "(n, nq) generalised positions (MuJoCo order)",
     "qvel": "(n, nv) generalised velocities",
+    "state": "(n, nstate) MuJoCo's mjSTATE_INTEGRATION state at the sample, controls "
+             "included: replays any tick exactly (energetics)",
 }
 
 
@@ -91,7 +93,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
         "leg_mode": raw["mode"], "touchdown_angle": raw["touchdown_angle"],
         "ctrl": raw["ctrl"],
         "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),
-        "qpos": qpos, "qvel": raw["qvel"],
+        "qpos": qpos, "qvel": raw["qvel"], "state": raw["state"],
     }
     rel = out["toe"] - to_ground(hip)
     out["leg_angle"] = np.arctan2(rel[..., 0], -rel[..., 1])

@@ -97,7 +97,7 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
                 values["scenario.duration"] = 2.0
             config = cfg.replace(base, values)
             _log(f"{tag}: simulating {config.scenario.duration:g} s")
-            result = run(config)
+            result = run(config, energetics=True)
             run_dir = write_outputs(result, tmp / "runs" / exp.name)
             log = read_log(run_dir)  # figures and videos come from the log on disk
             entry = {"title": f"{exp.title}, {config.scenario.duration:g} s", "run": f"runs/{exp.name}",
@@ -122,6 +122,8 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
             _log(f"{tag}: figures")
             for fig, path in figures.plot_all(log, tmp, prefix=f"{exp.name}_").items():
                 entry["files"][fig] = path.name
+            entry["files"]["energy"] = figures.energy(
+                model, log, tmp / f"{exp.name}_energy.png", config.substeps).name
             results[exp.name] = entry
         summary = {"fast": fast, "wall_time_s": time.perf_counter() - t0,
                    "experiments": results}
@@ -163,6 +165,9 @@ def report_markdown(summary: dict) -> str:
         lines.append(f"| | double stance / true-bound cycles | — | "
                      f"{100 * s['double_stance_fraction']:.1f} % / "
                      f"{100 * s['bound_cycle_fraction']:.0f} % |")
+        if s.get("cost_of_transport") is not None:
+            lines.append(f"| | cost of transport (energy balance error) | — | "
+                         f"{s['cost_of_transport']:.2f} ({100 * s['energy_balance_error']:.2f} %) |")
         if "tracking" in entry:
             tr = entry["tracking"]
             settle = ("never settles within ±10 %" if tr["settle_strides"] is None else

@@ -14,6 +14,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import energetics as energy
 from .config import RunConfig
 from .metrics import derive_log, strides, summarize
 from .simulation import simulate_one
@@ -28,13 +29,19 @@ class RunResult:
     summary: dict
 
 
-def run(config: RunConfig, *, progress: Callable[[float], None] | None = None) -> RunResult:
-    """Simulate one configuration and reduce it to log, strides and summary."""
+def run(config: RunConfig, *, progress: Callable[[float], None] | None = None,
+        energetics: bool = False) -> RunResult:
+    """Simulate one configuration and reduce it to log, strides and summary.
+
+    energetics: also replay the log for the energy bookkeeping (energetics.py; about
+    0.07 s per simulated second), filling its summary keys and stride columns.
+    """
     model, raw, outcome = simulate_one(config, progress=progress)
-    return reduce_run(config, model, raw, outcome, 0)
+    return reduce_run(config, model, raw, outcome, 0, energetics=energetics)
 
 
-def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int) -> RunResult:
+def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int, *,
+               energetics: bool = False) -> RunResult:
     """Log, strides and summary of simulation i of an outcome (single run or batch)."""
     log = derive_log(model, raw, touch_on=config.gait.touch_on, touch_off=config.gait.touch_off)
     schedule = parse(config.scenario.speed_command, name="scenario.speed_command")
@@ -44,6 +51,12 @@ def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int) -> RunResul
     summary = summarize(config, log, rows, status=outcome.status[i], reason=outcome.reason[i],
                         t_end=outcome.t_end[i], sim_steps=outcome.sim_steps[i],
                         wall_time_s=outcome.wall_time_s)
+    summary.update({k: None for k in energy.SUMMARY_KEYS})
+    if energetics and len(log["time"]) > 1:
+        totals, per_stride = energy.summarize(model, log, rows, config.substeps)
+        summary.update(totals)
+        for row, extra in zip(rows, per_stride):
+            row.update(extra)
     return RunResult(config, log, rows, summary)
 
 
@@ -51,7 +64,7 @@ STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean
                   "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
                   "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
                   "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
-                  "commanded_speed_mps", "speed_error_mps")
+                  "commanded_speed_mps", "speed_error_mps", *energy.STRIDE_KEYS)
 
 
 def write_outputs(result: RunResult, out: str | Path) -> Path:

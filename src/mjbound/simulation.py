@@ -25,6 +25,9 @@ from .phase import PhaseDetector
 log = logging.getLogger(__name__)
 
 OK, FELL, DIVERGED = "ok", "fell", "diverged"
+#: The state recorded per tick (log key "state"): everything mj_step reads, so that any
+#: tick can be replayed exactly (energetics.py).
+INTEGRATION_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a blow-up
 _DIVERGENCE_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
                                  mujoco.mjtWarning.mjWARN_BADQPOS], dtype=int)
@@ -69,6 +72,12 @@ class SingleBackend:
     def diverged_by_warning(self) -> np.ndarray:
         return self.data.warning.number[None, _DIVERGENCE_WARNINGS].any(axis=1)
 
+    def integration_state(self) -> np.ndarray:
+        if not hasattr(self, "_state"):
+            self._state = np.zeros((1, mujoco.mj_stateSize(self.model, INTEGRATION_STATE)))
+        mujoco.mj_getState(self.model, self.data, self._state[0], INTEGRATION_STATE)
+        return self._state
+
     def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
         self.data.ctrl[:] = ctrl[0]
 
@@ -86,6 +95,7 @@ class Recorder:
     nq: int
     nv: int
     nu: int
+    nstate: int = 0
     n: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -98,11 +108,13 @@ class Recorder:
         self.contact = np.zeros(shape + (2,), bool)
         self.mode = np.zeros(shape + (2,), np.int8)
         self.touchdown_angle = np.zeros(shape + (2,))
+        self.state = np.zeros(shape + (self.nstate,))
         self.n = np.zeros(self.nsim, dtype=np.int64)
 
     def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
-               state: ControllerState) -> None:
+               state: ControllerState, integration_state: np.ndarray) -> None:
         self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
+        self.state[k] = integration_state
         self.touch[k], self.contact[k] = touch, contact
         self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
         self.n[active] = k + 1
@@ -110,7 +122,8 @@ class Recorder:
     def raw(self, sim: int) -> dict[str, np.ndarray]:
         n = self.n[sim]
         return {name: getattr(self, name)[:n, sim] for name in
-                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle")}
+                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle",
+                 "state")}
 
 
 @dataclass
@@ -192,7 +205,8 @@ class Loop:
         lo, hi = layout.touch.min(), layout.touch.max()
         contiguous = hi - lo == 1 and layout.touch[0] == lo
         self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
-        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu)
+        nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
+        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate)
                     if record else None)
         self.reset()
 
@@ -239,7 +253,7 @@ class Loop:
         backend.set_ctrl(ctrl, active)
         if self.rec is not None and self.k <= self.nticks:
             self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
-                            self.state)
+                            self.state, backend.integration_state())
         if step:
             backend.step(self.substeps, active)
             self.steps += self.substeps * active

@@ -1,0 +1,80 @@
+"""Validation against analytic results, and the energy bookkeeping."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound import validate as val
+from mjbound.energetics import replay
+from mjbound.model import build_model
+from mjbound.run import run
+
+
+def test_validate_passes_every_row():
+    rows = val.validate()
+    failed = [f"{r.name}: {r.quantity} error {r.error:.3g} > {r.tolerance:.3g}"
+              for r in rows if not r.passed]
+    assert not failed, failed
+    assert len(rows) >= 11
+
+
+def test_a_validation_row_fails_when_the_physics_is_off(monkeypatch):
+    monkeypatch.setattr(val, "G", 9.7)  # the expected law no longer matches the engine
+    assert not all(r.passed for r in val.ballistic(0.0))
+    assert not val.Row("x", "y", 1.0, 0.0, 0.2, 0.1).passed
+    assert not val.Row("x", "y", 1.0, 0.0, float("inf"), 0.1).passed
+
+
+@pytest.fixture(scope="module")
+def tracked():
+    c = cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
+                                      "scenario.speed_command": "1.6",
+                                      "scenario.duration": 3.0})
+    return c, run(c, energetics=True)
+
+
+def test_energy_bookkeeping_closes(tracked):
+    """Work in equals change in energy plus losses within 2 % of the positive work
+    (the stated tolerance: the trapezoid rule across impacts at 0.5 ms; a 10 s run of
+    the default gait closes to 0.2 %, see mjbound validate)."""
+    c, r = tracked
+    s = r.summary
+    assert s["energy_balance_error"] < 0.02
+    assert s["damper_loss_j"] > 0 and s["contact_loss_j"] > 0
+    assert s["actuator_positive_work_j"] > 0 > s["actuator_negative_work_j"]
+    assert 0.1 < s["cost_of_transport"] < 20
+
+
+def test_bookkeeping_without_a_loss_term_does_not_close(tracked):
+    c, r = tracked
+    rep = replay(build_model(c), r.log, c.substeps)
+    w, e = rep["work"], rep["energy"]
+    d_e = e[-1] - e[0]
+    without_dampers = d_e - (w["actuator_positive"][-1] + w["actuator_negative"][-1]
+                             + w["constraint"][-1])
+    assert abs(without_dampers) / w["actuator_positive"][-1] > 0.1
+
+
+def test_per_stride_energetics_add_up_to_the_run(tracked):
+    _, r = tracked
+    rows = r.strides
+    assert rows and all(row["spring_stored_j"] > 0 and row["spring_returned_j"] > 0
+                        for row in rows)
+    span = sum(row["actuator_positive_work_j"] for row in rows)
+    assert span <= r.summary["actuator_positive_work_j"] + 1e-9
+
+
+def test_run_writes_energetics_to_summary_and_strides(tmp_path):
+    from mjbound.cli import main
+
+    out = tmp_path / "r"
+    assert main(["run", "--duration", "2", "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["cost_of_transport"] > 0 and s["energy_balance_error"] < 0.02
+    with open(out / "strides.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert float(rows[0]["cost_of_transport"]) > 0
+    assert np.isfinite(float(rows[0]["spring_stored_j"]))
