@@ -78,3 +78,44 @@ def test_run_writes_energetics_to_summary_and_strides(tmp_path):
         rows = list(csv.DictReader(fh))
     assert float(rows[0]["cost_of_transport"]) > 0
     assert np.isfinite(float(rows[0]["spring_stored_j"]))
+
+
+def test_section_crossings_are_interpolated_between_ticks():
+    from mjbound.model import TOE_RADIUS
+    from mjbound.periodic import SECTION_HEIGHT, crossings
+
+    r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 3.0}))
+    model = build_model(cfg.RunConfig())
+    secs = crossings(r.log, model, after=0.05)
+    assert len(secs) >= 5
+    data = __import__("mujoco").MjData(model)
+    for s in secs:
+        data.qpos[:] = s.qpos
+        __import__("mujoco").mj_kinematics(model, data)
+        toe = data.site_xpos[model.site("back_toe").id][2]
+        assert toe - TOE_RADIUS == pytest.approx(SECTION_HEIGHT, abs=2e-3)
+
+
+def test_coordinates_round_trip_and_drop_the_forward_position():
+    from mjbound.periodic import Coordinates
+
+    model = build_model(cfg.RunConfig())
+    co = Coordinates(model)
+    qpos, qvel = np.arange(model.nq, dtype=float) + 1, np.arange(model.nv, dtype=float) + 1
+    x = co.reduce(qpos, qvel)
+    assert len(x) == model.nq - 1 + model.nv and "q:rootx" not in co.names
+    q2, v2 = co.expand(x)
+    assert q2[0] == 0 and np.array_equal(q2[1:], qpos[1:]) and np.array_equal(v2, qvel)
+
+
+def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
+    from mjbound.cli import main
+
+    assert main(["analyze", "periodic", "--iterations", "1", "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    for key in ("fixed_point", "residual", "floquet_multipliers", "stable", "stride_period_s"):
+        assert key in rep
+    mags = [abs(complex(*m)) for m in rep["floquet_multipliers"]]
+    assert len(mags) == len(rep["fixed_point"]) == 17
+    assert rep["stable"] == (max(mags) < 1.0)
+    assert 0.1 < rep["stride_period_s"] < 1.0

@@ -204,4 +204,6 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
                  "flat_open_loop_filmstrip.png", "incline_open_loop_filmstrip.png"):
         assert (out / name).is_file()
     assert "| Open loop, flat ground, 2 s | status |" in report
+    assert (out / "survival_map.png").is_file() and summary["survival_map"]["points"] == 9
+    assert (out / "survival_map" / "results.csv").is_file()
     assert not [p for p in out.iterdir() if p.name.startswith(".")]

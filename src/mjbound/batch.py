@@ -95,9 +95,14 @@ def _group(config: RunConfig) -> GroupKey:
 
 
 def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
-              progress: Callable[[float], None] | None = None) -> list[RunResult]:
+              progress: Callable[[float], None] | None = None,
+              initial: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+              energetics: bool = False) -> list[RunResult]:
     """Run every config; results in input order, each equal to `run(config)` (but for
-    wall_time_s, the batch's wall time)."""
+    wall_time_s, the batch's wall time).
+
+    initial: optional (qpos, qvel) per config, instead of its scenario's start.
+    """
     configs = list(configs)
     groups: dict[GroupKey, list[int]] = {}
     for i, c in enumerate(configs):
@@ -110,7 +115,8 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
         group = [configs[i] for i in ix]
         models = [build_model(c) for c in group]
         backend = BatchBackend(models, nthread)
-        loop = Loop(group, backend, models)
+        loop = Loop(group, backend, models,
+                    initial=None if initial is None else [initial[i] for i in ix])
         wall0 = _time.perf_counter()
         nticks = loop.nticks
         every = max(1, nticks // 100)
@@ -124,7 +130,8 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
         for j, i in enumerate(ix):
             if backend.raised[j] and backend.messages[j]:
                 outcome.reason[j] = f"MuJoCo raised: {backend.messages[j]}"
-            results[i] = reduce_run(group[j], models[j], loop.rec.raw(j), outcome, j)
+            results[i] = reduce_run(group[j], models[j], loop.rec.raw(j), outcome, j,
+                                    energetics=energetics)
     if progress is not None:
         progress(1.0)
     return results  # type: ignore[return-value]

@@ -320,6 +320,26 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from .periodic import find_periodic
+
+    if args.iterations < 1:
+        raise UsageError(f"--iterations {args.iterations} must be at least 1")
+    config = build_config(args)
+    report = find_periodic(config, iterations=args.iterations, nthread=args.threads)
+    if args.json:
+        print(json.dumps(report))
+    else:
+        mags = sorted((abs(complex(*m)) for m in report["floquet_multipliers"]), reverse=True)
+        print(f"fixed point {'found' if report['converged'] else 'NOT found'} after "
+              f"{report['iterations']} Newton iterations, residual {report['residual']:.3g}; "
+              f"stride period {report['stride_period_s']:.3f} s")
+        print("Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
+              + (" ..." if len(mags) > 6 else ""))
+        print("stable" if report["stable"] else "unstable (a multiplier outside the unit circle)")
+    return 0
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from .validate import as_dicts, table, validate
 
@@ -444,6 +464,15 @@ def make_parser() -> argparse.ArgumentParser:
                    help="config file for `mjbound run --config` (default calibrated.json)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_calibrate)
+
+    p = sub.add_parser("analyze", help="gait analysis: `analyze periodic` (return map, "
+                       "fixed point, Floquet multipliers)")
+    p.add_argument("what", choices=("periodic",))
+    _add_run_options(p)
+    p.add_argument("--iterations", type=int, default=8, help="Newton iterations")
+    p.add_argument("--threads", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_analyze)
 
     p = sub.add_parser("validate", help="the simulation against analytic results (exit 1 "
                        "if a row fails)")

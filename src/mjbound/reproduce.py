@@ -54,8 +54,11 @@ EXPERIMENTS = (
     Experiment("incline_open_loop", "Open loop, 0.1 rad incline",
                {"scenario.controller": "open-loop", "scenario.duration": 10.0,
                 "scenario.incline": 0.1}, True, True),
-    Experiment("incline_speed_control", "Speed control (tracking), 0.1 rad incline",
-               {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
+    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): the fastest constant
+    # command the tracking controller holds for 10 s on 0.1 rad is 1.8 m/s.
+    Experiment("incline_speed_control", "Speed control (tracking) at 1.8 m/s, the fastest "
+               "command held uphill, 0.1 rad incline",
+               {"scenario.controller": "tracking", "scenario.speed_command": "1.8",
                 "scenario.duration": 10.0, "scenario.incline": 0.1}, False, False),
 )
 
@@ -125,8 +128,10 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
             entry["files"]["energy"] = figures.energy(
                 model, log, tmp / f"{exp.name}_energy.png", config.substeps).name
             results[exp.name] = entry
+        _log("[map] survival over the touchdown angles (batched sweep)")
+        survival = survival_map(base, tmp, fast=fast)
         summary = {"fast": fast, "wall_time_s": time.perf_counter() - t0,
-                   "experiments": results}
+                   "experiments": results, "survival_map": survival}
         (tmp / "report.md").write_text(report_markdown(summary))
         (tmp / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
         for item in tmp.iterdir():  # move everything in, replacing older outputs
@@ -137,6 +142,25 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return summary
+
+
+def survival_map(base: cfg.RunConfig, out: Path, *, fast: bool) -> dict:
+    """How long the open-loop bound survives over the two touchdown angles (+-0.1 rad
+    around the defaults), one batched sweep; its heatmap goes into the report."""
+    from .sweep import define, plot, run_sweep
+
+    g = base.gait
+    n, duration = (3, 2.0) if fast else (7, 10.0)
+    grids = [f"gait.back_touchdown_angle={g.back_touchdown_angle - 0.1}:"
+             f"{g.back_touchdown_angle + 0.1}:{n}",
+             f"gait.front_touchdown_angle={g.front_touchdown_angle - 0.1}:"
+             f"{g.front_touchdown_angle + 0.1}:{n}"]
+    sweep = define(cfg.replace(base, {"scenario.duration": duration}), grids)
+    folder = out / "survival_map"
+    summary = run_sweep(sweep, folder, chunk=64)
+    png = plot(folder, "t_end_s", out / "survival_map.png")
+    return {**summary, "out": "survival_map", "figure": png.name, "duration_s": duration,
+            "grid": grids}
 
 
 def _fmt(x, digits=2) -> str:
@@ -176,6 +200,12 @@ def report_markdown(summary: dict) -> str:
             lines.append(f"| | tracking | {paper.get('tracking', '—')} | {settle} |")
         if "note" in paper:
             lines.append(f"| | note | {paper['note']} | |")
+    sm = summary.get("survival_map")
+    if sm:
+        lines += ["", "## Survival over the touchdown angles", "",
+                  f"{sm['points']} open-loop runs of {sm['duration_s']:g} s, one batched sweep "
+                  f"(`survival_map/results.csv`): {sm['ok']} ran to the end, {sm['fell']} fell. "
+                  "Colour: seconds survived.", "", f"![survival map]({sm['figure']})"]
     lines += ["", "## Figures and videos", ""]
     for name, entry in ex.items():
         lines += [f"### {entry['title']}", ""]

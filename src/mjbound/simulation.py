@@ -179,9 +179,12 @@ class Loop:
     """
 
     def __init__(self, configs: Sequence[RunConfig], backend,
-                 model: mujoco.MjModel | Sequence[mujoco.MjModel], *, record: bool = True):
+                 model: mujoco.MjModel | Sequence[mujoco.MjModel], *, record: bool = True,
+                 initial: Sequence[tuple[np.ndarray, np.ndarray]] | None = None):
         """model: the model every simulation runs, or one per simulation (same layout:
-        models compiled from the one MJCF with different parameters)."""
+        models compiled from the one MJCF with different parameters).
+        initial: (qpos, qvel) per simulation instead of each config's start (the
+        return-map analysis starts runs on its section)."""
         first = configs[0]
         models = [model] * len(configs) if isinstance(model, mujoco.MjModel) else list(model)
         if len(models) != len(configs):
@@ -193,6 +196,7 @@ class Loop:
                              f"options and scenario.duration, got {len(clocks)} different")
         self.configs, self.backend, self.model = list(configs), backend, model
         self.models = models
+        self.initial = None if initial is None else list(initial)
         self.layout = layout = Layout.of(model)
         self.substeps = first.substeps
         self.nticks = int(round(first.scenario.duration / first.solver.control_period))
@@ -213,7 +217,8 @@ class Loop:
     def reset(self) -> None:
         """Back to each config's initial state, controller and detector fresh."""
         backend, layout, g = self.backend, self.layout, self._gait
-        qpos0, qvel0 = zip(*(initial_state(m, c) for m, c in zip(self.models, self.configs)))
+        qpos0, qvel0 = zip(*(self.initial if self.initial is not None else
+                             (initial_state(m, c) for m, c in zip(self.models, self.configs))))
         backend.reset(np.array(qpos0), np.array(qvel0))
         touch = backend.sensordata[:, layout.touch]
         self.detector = PhaseDetector.create(

@@ -232,9 +232,12 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
     sweep, rows = load_results(out)
     path = Path(path) if path else Path(out) / f"{figure}.png"
 
+    survival = figure == "t_end_s"  # how long each run lasted: failures are the point
+
     def value(r):
         v = r.get(figure)
-        return float(v) if v not in (None, "", "None") and r["status"] == "ok" else np.nan
+        usable = v not in (None, "", "None") and (survival or r["status"] == "ok")
+        return float(v) if usable else np.nan
 
     by_index = {int(r["index"]): r for r in rows}
     vals = np.array([value(by_index[i]) if i in by_index else np.nan
@@ -258,7 +261,8 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         xs = sorted({p[f0] for p in sweep.points})
         ys = sorted({p[f1] for p in sweep.points})
         im = ax.pcolormesh(*_edges(xs, ys), grid.T, shading="flat", cmap="viridis")
-        fig.colorbar(im, ax=ax, label=figure + " (blank: fell or diverged)")
+        fig.colorbar(im, ax=ax, label=figure + ("" if survival else
+                                                " (blank: fell or diverged)"))
         ax.set_xlabel(f0)
         ax.set_ylabel(f1)
     else:

@@ -1,0 +1,189 @@
+"""The bound as a periodic orbit: its Poincaré return map, fixed point and Floquet
+multipliers.
+
+Section: the back toe descending through `SECTION_HEIGHT` above the ground while
+the back leg swings, just before each back touchdown (once per bounding cycle),
+located between control ticks by linear interpolation. Coordinates: the state
+there without the forward position (the map is invariant to it): 17 numbers
+(`Coordinates.names`); the section fixes one combination of them, so one
+multiplier is zero.
+
+The map P(x) starts a fresh run of the config's controller from x (the controller
+and phase detector reset: back leg swinging, front leg in stance or swing as its
+toe is loaded or not) and returns the state at the next crossing of the section. The fixed point x* = P(x*) is found by Newton's method on P(x) - x with
+forward-difference Jacobians, each one batch (`mjbound.batch`) of 17 runs; the
+Floquet multipliers are the eigenvalues of the Jacobian at x*: the orbit is stable
+when all lie inside the unit circle.
+
+Caveats: the controller acts every control tick, so the map is smooth only between
+tick-crossings of its events (finite differences use steps small enough not to
+cross them, most of the time); a controller with internal state (the tracking
+controller's filter and integral) restarts at each crossing, so for it the map is
+that of a constant command with its integral reset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import config as cfg
+from .model import Layout, build_model
+
+SECTION_HEIGHT = 0.01  # m, back toe (its sphere's bottom) above the ground
+
+
+@dataclass
+class Section:
+    t: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+
+
+class Coordinates:
+    """Reduced coordinates on the section for one model layout."""
+
+    def __init__(self, model):
+        ly = Layout.of(model)
+        self.nq, self.nv = model.nq, model.nv
+        self.q_keep = np.array([i for i in range(model.nq) if i != ly.rootx])
+        self.v_keep = np.arange(model.nv)
+        jnt_of_q = {int(model.jnt_qposadr[j]): model.joint(j).name for j in range(model.njnt)}
+        jnt_of_v = {int(model.jnt_dofadr[j]): model.joint(j).name for j in range(model.njnt)}
+        self.names = [f"q:{jnt_of_q[i]}" for i in self.q_keep] + \
+                     [f"v:{jnt_of_v[i]}" for i in self.v_keep]
+        self.rootz_dof = ly.rootz_dof
+
+    def reduce(self, qpos, qvel) -> np.ndarray:
+        return np.r_[qpos[self.q_keep], qvel[self.v_keep]]
+
+    def expand(self, x) -> tuple[np.ndarray, np.ndarray]:
+        qpos, qvel = np.zeros(self.nq), np.zeros(self.nv)
+        k = len(self.q_keep)
+        qpos[self.q_keep] = x[:k]
+        qvel[self.v_keep] = x[k:]
+        return qpos, qvel
+
+    @property
+    def scale(self) -> np.ndarray:
+        """Typical size of each coordinate (rad or m; rad/s or m/s) for steps and norms."""
+        k = len(self.q_keep)
+        return np.r_[np.full(k, 0.01), np.full(len(self.v_keep), 0.1)]
+
+
+def crossings(log: dict, model, *, after: float = 0.0) -> list[Section]:
+    """Section crossings of a log: the back toe descending through SECTION_HEIGHT
+    while the back leg swings."""
+    from .model import TOE_RADIUS
+
+    t = log["time"]
+    h = log["toe"][:, 0, 1] - TOE_RADIUS - SECTION_HEIGHT
+    swinging = log["leg_mode"][:, 0] == 0
+    out = []
+    for i in np.flatnonzero((h[:-1] > 0) & (h[1:] <= 0)):
+        if t[i] < after or not (swinging[i] and swinging[i + 1]):
+            continue
+        w = h[i] / (h[i] - h[i + 1])
+        q = (1 - w) * log["qpos"][i] + w * log["qpos"][i + 1]
+        v = (1 - w) * log["qvel"][i] + w * log["qvel"][i + 1]
+        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v))
+    return out
+
+
+def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
+               nthread: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """P(x) for each row of xs, and the return times (NaN where no return)."""
+    from .batch import run_batch
+
+    model = build_model(config)
+    co = Coordinates(model)
+    c = cfg.replace(config, {"scenario.duration": horizon})
+    initial = []
+    for x in xs:
+        qpos, qvel = co.expand(x)
+        initial.append((qpos, qvel))
+    results = run_batch([c] * len(xs), nthread=nthread, initial=initial)
+    px = np.full_like(xs, np.nan)
+    times = np.full(len(xs), np.nan)
+    for k, r in enumerate(results):
+        secs = crossings(r.log, model, after=0.05)
+        if secs and r.summary["status"] in ("ok",):
+            px[k] = co.reduce(secs[0].qpos, secs[0].qvel)
+            times[k] = secs[0].t
+    return px, times
+
+
+def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
+                duration: float = 30.0) -> np.ndarray:
+    """The section state of the config's own run (after `settle` s, over `duration` s)
+    that returns closest to itself one cycle later: Newton's start."""
+    from .run import run
+
+    c = cfg.replace(config, {"scenario.duration": duration})
+    r = run(c)
+    model = build_model(c)
+    co = Coordinates(model)
+    secs = crossings(r.log, model, after=settle)
+    if len(secs) < 2:
+        raise cfg.ConfigError("the run crosses the section (back toe descending before "
+                              "touchdown) fewer than twice: no cycle to analyse")
+    x = np.array([co.reduce(s.qpos, s.qvel) for s in secs])
+    gaps = np.linalg.norm((x[1:] - x[:-1]) / co.scale, axis=1)
+    return x[int(np.argmin(gaps))]
+
+
+def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
+                  x0: np.ndarray | None = None, nthread: int = 0) -> dict:
+    """Newton's method on P(x) - x from x0 (default `start_point`)."""
+    model = build_model(config)
+    co = Coordinates(model)
+    scale = co.scale
+    x = start_point(config) if x0 is None else np.asarray(x0, dtype=float)
+    n = len(x)
+    eps = 1e-5 * scale
+    history = []
+    jac = None
+    period = np.nan
+    for it in range(iterations):
+        probes = np.vstack([x, x + np.diag(eps)])
+        px, times = return_map(config, probes, nthread=nthread)
+        if not np.isfinite(px[0]).all():
+            break
+        f0 = (px[0] - x) / scale
+        residual = float(np.linalg.norm(f0))
+        period = float(times[0])
+        history.append(residual)
+        good = np.isfinite(px[1:]).all(axis=1)
+        jac = np.zeros((n, n))
+        jac[:, good] = ((px[1:][good] - px[0]) / eps[good, None]).T
+        if residual < tol:
+            break
+        # Newton step on the scaled residual: (J - I) dx = -(P(x) - x)
+        a = (jac - np.eye(n)) * (1 / scale)[:, None] * scale[None, :]
+        dx = np.linalg.lstsq(a, -f0, rcond=None)[0] * scale
+        # Damped: halve the step until the residual decreases (one batch per try).
+        for _ in range(6):
+            trial = x + dx
+            pt, _ = return_map(config, trial[None], nthread=nthread)
+            if np.isfinite(pt[0]).all() and np.linalg.norm((pt[0] - trial) / scale) < residual:
+                x = trial
+                break
+            dx *= 0.5
+        else:
+            break
+    multipliers = np.linalg.eigvals(jac) if jac is not None else np.array([])
+    order = np.argsort(-np.abs(multipliers))
+    multipliers = multipliers[order]
+    return {
+        "coordinates": co.names,
+        "fixed_point": {name: float(v) for name, v in zip(co.names, x)},
+        "residual": history[-1] if history else None,
+        "residual_history": history,
+        "iterations": len(history),
+        "converged": bool(history and history[-1] < tol),
+        "floquet_multipliers": [[float(m.real), float(m.imag)] for m in multipliers],
+        "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
+        "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
+        "stride_period_s": period,
+    }
