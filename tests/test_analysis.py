@@ -119,3 +119,17 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
     assert len(mags) == len(rep["fixed_point"]) == 17
     assert rep["stable"] == (max(mags) < 1.0)
     assert 0.1 < rep["stride_period_s"] < 1.0
+
+
+def test_jacobian_ignores_the_side_of_a_probe_that_jumps():
+    from mjbound.periodic import _jacobian
+
+    a = np.array([[2.0, 0.0], [0.0, 0.5]])
+    eps = np.array([1e-6, 1e-6])
+    p0 = np.zeros(2)
+    plus = (a * eps).T.copy()
+    minus = -(a * eps).T.copy()
+    plus[0] += [0.03, 0.0]  # column 0's forward probe crossed a control tick
+    jac, jumps = _jacobian(p0, plus, minus, eps)
+    np.testing.assert_allclose(jac, a, rtol=1e-9)
+    assert jumps == 1

@@ -172,3 +172,16 @@ def test_calibrate_writes_a_config_that_reruns_its_best(tmp_path, capsys):
     assert main(["run", "--config", str(out), "--json"]) == 0
     rerun = json.loads(capsys.readouterr().out)
     assert rerun["mean_speed_mps"] == report["best_summary"]["mean_speed_mps"]
+
+
+def test_a_member_that_starts_fallen_is_recorded_not_a_crash():
+    from mjbound.model import build_model, initial_state
+
+    c = short()
+    qpos, qvel = initial_state(build_model(c), c)
+    tipped = qpos.copy()
+    tipped[2] = 2.0  # pitch beyond scenario.max_pitch at t = 0
+    rs = run_batch([c, c], nthread=1, initial=[(qpos, qvel), (tipped, qvel)])
+    assert rs[0].summary["status"] == "ok"
+    assert rs[1].summary["status"] == "fell" and rs[1].summary["cycles"] == 0
+    assert "pitch" in rs[1].summary["reason"]

@@ -103,6 +103,8 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
 def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
     """One record per bounding cycle, from one back touchdown to the next."""
     t, contact, phase = log["time"], log["contact"], log["phase"]
+    if t.size < 2:  # a simulation that stopped at its first tick
+        return []
     ev = contact_events(t, contact)
     back_td, front_td = ev["touchdown"]
     rows = []
@@ -190,7 +192,7 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
     t = log["time"]
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     distance = float(log["com"][-1, 0] - log["com"][0, 0]) if t.size else 0.0
-    dt = np.diff(t, append=t[-1])
+    dt = np.diff(t, append=t[-1]) if t.size else np.zeros(0)
     covered = dt.sum() if t.size > 1 else 1.0
     cycles = len(rows)
     bound_cycles = sum(1 for r in rows if r["back_stance_s"] > 0 and r["front_stance_s"] > 0)

@@ -11,7 +11,7 @@ multiplier is zero.
 The map P(x) starts a fresh run of the config's controller from x (the controller
 and phase detector reset: back leg swinging, front leg in stance or swing as its
 toe is loaded or not) and returns the state at the next crossing of the section. The fixed point x* = P(x*) is found by Newton's method on P(x) - x with
-forward-difference Jacobians, each one batch (`mjbound.batch`) of 17 runs; the
+central-difference Jacobians, each one batch (`mjbound.batch`) of 35 runs; the
 Floquet multipliers are the eigenvalues of the Jacobian at x*: the orbit is stable
 when all lie inside the unit circle.
 
@@ -141,12 +141,13 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     scale = co.scale
     x = start_point(config) if x0 is None else np.asarray(x0, dtype=float)
     n = len(x)
-    eps = 1e-5 * scale
+    eps = 1e-6 * scale
     history = []
     jac = None
     period = np.nan
+    discontinuous = 0
     for it in range(iterations):
-        probes = np.vstack([x, x + np.diag(eps)])
+        probes = np.vstack([x, x + np.diag(eps), x - np.diag(eps)])
         px, times = return_map(config, probes, nthread=nthread)
         if not np.isfinite(px[0]).all():
             break
@@ -154,9 +155,7 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         residual = float(np.linalg.norm(f0))
         period = float(times[0])
         history.append(residual)
-        good = np.isfinite(px[1:]).all(axis=1)
-        jac = np.zeros((n, n))
-        jac[:, good] = ((px[1:][good] - px[0]) / eps[good, None]).T
+        jac, discontinuous = _jacobian(px[0], px[1:n + 1], px[n + 1:], eps)
         if residual < tol:
             break
         # Newton step on the scaled residual: (J - I) dx = -(P(x) - x)
@@ -186,4 +185,32 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
         "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
         "stride_period_s": period,
+        "discontinuous_columns": discontinuous,
     }
+
+
+def _jacobian(p0, plus, minus, eps) -> tuple[np.ndarray, int]:
+    """Finite-difference Jacobian from +- probes, robust to the map's jumps.
+
+    The controller acts at control ticks, so a probe that moves an event across a tick
+    jumps. Where the forward and backward differences agree (within 30 %) the central
+    difference is used; where they do not, the smaller one (the side without the
+    jump). Returns (J, number of columns that had a jump on one side).
+    """
+    n = len(eps)
+    jac = np.zeros((n, n))
+    jumps = 0
+    for i in range(n):
+        fwd = (plus[i] - p0) / eps[i]
+        bwd = (p0 - minus[i]) / eps[i]
+        if not (np.isfinite(fwd).all() and np.isfinite(bwd).all()):
+            jac[:, i] = fwd if np.isfinite(fwd).all() else np.nan_to_num(bwd)
+            jumps += 1
+            continue
+        nf, nb = np.linalg.norm(fwd), np.linalg.norm(bwd)
+        if abs(nf - nb) <= 0.3 * max(nf, nb, 1e-12):
+            jac[:, i] = 0.5 * (fwd + bwd)
+        else:
+            jac[:, i] = fwd if nf < nb else bwd
+            jumps += 1
+    return jac, jumps
