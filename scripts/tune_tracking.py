@@ -47,8 +47,41 @@ def cost_of(result, command: str) -> float:
     return float(np.sqrt(np.mean(np.square(errs)))) if errs else 10.0
 
 
+#: --objective regularity: hold 1.6 m/s and make the strides alike (the gait is
+#: chaotic; a stabilising attitude loop would make it period one).
+REGULARITY_RUNS = (("1.6", 10.0), ("1.2", 10.0))
+REGULARITY_SPACE = {
+    "tracking.pitch_gain": (-200.0, 200.0),
+    "tracking.pitch_rate_gain": (-50.0, 50.0),
+    "tracking.torque_kv": (-1.0, 4.0),
+    "tracking.angle_kv": (-0.3, 0.4),
+    "tracking.speed_filter": (0.05, 0.5),
+}
+
+
+def regularity_cost(result) -> float:
+    s = result.summary
+    duration = s["config"]["scenario"]["duration"]
+    if s["status"] != "ok":
+        return 10.0 + 10.0 * (1 - s["t_end_s"] / duration)
+    late = [r for r in result.strides if r["t_start"] >= 3.0]
+    if len(late) < 5:
+        return 10.0
+    v = np.array([r["mean_speed_mps"] for r in late])
+    period = np.array([r["duration_s"] for r in late])
+    return float(v.std() / v.mean() + period.std() / period.mean())
+
+
 def evaluate(args):
-    base, values = args
+    base, values, objective = args if len(args) == 3 else (*args, "speed")
+    if objective == "regularity":
+        costs = []
+        for command, duration in REGULARITY_RUNS:
+            c = cfg.replace(base, {**values, "scenario.controller": "tracking",
+                                   "scenario.speed_command": command,
+                                   "scenario.duration": duration})
+            costs.append(regularity_cost(run(c)))
+        return values, float(sum(costs)), costs
     costs = []
     for command, duration in RUNS:
         c = cfg.replace(base, {**values, "scenario.controller": "tracking",
@@ -66,6 +99,7 @@ def main(argv=None) -> int:
     p.add_argument("--sigma", type=float, default=0.25)
     p.add_argument("--out", default="tune_tracking.json")
     p.add_argument("--start", metavar="JSON", help="start from this file's best_values")
+    p.add_argument("--objective", choices=("speed", "regularity"), default="speed")
     args = p.parse_args(argv)
     import cma
 
@@ -73,9 +107,10 @@ def main(argv=None) -> int:
     if args.start:
         with open(args.start) as fh:
             base = cfg.replace(base, json.load(fh)["best_values"])
-    names = list(SPACE)
-    lo = np.array([SPACE[n][0] for n in names])
-    hi = np.array([SPACE[n][1] for n in names])
+    space = REGULARITY_SPACE if args.objective == "regularity" else SPACE
+    names = list(space)
+    lo = np.array([space[n][0] for n in names])
+    hi = np.array([space[n][1] for n in names])
     x0 = np.array([(getattr(base.tracking, n.split(".")[1]) - l) / (h - l)
                    for n, l, h in zip(names, lo, hi)])
     es = cma.CMAEvolutionStrategy(x0, args.sigma, {"bounds": [0, 1], "seed": args.seed,
@@ -88,7 +123,7 @@ def main(argv=None) -> int:
             xs = es.ask()
             cands = [{n: float(l + x_i * (h - l)) for n, l, h, x_i in zip(names, lo, hi, x)}
                      for x in xs]
-            results = pool.map(evaluate, [(base, c) for c in cands])
+            results = pool.map(evaluate, [(base, c, args.objective) for c in cands])
             es.tell(xs, [r[1] for r in results])
             for values, total, costs in results:
                 history.append({"values": values, "cost": total, "costs": costs})
@@ -97,7 +132,7 @@ def main(argv=None) -> int:
             print(f"{es.countevals:4d} evals {time.time() - t0:6.0f} s  best {best[0]:.3f} "
                   f"{[round(c, 3) for c in best[2]]}", file=sys.stderr, flush=True)
             with open(args.out, "w") as fh:
-                json.dump({"space": SPACE, "runs": RUNS, "settle_s": SETTLE_S,
+                json.dump({"space": space, "objective": args.objective, "runs": RUNS, "settle_s": SETTLE_S,
                            "seed": args.seed, "evals": es.countevals, "best_cost": best[0],
                            "best_costs": best[2], "best_values": best[1],
                            "history": history}, fh, indent=1)

@@ -305,7 +305,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         report = calibrate(config, target_speed=args.target_speed,
                            target_cycles=args.target_cycles, space=args.space,
                            samples=args.samples, rounds=args.rounds, seed=args.seed,
-                           sigma=args.sigma, nthread=args.threads, progress=bar.update)
+                           sigma=args.sigma, nthread=args.threads,
+                           double_stance_weight=args.double_stance_weight,
+                           bound_weight=args.bound_weight, progress=bar.update)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".json.partial")
     tmp.write_text(json.dumps({"config": report["best_config"],
@@ -460,6 +462,10 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--sigma", type=float, default=0.15)
     p.add_argument("--threads", type=int, default=0, help="batch threads (0: one per core)")
+    p.add_argument("--double-stance-weight", type=float, default=6.0,
+                   help="score weight of double stance above 8 %% (default 6)")
+    p.add_argument("--bound-weight", type=float, default=2.0,
+                   help="score weight of cycles that are not a true bound (default 2)")
     p.add_argument("--write", default="calibrated.json", metavar="FILE",
                    help="config file for `mjbound run --config` (default calibrated.json)")
     p.add_argument("--json", action="store_true")

@@ -73,7 +73,8 @@ MAX_DOUBLE_STANCE = 0.08  # share of time; the issue's bound needs under 10 %
 
 
 def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED,
-          target_frequency: float = TARGET_FREQUENCY) -> float:
+          target_frequency: float = TARGET_FREQUENCY, *, double_stance_weight: float = 6.0,
+          bound_weight: float = 2.0) -> float:
     """Lower is better; inf for a run that did not last its whole duration.
 
     Args:
@@ -85,8 +86,9 @@ def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED
     late = periods[len(periods) // 2:]
     return (float(late.std() / late.mean())
             + abs(summary["mean_speed_mps"] - target_speed) / target_speed
-            + 6 * max(0.0, summary["double_stance_fraction"] - MAX_DOUBLE_STANCE)
-            + 2 * (1 - summary["bound_cycle_fraction"])
+            + double_stance_weight * max(0.0, summary["double_stance_fraction"]
+                                         - MAX_DOUBLE_STANCE)
+            + bound_weight * (1 - summary["bound_cycle_fraction"])
             + 0.1 * abs(summary["stride_frequency_hz"] - target_frequency) / target_frequency)
 
 
@@ -114,7 +116,8 @@ def _evaluate(args: tuple) -> tuple[dict[str, float], float, dict]:
 def evaluate_batch(base: cfg.RunConfig, candidates: list[dict[str, float]], *,
                    target_speed: float = TARGET_SPEED,
                    target_frequency: float = TARGET_FREQUENCY,
-                   nthread: int = 0) -> list[tuple[dict[str, float], float, dict]]:
+                   nthread: int = 0, weights: dict | None = None
+                   ) -> list[tuple[dict[str, float], float, dict]]:
     """Like `_evaluate` for many candidates at once: every candidate from every start
     of PERTURBATIONS in one `mujoco.batch` run. Same (values, worst score, summary)."""
     from .batch import run_batch
@@ -126,7 +129,7 @@ def evaluate_batch(base: cfg.RunConfig, candidates: list[dict[str, float]], *,
     for i, values in enumerate(candidates):
         mine = results[i * k:(i + 1) * k]
         worst = max(score(r.summary, np.array([row["duration_s"] for row in r.strides]),
-                          target_speed, target_frequency) for r in mine)
+                          target_speed, target_frequency, **(weights or {})) for r in mine)
         first = {key: v for key, v in mine[0].summary.items() if key != "config"}
         out.append((values, worst, first))
     return out
@@ -135,6 +138,7 @@ def evaluate_batch(base: cfg.RunConfig, candidates: list[dict[str, float]], *,
 def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
               target_cycles: float = 16.0, space: str = "full", samples: int = 16,
               rounds: int = 20, seed: int = 0, sigma: float = 0.15, nthread: int = 0,
+              double_stance_weight: float = 6.0, bound_weight: float = 2.0,
               progress: Callable[[float], None] | None = None) -> dict:
     """CMA-ES (the `cma` package) over a space, each generation one batch: fits the
     paper's free parameters to a mean speed and a cycle count over base's duration."""
@@ -162,7 +166,9 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
                                               "bounds": [0.0, 1.0], "verbose": -9})
     to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
     frequency = target_cycles / base.scenario.duration
-    kw = dict(target_speed=target_speed, target_frequency=frequency, nthread=nthread)
+    kw = dict(target_speed=target_speed, target_frequency=frequency, nthread=nthread,
+              weights={"double_stance_weight": double_stance_weight,
+                       "bound_weight": bound_weight})
     best = evaluate_batch(base, [to_values(x0)], **kw)[0]
     best = (best[1], best[0], best[2])
     history, evaluated, survived = [], 1, int(best[2]["status"] == "ok")
@@ -181,7 +187,8 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
         if progress is not None:
             progress((r + 1) / rounds)
     report = _report(base, best, evaluated, survived, history, seed, "cma-batch")
-    report.update(target_speed=target_speed, target_cycles=target_cycles, space=space)
+    report.update(target_speed=target_speed, target_cycles=target_cycles, space=space,
+                  double_stance_weight=double_stance_weight, bound_weight=bound_weight)
     return report
 
 
