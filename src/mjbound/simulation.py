@@ -41,6 +41,8 @@ class SingleBackend:
         self.data = mujoco.MjData(model)
         self.nsim = 1
         self._time = np.zeros(1)
+        self._state = np.zeros((1, mujoco.mj_stateSize(model, INTEGRATION_STATE)))
+        self._state_row = self._state[0]
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -73,9 +75,7 @@ class SingleBackend:
         return self.data.warning.number[None, _DIVERGENCE_WARNINGS].any(axis=1)
 
     def integration_state(self) -> np.ndarray:
-        if not hasattr(self, "_state"):
-            self._state = np.zeros((1, mujoco.mj_stateSize(self.model, INTEGRATION_STATE)))
-        mujoco.mj_getState(self.model, self.data, self._state[0], INTEGRATION_STATE)
+        mujoco.mj_getState(self.model, self.data, self._state_row, INTEGRATION_STATE)
         return self._state
 
     def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
