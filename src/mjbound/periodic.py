@@ -10,8 +10,8 @@ multiplier is zero.
 
 The map P(x) starts a fresh run of the config's controller from x (the controller
 and phase detector reset: back leg swinging, front leg in stance or swing as its
-toe is loaded or not) and returns the state at the next crossing of the section. The fixed point x* = P(x*) is found by Newton's method on P(x) - x with
-central-difference Jacobians, each one batch (`mjbound.batch`) of 35 runs; the
+toe is loaded or not) and returns the state at the next crossing of the section. The fixed point x* = P(x*) is found by Newton's method with shortened and
+Levenberg-Marquardt-damped steps on P(x) - x, with central-difference Jacobians, each one batch (`mjbound.batch`) of 35 runs; the
 Floquet multipliers are the eigenvalues of the Jacobian at x*: the orbit is stable
 when all lie inside the unit circle.
 
@@ -158,17 +158,21 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         jac, discontinuous = _jacobian(px[0], px[1:n + 1], px[n + 1:], eps)
         if residual < tol:
             break
-        # Newton step on the scaled residual: (J - I) dx = -(P(x) - x)
-        a = (jac - np.eye(n)) * (1 / scale)[:, None] * scale[None, :]
-        dx = np.linalg.lstsq(a, -f0, rcond=None)[0] * scale
-        # Damped: halve the step until the residual decreases (one batch per try).
-        for _ in range(6):
-            trial = x + dx
+        # Trials, each one run: Newton steps on the scaled residual f = (P(x) - x) /
+        # scale with A = J - I scaled, (A^T A + mu I) dz = -A^T f, first undamped and
+        # shortened (1 to 1/32), then Levenberg-Marquardt-damped (mu = 0.1 .. 100):
+        # the first that lowers the residual is taken.
+        a_mat = (jac - np.eye(n)) * (1 / scale)[:, None] * scale[None, :]
+        newton = np.linalg.lstsq(a_mat, -f0, rcond=None)[0]
+        trials = [newton * 0.5 ** k for k in range(6)] + [
+            np.linalg.solve(a_mat.T @ a_mat + mu * np.eye(n), -a_mat.T @ f0)
+            for mu in (0.1, 1.0, 10.0, 100.0)]
+        for dz in trials:
+            trial = x + dz * scale
             pt, _ = return_map(config, trial[None], nthread=nthread)
             if np.isfinite(pt[0]).all() and np.linalg.norm((pt[0] - trial) / scale) < residual:
                 x = trial
                 break
-            dx *= 0.5
         else:
             break
     multipliers = np.linalg.eigvals(jac) if jac is not None else np.array([])
