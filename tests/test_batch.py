@@ -185,3 +185,11 @@ def test_a_member_that_starts_fallen_is_recorded_not_a_crash():
     assert rs[0].summary["status"] == "ok"
     assert rs[1].summary["status"] == "fell" and rs[1].summary["cycles"] == 0
     assert "pitch" in rs[1].summary["reason"]
+
+
+def test_sweep_with_energetics_reports_the_cost_of_transport(tmp_path):
+    sweep = define(short(), ["robot.spring_k=3000:4000:2"])
+    run_sweep(sweep, tmp_path / "s", nthread=2, energetics=True)
+    got = rows(tmp_path / "s" / "results.csv")
+    assert all(float(r["cost_of_transport"]) > 0 for r in got)
+    assert all(float(r["energy_balance_error"]) < 0.05 for r in got)

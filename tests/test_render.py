@@ -207,3 +207,14 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     assert (out / "survival_map.png").is_file() and summary["survival_map"]["points"] == 9
     assert (out / "survival_map" / "results.csv").is_file()
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_plot_command_takes_the_phase_portrait_cycles(tmp_path):
+    from mjbound.cli import main
+
+    run_dir = tmp_path / "run"
+    assert main(["run", "--duration", "2", "--out", str(run_dir), "--quiet",
+                 "--no-energetics"]) == 0
+    assert main(["plot", str(run_dir), "--cycles", "1,2", "--out", str(tmp_path / "f")]) == 0
+    assert (tmp_path / "f" / "phase_portraits.png").stat().st_size > 1000
+    assert main(["plot", str(run_dir), "--cycles", "1,99"]) == 2

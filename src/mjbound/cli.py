@@ -203,11 +203,25 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cycles(text: str | None) -> tuple[int, int] | None:
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        a, b = (int(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--cycles {text!r} is not two cycle numbers A,B") from None
+    return a, b
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
 
-    _, log, _ = _load_run(args.run)
-    for path in figures.plot_all(log, args.out or args.run).values():
+    _, log, rows = _load_run(args.run)
+    cycles = _cycles(args.cycles)
+    if cycles is not None and not all(0 <= c < len(rows) for c in cycles):
+        raise UsageError(f"--cycles {args.cycles!r}: the run has cycles 0 to {len(rows) - 1}")
+    for path in figures.plot_all(log, args.out or args.run, cycles=cycles).values():
         print(f"wrote {path}")
     return 0
 
@@ -235,7 +249,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     sweep = define(config, args.grid or [], samples=args.samples, seed=args.seed)
     with Progress(f"sweep of {len(sweep.points)}", enabled=not args.json) as bar:
         summary = run_sweep(sweep, args.out, chunk=args.chunk, nthread=args.threads,
-                            scheduler=args.scheduler, progress=bar.update)
+                            scheduler=args.scheduler, energetics=args.energetics,
+                            progress=bar.update)
     summary["plot"] = str(plot(args.out, args.plot))
     if args.json:
         print(json.dumps(summary))
@@ -391,6 +406,8 @@ def make_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plot", help="the Figs. 4-6 style plots of a saved run")
     p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
     p.add_argument("--out", metavar="DIR", help="where to write (default: the run folder)")
+    p.add_argument("--cycles", metavar="A,B",
+                   help="the two cycles of the phase portraits (default 10,11, as the paper)")
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("view", help="watch a scenario live in mujoco.viewer")
@@ -414,6 +431,8 @@ def make_parser() -> argparse.ArgumentParser:
                    help="run the chunks on this Dask scheduler (mjbound[distributed])")
     p.add_argument("--plot", default="mean_speed_mps", metavar="FIGURE",
                    help="summary figure to plot (default mean_speed_mps)")
+    p.add_argument("--energetics", action="store_true",
+                   help="also the energy bookkeeping per run (cost_of_transport; slower)")
     p.add_argument("--json", action="store_true", help="print the sweep summary as JSON")
     p.set_defaults(func=_cmd_sweep)
 

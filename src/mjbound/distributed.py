@@ -24,13 +24,14 @@ def client(address: str):
 
 
 def run_chunks(address: str, chunks: Sequence[list[int]], payload: Sequence[list[dict]],
-               nthread: int, write: Callable[[list[int], list[dict]], None]) -> None:
+               nthread: int, write: Callable[[list[int], list[dict]], None],
+               energetics: bool = False) -> None:
     from distributed import as_completed
 
     from .sweep import run_chunk
 
     with client(address) as c:
-        futures = {c.submit(run_chunk, p, nthread, pure=False): ix
+        futures = {c.submit(run_chunk, p, nthread, energetics, pure=False): ix
                    for ix, p in zip(chunks, payload)}
         for future in as_completed(futures):
             write(futures[future], future.result())

@@ -164,14 +164,17 @@ def speed(log: dict[str, np.ndarray], path: str | Path) -> Path:
     return _save(fig, path)
 
 
-def plot_all(log: dict[str, np.ndarray], out: str | Path, prefix: str = "") -> dict[str, Path]:
-    """Every figure of the log into out/{prefix}{name}.png."""
+def plot_all(log: dict[str, np.ndarray], out: str | Path, prefix: str = "",
+             cycles: tuple[int, int] | None = None) -> dict[str, Path]:
+    """Every figure of the log into out/{prefix}{name}.png (phase portraits of
+    `cycles`, default 10 and 11)."""
     out = Path(out)
     paths = {"angles": angles(log, out / f"{prefix}angles.png"),
              "positions": positions(log, out / f"{prefix}positions.png"),
              "speed": speed(log, out / f"{prefix}speed.png")}
     if strides(log):
-        paths["phase_portraits"] = phase_portraits(log, out / f"{prefix}phase_portraits.png")
+        paths["phase_portraits"] = phase_portraits(log, out / f"{prefix}phase_portraits.png",
+                                                   cycles)
     return paths
 
 

@@ -26,7 +26,7 @@ from . import config as cfg
 FIGURES = ("status", "reason", "t_end_s", "duration_s", "distance_m", "mean_speed_mps",
            "cycles", "stride_frequency_hz", "bound_cycle_fraction", "double_stance_fraction",
            "flight_fraction", "max_abs_pitch_rad", "incline_rad", "settle_strides",
-           "speed_rms_error_mps", "sim_steps")
+           "speed_rms_error_mps", "cost_of_transport", "energy_balance_error", "sim_steps")
 MAX_POINTS = 100_000
 
 
@@ -138,12 +138,13 @@ def read_done(path: Path) -> dict[int, dict]:
         return {int(r["index"]): r for r in csv.DictReader(fh)}
 
 
-def run_chunk(configs: list[dict], nthread: int) -> list[dict]:
+def run_chunk(configs: list[dict], nthread: int, energetics: bool = False) -> list[dict]:
     """Summaries (without config) of configs given as dicts: the unit of work a Dask
     worker runs (plain data in and out)."""
     from .batch import run_batch
 
-    results = run_batch([cfg.from_dict(c) for c in configs], nthread=nthread)
+    results = run_batch([cfg.from_dict(c) for c in configs], nthread=nthread,
+                        energetics=energetics)
     return [{k: v for k, v in r.summary.items() if k not in ("config", "tracking_segments")}
             for r in results]
 
@@ -168,7 +169,7 @@ def prepare(out: Path, sweep: Sweep) -> dict[int, dict]:
 
 
 def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 0,
-              scheduler: str | None = None,
+              scheduler: str | None = None, energetics: bool = False,
               progress: Callable[[float], None] | None = None) -> dict:
     """Run the sweep's missing points into out; returns a summary of the sweep."""
     out = Path(out)
@@ -199,11 +200,11 @@ def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 
         payload = [[configs[i].to_dict() for i in ix] for ix in chunks]
         if scheduler is None:
             for ix, p in zip(chunks, payload):
-                write(ix, run_chunk(p, nthread))
+                write(ix, run_chunk(p, nthread, energetics))
         else:
             from .distributed import run_chunks
 
-            run_chunks(scheduler, chunks, payload, nthread, write)
+            run_chunks(scheduler, chunks, payload, nthread, write, energetics)
     rows = read_done(results_path)
     statuses = [rows[i]["status"] for i in sorted(rows)]
     return {"points": len(sweep.points), "computed": len(todo), "reused": len(done),
