@@ -66,3 +66,14 @@ def test_constant_command_replaces_a_schedule():
         assert batch_command(ctrl.command_times, ctrl.command_speeds, np.array([t]))[0] == 1.2
     open_loop = make_controller([RunConfig()], Layout.of(model), servo_gains(model)[0][None])
     assert not set_constant_command(open_loop, 1.2)
+
+
+def test_macos_without_mjpython_is_told_to_use_it(monkeypatch):
+    import mujoco.viewer
+
+    from mjbound import viewer
+
+    monkeypatch.setattr(viewer.sys, "platform", "darwin")
+    monkeypatch.setattr(mujoco.viewer, "_MJPYTHON", None, raising=False)
+    with pytest.raises(viewer.ViewerError, match="mjpython -m mjbound view"):
+        viewer.check_platform()
