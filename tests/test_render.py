@@ -209,12 +209,15 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
 
 
-def test_plot_command_takes_the_phase_portrait_cycles(tmp_path):
+def test_plot_command_takes_the_phase_portrait_cycles(tmp_path, capsys):
     from mjbound.cli import main
 
     run_dir = tmp_path / "run"
     assert main(["run", "--duration", "2", "--out", str(run_dir), "--quiet",
                  "--no-energetics"]) == 0
-    assert main(["plot", str(run_dir), "--cycles", "1,2", "--out", str(tmp_path / "f")]) == 0
+    assert main(["plot", str(run_dir), "--cycles", "1,2", "--out", str(tmp_path / "f"),
+                 "--json"]) == 0
+    written = json.loads(capsys.readouterr().out)
+    assert set(written) == {"angles", "positions", "speed", "phase_portraits"}
     assert (tmp_path / "f" / "phase_portraits.png").stat().st_size > 1000
     assert main(["plot", str(run_dir), "--cycles", "1,99"]) == 2

@@ -197,8 +197,11 @@ def _cmd_render(args: argparse.Namespace) -> int:
                          "--figures DIR")
     _prepare_render(args)
     config, log, rows = _load_run(args.run)
-    for item in _render_outputs(args, config, log, rows, quiet=args.quiet):
-        if not args.quiet:
+    written = _render_outputs(args, config, log, rows, quiet=args.quiet or args.json)
+    if args.json:
+        print(json.dumps({"written": written}))
+    elif not args.quiet:
+        for item in written:
             print(f"wrote {item}")
     return 0
 
@@ -221,8 +224,12 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     cycles = _cycles(args.cycles)
     if cycles is not None and not all(0 <= c < len(rows) for c in cycles):
         raise UsageError(f"--cycles {args.cycles!r}: the run has cycles 0 to {len(rows) - 1}")
-    for path in figures.plot_all(log, args.out or args.run, cycles=cycles).values():
-        print(f"wrote {path}")
+    paths = figures.plot_all(log, args.out or args.run, cycles=cycles)
+    if args.json:
+        print(json.dumps({name: str(p) for name, p in paths.items()}))
+    else:
+        for path in paths.values():
+            print(f"wrote {path}")
     return 0
 
 
@@ -400,6 +407,7 @@ def make_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="re-render a saved run (video, filmstrip, figures)")
     p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--json", action="store_true", help="print what was written as JSON")
     _add_output_render_flags(p)
     p.set_defaults(func=_cmd_render)
 
@@ -408,6 +416,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="where to write (default: the run folder)")
     p.add_argument("--cycles", metavar="A,B",
                    help="the two cycles of the phase portraits (default 10,11, as the paper)")
+    p.add_argument("--json", action="store_true", help="print the figures written as JSON")
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("view", help="watch a scenario live in mujoco.viewer")
