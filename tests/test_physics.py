@@ -120,3 +120,35 @@ def test_reported_speed_is_the_finite_difference_of_position(flat_run):
         i0, i1 = np.searchsorted(t, [row["t_start"], row["t_end"]])
         np.testing.assert_allclose(row["mean_speed_mps"],
                                    (x[i1] - x[i0]) / (t[i1] - t[i0]), rtol=1e-9)
+
+
+def test_a_push_changes_the_trunk_velocity_at_its_time_and_nothing_before():
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": 3.0})
+    pushed = cfg.replace(base, {"scenario.push_time": 2.0, "scenario.push_speed": 0.4,
+                                "scenario.push_vertical_speed": -0.1})
+    a, b = run(base).log, run(pushed, energetics=False).log
+    k = int(np.searchsorted(a["time"], 2.0 - 1e-9))
+    assert np.array_equal(a["qvel"][:k], b["qvel"][:k])  # nothing changes before
+    jump = b["qvel"][k] - a["qvel"][k]
+    np.testing.assert_allclose(jump[[0, 1]], [0.4, -0.1], atol=1e-12)  # rootx, rootz dofs
+    assert np.allclose(jump[2:], 0.0)
+    zero = cfg.replace(base, {"scenario.push_time": 2.0})
+    assert np.array_equal(run(zero).log["qvel"], a["qvel"])  # push_speed 0 is no push
+
+
+def test_energy_bookkeeping_counts_the_push():
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 3.0, "scenario.push_time": 1.5,
+                                      "scenario.push_speed": 0.4})
+    s = run(c, energetics=True).summary
+    assert s["push_work_j"] > 5.0  # about M v dv for a 30 kg robot at 1.4 m/s
+    assert s["energy_balance_error"] < 0.02
+
+
+def test_batch_members_get_their_own_pushes():
+    from mjbound.batch import run_batch
+
+    cs = [cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0, "scenario.push_time": 1.0,
+                                        "scenario.push_speed": v}) for v in (0.0, 0.3)]
+    rs = run_batch(cs, nthread=2)
+    for c, r in zip(cs, rs):
+        assert np.array_equal(r.log["qvel"], run(c).log["qvel"])

@@ -205,6 +205,12 @@ class Scenario:
                                    "pronk) starts", -10.0, 10.0)
     initial_height: float = _f(0.05, "m", "ours: drop height of the toes above the ground at "
                                "t = 0", 0.0, 1.0)
+    push_time: float = _f(0.0, "s", "ours: when a push (push_speed) is applied to the trunk",
+                          0.0, 3600.0)
+    push_speed: float = _f(0.0, "m/s", "ours: the push, a sudden change of the trunk's forward "
+                           "velocity along the ground at push_time (0: no push)", -5.0, 5.0)
+    push_vertical_speed: float = _f(0.0, "m/s", "ours: the push's change of the trunk's "
+                                    "velocity normal to the ground", -5.0, 5.0)
     max_pitch: float = _f(1.0, "rad", "ours: |pitch| beyond which the robot has fallen",
                           0.1, 3.2)
     min_height: float = _f(0.3, "m", "ours: trunk height above the ground below which the "

@@ -26,11 +26,11 @@ from .model import LEGS, Layout
 from .simulation import INTEGRATION_STATE
 
 #: Per-sample cumulative energy columns (J), from the first sample.
-COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint")
+COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
 #: Summary keys (None when a run's energetics were not computed).
 SUMMARY_KEYS = ("cost_of_transport", "energy_balance_error", "actuator_positive_work_j",
                 "actuator_negative_work_j", "damper_loss_j", "contact_loss_j",
-                "mechanical_energy_change_j")
+                "push_work_j", "mechanical_energy_change_j")
 #: strides.csv columns (empty when not computed).
 STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact_loss_j",
                "actuator_positive_work_j", "actuator_negative_work_j", "cost_of_transport")
@@ -51,7 +51,7 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         v = data.qvel
         pa = float(data.qfrc_actuator @ v)
         return np.array([max(pa, 0.0), min(pa, 0.0), float(data.qfrc_damper @ v),
-                         float(data.qfrc_constraint @ v)])
+                         float(data.qfrc_constraint @ v), 0.0])
 
     for k in range(n - 1):
         # Each tick from its recorded state, its controls held: the trapezoid's ends
@@ -65,9 +65,21 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
             p1 = powers()
             acc += 0.5 * (p0 + p1) * dt
             p0 = p1
+        if not np.array_equal(data.qvel, log["qvel"][k + 1]):
+            # A push (scenario.push_*) changed the velocity between ticks: its work is
+            # the jump in kinetic energy from the replayed state to the recorded one.
+            acc[4] += _kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1]) - \
+                _kinetic(model, data.qpos, data.qvel)
         work[k + 1] = acc
     energies = _energies(model, log)
     return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies}
+
+
+def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:
+    """Mechanical energy of one state (J); differences at equal qpos are kinetic."""
+    from .metrics import mechanical_energy
+
+    return float(mechanical_energy(model, np.asarray(qpos)[None], np.asarray(qvel)[None])[0])
 
 
 def _energies(model: mujoco.MjModel, log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -111,6 +123,7 @@ def summarize(model: mujoco.MjModel, log: dict[str, np.ndarray], rows: list[dict
         "actuator_negative_work_j": total["actuator_negative"],
         "damper_loss_j": -total["damper"],
         "contact_loss_j": -total["constraint"],
+        "push_work_j": total["external"],
         "mechanical_energy_change_j": d_energy,
     }
     t = log["time"]

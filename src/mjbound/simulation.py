@@ -206,6 +206,11 @@ class Loop:
         kp = np.array([servo_gains(m)[0] for m in models])
         self.controller = make_controller(configs, layout, kp)
         self.guard = _Guard(layout, configs)
+        # Pushes: a velocity change of the trunk at the first tick at or after push_time.
+        self._push_time = np.array([c.scenario.push_time for c in configs])
+        self._push = np.array([[c.scenario.push_speed, c.scenario.push_vertical_speed]
+                               for c in configs])
+        self._has_push = bool(np.any(self._push != 0))
         lo, hi = layout.touch.min(), layout.touch.max()
         contiguous = hi - lo == 1 and layout.touch[0] == lo
         self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
@@ -231,6 +236,7 @@ class Loop:
         self.t_end = np.full(self.nsim, np.nan)
         self.steps = np.zeros(self.nsim, dtype=np.int64)
         self.active = np.ones(self.nsim, bool)
+        self.pushed = np.zeros(self.nsim, bool)
         self.k = 0
 
     def tick(self, *, step: bool = True) -> bool:
@@ -242,6 +248,13 @@ class Loop:
         backend, active = self.backend, self.active
         t = backend.time
         qpos, qvel = backend.qpos, backend.qvel
+        if self._has_push:
+            due = active & ~self.pushed & (t >= self._push_time - 1e-9)
+            if due.any():
+                ly = self.layout
+                qvel[due, ly.rootx_dof] += self._push[due, 0]
+                qvel[due, ly.rootz_dof] += self._push[due, 1]
+                self.pushed |= due
         warned = backend.diverged_by_warning()
         code = self.guard.codes(qpos, qvel, warned) * active
         if code.any():
