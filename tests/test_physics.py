@@ -65,31 +65,14 @@ def test_flight_phases_of_the_bound_are_ballistic(flat_run):
 
 def test_energy_is_conserved_with_damping_and_actuators_off():
     """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
-    gravitational plus spring energy stays constant within 0.1 %."""
-    c = cfg.apply_overrides(cfg.RunConfig(), ["robot.spring_damping=0", "solver.timestep=0.0002"])
-    model = build_model(c)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, 0)
-    for leg in ("back", "front"):
-        data.joint(f"{leg}_knee").qpos = 0.6
-        data.joint(f"{leg}_knee").qvel = 1.0
-        data.joint(f"{leg}_hip").qvel = -1.5
-        data.joint(f"{leg}_spring").qpos = -0.03
-    data.joint("rootz").qpos = 2.0
-    data.joint("rootx").qvel = 1.5
-    data.joint("rooty").qvel = 0.8
-    qpos, qvel = [], []
-    for _ in range(int(0.4 / model.opt.timestep)):
-        qpos.append(data.qpos.copy())
-        qvel.append(data.qvel.copy())
-        mujoco.mj_step(model, data)
-    assert data.ncon == 0
-    energy = mechanical_energy(model, np.array(qpos), np.array(qvel))
-    kinetic_scale = energy.max() - energy.min() + 1.0
-    drift = np.abs(energy - energy[0]).max()
+    gravitational plus spring energy stays constant within 0.1 % (mjbound validate's
+    row, which is void if a toe touches the ground)."""
+    from mjbound.validate import energy_conservation
+
+    (row,) = energy_conservation()
     spring_energy = 0.5 * 3600 * 0.03 ** 2 * 2
     assert spring_energy > 1.0  # the test does exercise the springs
-    assert drift / abs(energy[0]) < 1e-3, (drift, energy[0], kinetic_scale)
+    assert row.error < 1e-3, row
 
 
 def test_damping_dissipates_energy():

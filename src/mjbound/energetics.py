@@ -17,8 +17,6 @@ of transport is positive actuator work over weight times distance.
 
 from __future__ import annotations
 
-import copy
-
 import mujoco
 import numpy as np
 
@@ -84,23 +82,13 @@ def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float
 
 def _energies(model: mujoco.MjModel, log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Kinetic, gravitational and spring energy (J) at every sample."""
-    m = copy.copy(model)
-    m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    data = mujoco.MjData(m)
-    layout = Layout.of(m)
-    n = len(log["time"])
-    kinetic, potential, spring = np.zeros(n), np.zeros(n), np.zeros(n)
-    k_spring = np.array([m.jnt_stiffness[m.joint(f"{leg}_spring").id] for leg in LEGS])
-    ref = np.array([m.qpos_spring[layout.spring[i]] for i in range(2)])
-    for i in range(n):
-        data.qpos[:], data.qvel[:] = log["qpos"][i], log["qvel"][i]
-        mujoco.mj_kinematics(m, data)
-        mujoco.mj_comPos(m, data)
-        mujoco.mj_crb(m, data)
-        mujoco.mj_energyPos(m, data)
-        mujoco.mj_energyVel(m, data)
-        kinetic[i], potential[i] = data.energy[1], data.energy[0]
-        spring[i] = 0.5 * float(k_spring @ (log["qpos"][i, layout.spring] - ref) ** 2)
+    from .metrics import energy_parts
+
+    layout = Layout.of(model)
+    potential, kinetic = energy_parts(model, log["qpos"], log["qvel"])
+    k_spring = np.array([model.jnt_stiffness[model.joint(f"{leg}_spring").id] for leg in LEGS])
+    ref = model.qpos_spring[layout.spring]
+    spring = 0.5 * ((log["qpos"][:, layout.spring] - ref) ** 2) @ k_spring
     return {"kinetic": kinetic, "gravity": potential - spring, "spring": spring,
             "energy": kinetic + potential}
 

@@ -142,29 +142,14 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
               progress: Callable[[float], None] | None = None) -> dict:
     """CMA-ES (the `cma` package) over a space, each generation one batch: fits the
     paper's free parameters to a mean speed and a cycle count over base's duration."""
-    try:
-        import cma
-    except ImportError:
-        raise cfg.ConfigError("calibrate needs the cma package: pip install 'mjbound[search]'") from None
-    if space not in SPACES:
-        raise cfg.ConfigError(f"--space {space!r} is not valid: choose one of {', '.join(SPACES)}")
-    if not 0.1 <= target_speed <= 5.0:
-        raise cfg.ConfigError(f"--target-speed {target_speed!r} is out of range: valid is "
-                              "[0.1, 5.0] m/s")
+    _check_targets(space, target_speed)
     if not 1 <= target_cycles <= 1000:
         raise cfg.ConfigError(f"--target-cycles {target_cycles!r} is out of range: valid is "
                               "[1, 1000]")
     if samples < 2 or rounds < 1:
         raise cfg.ConfigError(f"--samples {samples} must be >= 2 and --rounds {rounds} >= 1")
-    box = SPACES[space]
-    names = list(box)
-    lo = np.array([box[n][0] for n in names])
-    hi = np.array([box[n][1] for n in names])
-    x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
-    x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
-    es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
-                                              "bounds": [0.0, 1.0], "verbose": -9})
-    to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
+    es, x0, to_values = _cma_start(base, SPACES[space], sigma=sigma, samples=samples,
+                                   seed=seed, command="calibrate")
     frequency = target_cycles / base.scenario.duration
     kw = dict(target_speed=target_speed, target_frequency=frequency, nthread=nthread,
               weights={"double_stance_weight": double_stance_weight,
@@ -257,6 +242,40 @@ def _report(base, best, evaluated, survived, history, seed, method) -> dict:
             "survived": survived, "rounds": history, "seed": seed, "method": method}
 
 
+def _check_targets(space: str, target_speed: float) -> None:
+    if space not in SPACES:
+        raise cfg.ConfigError(f"--space {space!r} is not valid: choose one of {', '.join(SPACES)}")
+    if not 0.1 <= target_speed <= 5.0:
+        raise cfg.ConfigError(f"--target-speed {target_speed!r} is out of range: valid is "
+                              "[0.1, 5.0] m/s")
+
+
+def _cma_start(base: cfg.RunConfig, box: dict[str, tuple[float, float]], *, sigma: float,
+               samples: int, seed: int, command: str):
+    """CMA-ES in coordinates scaled to the box, started from base's values.
+
+    Returns (strategy, x0 in [0, 1] per field, a function from scaled coordinates to
+    field values).
+    """
+    try:
+        import cma
+    except ImportError:
+        raise cfg.ConfigError(f"{command} needs the cma package: "
+                              "pip install 'mjbound[search]'") from None
+    names = list(box)
+    lo = np.array([box[n][0] for n in names])
+    hi = np.array([box[n][1] for n in names])
+    x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
+    x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
+    es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
+                                              "bounds": [0.0, 1.0], "verbose": -9})
+
+    def to_values(u) -> dict[str, float]:
+        return {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}
+
+    return es, x0, to_values
+
+
 def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed: int = 0,
                workers: int = 0, sigma: float = 0.15, target_speed: float = TARGET_SPEED,
                space: str = "full", progress: Callable[[float], None] | None = None) -> dict:
@@ -265,24 +284,9 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
     samples is the population size, rounds the number of generations, target_speed
     the mean speed the score aims at. Same return value as `search`.
     """
-    if space not in SPACES:
-        raise cfg.ConfigError(f"--space {space!r} is not valid: choose one of {', '.join(SPACES)}")
-    if not 0.1 <= target_speed <= 5.0:
-        raise cfg.ConfigError(f"--target-speed {target_speed!r} is out of range: valid is "
-                              "[0.1, 5.0] m/s")
-    box = SPACES[space]
-    try:
-        import cma
-    except ImportError:
-        raise cfg.ConfigError("--method cma needs the cma package: pip install 'mjbound[search]'") from None
-    names = list(box)
-    lo = np.array([box[n][0] for n in names])
-    hi = np.array([box[n][1] for n in names])
-    x0 = np.array([float(getattr(getattr(base, n.split(".")[0]), n.split(".")[1])) for n in names])
-    x0 = np.clip((x0 - lo) / (hi - lo), 0.0, 1.0)
-    es = cma.CMAEvolutionStrategy(x0, sigma, {"popsize": samples, "seed": seed + 1,
-                                              "bounds": [0.0, 1.0], "verbose": -9})
-    to_values = lambda u: {n: float(v) for n, v in zip(names, lo + np.asarray(u) * (hi - lo))}  # noqa: E731
+    _check_targets(space, target_speed)
+    es, x0, to_values = _cma_start(base, SPACES[space], sigma=sigma, samples=samples,
+                                   seed=seed, command="--method cma")
     history, evaluated, survived = [], 1, 0
     ctx = mp.get_context("spawn")
     with ctx.Pool(workers or os.cpu_count() or 1) as pool:

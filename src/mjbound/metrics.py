@@ -222,12 +222,14 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
     }
 
 
-def mechanical_energy(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
-    """(n,) J: kinetic + gravitational + spring potential energy of each sample."""
+def energy_parts(model: mujoco.MjModel, qpos: np.ndarray,
+                 qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """((n,) potential, (n,) kinetic) J of each sample; potential is gravitational plus
+    spring energy (MuJoCo's mjENBL_ENERGY)."""
     model = copy.copy(model)
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     data = mujoco.MjData(model)
-    out = np.zeros(qpos.shape[0])
+    out = np.zeros((2, qpos.shape[0]))
     for i in range(qpos.shape[0]):
         data.qpos[:], data.qvel[:] = qpos[i], qvel[i]
         mujoco.mj_kinematics(model, data)
@@ -235,5 +237,11 @@ def mechanical_energy(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray)
         mujoco.mj_crb(model, data)
         mujoco.mj_energyPos(model, data)
         mujoco.mj_energyVel(model, data)
-        out[i] = data.energy.sum()
-    return out
+        out[:, i] = data.energy
+    return out[0], out[1]
+
+
+def mechanical_energy(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """(n,) J: kinetic + gravitational + spring potential energy of each sample."""
+    potential, kinetic = energy_parts(model, qpos, qvel)
+    return potential + kinetic

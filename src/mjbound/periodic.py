@@ -53,7 +53,6 @@ class Coordinates:
         jnt_of_v = {int(model.jnt_dofadr[j]): model.joint(j).name for j in range(model.njnt)}
         self.names = [f"q:{jnt_of_q[i]}" for i in self.q_keep] + \
                      [f"v:{jnt_of_v[i]}" for i in self.v_keep]
-        self.rootz_dof = ly.rootz_dof
 
     def reduce(self, qpos, qvel) -> np.ndarray:
         return np.r_[qpos[self.q_keep], qvel[self.v_keep]]

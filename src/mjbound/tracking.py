@@ -95,8 +95,7 @@ class TrackingController(OpenLoopController):
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
         self._started = False
         self.deficit[:] = 0.0
-        state = super().reset(time, detector)
-        return state
+        return super().reset(time, detector)
 
     def _update(self, time: np.ndarray, qvel: np.ndarray) -> np.ndarray:
         v = qvel[:, self._rootx_dof][:, None]
@@ -124,14 +123,11 @@ class TrackingController(OpenLoopController):
         np.clip(new, -self.max_angle, self.max_angle, out=new)
         np.copyto(state.touchdown_angle, new, where=lifted)
 
-    def reset_state_angles(self, state: ControllerState) -> None:
-        state.touchdown_angle[:] = self.lib_touchdown_angle
-
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
         first = not self._started
         v_d = self._v_d = self._update(time, qvel)
-        if first:
-            self.reset_state_angles(state)
+        if first:  # the first flight aims at the start's library gait
+            state.touchdown_angle[:] = self.lib_touchdown_angle
         scale = np.clip(1 + self.t_v * (v_d - self.v_f) + self.t_i * self.deficit,
                         1 / self.s_max, self.s_max)
         # Uphill, the weight's component along the ground, M g sin(alpha), must come

@@ -97,6 +97,8 @@ def stance_frequency() -> list[Row]:
 
 
 def energy_conservation() -> list[Row]:
+    """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
+    gravitational plus spring energy stays constant (a contact voids the row)."""
     c = cfg.replace(cfg.RunConfig(), {"robot.spring_damping": 0.0, "solver.timestep": 0.0002})
     m = build_model(c)
     d = mujoco.MjData(m)
@@ -110,14 +112,17 @@ def energy_conservation() -> list[Row]:
     d.joint("rootx").qvel = 1.5
     d.joint("rooty").qvel = 0.8
     qpos, qvel = [], []
+    airborne = True
     for _ in range(int(0.4 / m.opt.timestep)):
         qpos.append(d.qpos.copy())
         qvel.append(d.qvel.copy())
         mujoco.mj_step(m, d)
+        airborne = airborne and d.ncon == 0
     e = mechanical_energy(m, np.array(qpos), np.array(qvel))
     drift = float(np.abs(e - e[0]).max())
     return [Row("energy conservation, dampers and motors off (in flight)",
-                "max |E - E0| / |E0|", drift, 0.0, drift / abs(e[0]), 1e-3)]
+                "max |E - E0| / |E0|", drift, 0.0,
+                drift / abs(e[0]) if airborne else np.inf, 1e-3)]
 
 
 def energy_bookkeeping() -> list[Row]:

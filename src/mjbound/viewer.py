@@ -96,6 +96,12 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
     has_command = hasattr(controller, "command_speeds")
     keys = _Keys()
     period = config.solver.control_period
+    rootx_dof = model.joint("rootx").dofadr[0]
+
+    def current_command() -> float:
+        return float(batch_command(controller.command_times, controller.command_speeds,
+                                   backend.time)[0])
+
     ticks, resets, status, reason = 0, 0, "ok", ""
     wall0 = time.perf_counter()
     with mujoco.viewer.launch_passive(model, backend.data, key_callback=keys,
@@ -114,10 +120,7 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
                 keys.reset, resets, status, reason = False, resets + 1, "ok", ""
                 sim0, wall_sync = backend.data.time, now
             if keys.speed_delta and has_command:
-                current = float(batch_command(controller.command_times,
-                                              controller.command_speeds,
-                                              backend.time)[0])
-                set_constant_command(controller, max(0.0, current + keys.speed_delta))
+                set_constant_command(controller, max(0.0, current_command() + keys.speed_delta))
             keys.speed_delta = 0.0
             running = not keys.paused and status == "ok"
             # Advance the simulation to the wall clock, a tick at a time.
@@ -134,12 +137,11 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
                 sim0, wall_sync = backend.data.time, now
             if now - last_sync >= SYNC_PERIOD:
                 phase = PHASE_NAMES[int(phase_code(loop.detector.contact)[0])]
-                command = (f"{float(batch_command(controller.command_times, controller.command_speeds, backend.time)[0]):.2f} m/s"  # noqa: E501
-                           if has_command else "none (open loop)")
+                command = f"{current_command():.2f} m/s" if has_command else "none (open loop)"
                 left = "time\nphase\nspeed\ncommand\nkeys"
                 right = (f"{backend.data.time:.2f} s" + ("  PAUSED" if keys.paused else "")
                          + f"\n{phase.replace('_', ' ')}"
-                         + f"\n{backend.data.qvel[model.joint('rootx').dofadr[0]]:.2f} m/s"
+                         + f"\n{backend.data.qvel[rootx_dof]:.2f} m/s"
                          + f"\n{command}"
                          + "\nspace pause, backspace reset, +/- speed")
                 if status != "ok":
