@@ -93,3 +93,23 @@ def test_servo_gains_follow_frequency_and_damping():
     np.testing.assert_allclose(kp10 / kp5, 4.0)
     np.testing.assert_allclose(kd10 / kd5, 2.0)
     assert (kp5 > 0).all() and (kd5 > 0).all()
+
+
+@pytest.mark.parametrize("rule, expected", [("on", UNLOAD), ("off", STANCE)])
+def test_other_legs_touchdown_ends_the_push_when_asked(model, rule, expected):
+    """gait.liftoff_on_touchdown=on: the back leg stops pushing when the front lands."""
+    c = cfg.apply_overrides(cfg.RunConfig(), [f"gait.liftoff_on_touchdown={rule}"])
+    ctl = _controller(model, [c])
+    det = _detector(np.array([[True, False]]))
+    state = ctl.reset(np.zeros(1), det)
+    layout = ctl.layout
+    qpos = model.keyframe("home").qpos[None].copy()
+    # the front leg swung to its touchdown angle (within the window), the back leg
+    # mid-stance, well short of its lift-off angle
+    qpos[0, layout.hip[1]] = c.gait.front_touchdown_angle
+    ctl(np.array([0.1]), qpos, np.zeros((1, model.nv)), det, state)
+    assert tuple(state.mode[0]) == (STANCE, SWING)
+    det.contact[:] = True  # the front toe lands
+    ctl(np.array([0.2]), qpos, np.zeros((1, model.nv)), det, state)
+    assert state.mode[0, 1] == STANCE
+    assert state.mode[0, 0] == expected

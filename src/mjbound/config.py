@@ -102,6 +102,10 @@ class GaitParams:
     unload_knee: str = _f("fold", "-", "ours: the knee after the push: fold to swing_knee, "
                           "hold the touchdown flexion, or extend as in stance",
                           choices=("fold", "hold", "extend"))
+    liftoff_on_touchdown: str = _f(
+        "off", "-", "ours: end a leg's push when the other leg touches down (on), as the "
+        "paper's phase sequence back stance, flight, front stance, flight implies, or only "
+        "at the lift-off angle or spring extension (off)", choices=("off", "on"))
     servo_frequency: float = _f(
         29.84344026245896, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)

@@ -112,6 +112,7 @@ class OpenLoopController:
                                 if c.gait.touchdown_frame == "gravity" else 0.0)
         self._unload_extends = col(lambda c: c.gait.unload_knee == "extend").astype(bool)
         self._unload_holds = col(lambda c: c.gait.unload_knee == "hold").astype(bool)
+        self._yield_to_other = col(lambda c: c.gait.liftoff_on_touchdown == "on").astype(bool)
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
         self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
@@ -167,7 +168,8 @@ class OpenLoopController:
         # is never dragged forward.
         extended = (q[:, 5:7] >= self._rest_extension) & (qvel[:, self._spring_dof] > 0)
         pushed = ((stance & ((phi <= self._minus_liftoff) | extended)
-                   & (since >= detector.min_stance)) | (landed & ~near))
+                   & (since >= detector.min_stance)) | (landed & ~near)
+                  | (stance & self._yield_to_other & touchdown[:, ::-1]))
         airborne = ~swing & ~detector.contact
         # Priority: touchdown, then lift-off into the air, then the end of the push.
         np.putmask(mode, pushed, UNLOAD)

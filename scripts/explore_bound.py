@@ -1,0 +1,95 @@
+"""Broad random exploration of the open-loop gait's free parameters for a clean bound.
+
+Issue 2 asks for a true bound (every cycle a back-only and a front-only stance,
+double stance under 10 %) at 1.5 m/s +-15 %. The CMA-ES searches (`mjbound
+calibrate`) refine around a start; this script samples the whole box of the fields
+the paper leaves open, plus our discrete controller choices, in batches, and
+records per candidate the statistics of the run's second half (after the start's
+transient), so that the reachable region of (speed, double stance, bound share,
+stride scatter) can be plotted (docs/gait_search/explore.png).
+
+    python scripts/explore_bound.py --samples 2000 --out docs/gait_search/explore.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+
+import numpy as np
+
+from mjbound import config as cfg
+from mjbound.batch import run_batch
+
+BOX = {
+    "gait.back_touchdown_angle": (-0.15, 0.5),
+    "gait.front_touchdown_angle": (-0.15, 0.5),
+    "gait.back_touchdown_knee": (0.0, 1.3),
+    "gait.front_touchdown_knee": (0.0, 1.3),
+    "gait.back_swing_knee": (0.3, 2.2),
+    "gait.front_swing_knee": (0.3, 2.2),
+    "gait.touchdown_window": (0.05, 1.0),
+    "gait.servo_frequency": (6.0, 40.0),
+    "robot.spring_free_length": (0.26, 0.38),
+}
+CHOICES = {
+    "gait.unload_knee": ("fold", "hold", "extend"),
+    "gait.liftoff_on_touchdown": ("off", "on"),
+}
+
+
+def late_stats(result, t_from: float) -> dict:
+    rows = [r for r in result.strides if r["t_start"] >= t_from]
+    if len(rows) < 3:
+        return {"late_cycles": len(rows)}
+    dur = np.array([r["duration_s"] for r in rows])
+    ds = np.array([r["double_stance_s"] for r in rows])
+    bound = np.array([r["back_stance_s"] > 0 and r["front_stance_s"] > 0 for r in rows])
+    speed = np.array([r["mean_speed_mps"] for r in rows])
+    return {"late_cycles": len(rows), "late_speed": float((speed * dur).sum() / dur.sum()),
+            "late_double_stance": float(ds.sum() / dur.sum()),
+            "late_bound_fraction": float(bound.mean()),
+            "late_period_cv": float(dur.std() / dur.mean()),
+            "late_speed_cv": float(speed.std() / max(speed.mean(), 1e-9))}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=512)
+    ap.add_argument("--chunk", type=int, default=64)
+    ap.add_argument("--duration", type=float, default=20.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
+    names = list(BOX) + list(CHOICES)
+    stats_keys = ["status", "t_end_s", "late_cycles", "late_speed", "late_double_stance",
+                  "late_bound_fraction", "late_period_cv", "late_speed_cv"]
+    t0 = time.perf_counter()
+    with open(args.out, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=names + stats_keys)
+        writer.writeheader()
+        for start in range(0, args.samples, args.chunk):
+            n = min(args.chunk, args.samples - start)
+            cands = []
+            for _ in range(n):
+                v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in BOX.items()}
+                v.update({k: str(rng.choice(c)) for k, c in CHOICES.items()})
+                cands.append(v)
+            results = run_batch([cfg.replace(base, v) for v in cands], nthread=args.threads)
+            for v, r in zip(cands, results):
+                row = {**v, "status": r.summary["status"], "t_end_s": r.summary["t_end_s"],
+                       **late_stats(r, args.duration / 2)}
+                writer.writerow(row)
+            fh.flush()
+            print(f"{start + n}/{args.samples} candidates, {time.perf_counter() - t0:.0f} s",
+                  file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
