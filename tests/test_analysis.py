@@ -96,6 +96,52 @@ def test_section_crossings_are_interpolated_between_ticks():
         assert toe - TOE_RADIUS == pytest.approx(SECTION_HEIGHT, abs=2e-3)
 
 
+def test_exact_crossings_land_on_the_section():
+    """With the physics steps replayed, each crossing is on the section to 1e-9 m
+    (linear interpolation between 5 ms ticks is only good to mm) and between its
+    ticks in time."""
+    import mujoco
+
+    from mjbound.model import TOE_RADIUS
+    from mjbound.periodic import SECTION_HEIGHT, crossings
+
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0})
+    r = run(c)
+    model = build_model(c)
+    exact = crossings(r.log, model, after=0.05, substeps=c.substeps)
+    rough = crossings(r.log, model, after=0.05)
+    assert len(exact) == len(rough) >= 3
+    data = mujoco.MjData(model)
+    for e, q in zip(exact, rough):
+        data.qpos[:] = e.qpos
+        mujoco.mj_kinematics(model, data)
+        toe = data.site_xpos[model.site("back_toe").id][2]
+        assert toe - TOE_RADIUS == pytest.approx(SECTION_HEIGHT, abs=1e-9)
+        assert abs(e.t - q.t) < c.solver.control_period
+        assert e.mode[0] == 0  # the back leg swings there
+
+
+def test_a_start_on_the_section_continues_the_gait():
+    """The return map's runs start mid-gait: no minimum flight time blocks the back
+    toe's touchdown, and the leg modes given with the state are used."""
+    from mjbound.batch import BatchBackend
+    from mjbound.controller import STANCE, SWING, UNLOAD
+    from mjbound.simulation import Loop
+
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 0.1})
+    model = build_model(c)
+    qpos, qvel = model.keyframe("home").qpos.copy(), np.zeros(model.nv)
+    qpos[model.joint("rootz").qposadr[0]] -= 0.03  # toes pressed into the ground
+    loop = Loop([c, c], BatchBackend([model, model], 1), [model, model],
+                initial=[(qpos, qvel, np.array([SWING, UNLOAD])), (qpos, qvel)])
+    assert np.isneginf(loop.state.t_switch).all()
+    assert tuple(loop.state.mode[0]) == (SWING, UNLOAD)
+    assert tuple(loop.state.mode[1]) == (STANCE, STANCE)  # guessed from the loaded toes
+    loop.tick()
+    # the first tick already accepts the loaded swinging back toe's touchdown
+    assert loop.state.mode[0, 0] == STANCE
+
+
 def test_coordinates_round_trip_and_drop_the_forward_position():
     from mjbound.periodic import Coordinates
 

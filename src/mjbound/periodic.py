@@ -39,6 +39,7 @@ class Section:
     t: float
     qpos: np.ndarray
     qvel: np.ndarray
+    mode: np.ndarray | None = None  # (2,) the legs' controller modes there
 
 
 class Coordinates:
@@ -71,9 +72,17 @@ class Coordinates:
         return np.r_[np.full(k, 0.01), np.full(len(self.v_keep), 0.1)]
 
 
-def crossings(log: dict, model, *, after: float = 0.0) -> list[Section]:
+def crossings(log: dict, model, *, after: float = 0.0, substeps: int | None = None
+              ) -> list[Section]:
     """Section crossings of a log: the back toe descending through SECTION_HEIGHT
-    while the back leg swings."""
+    while the back leg swings.
+
+    With `substeps` (physics steps per logged tick) each crossing is located exactly:
+    the tick before it is replayed from its recorded integration state, step by step,
+    and the last step is shortened (secant on its length) to end on the section, so
+    the state there is a smooth function of the run's start (the return map then has
+    no kinks from interpolating between samples). Without it, linear interpolation
+    between the samples."""
     from .model import TOE_RADIUS
 
     t = log["time"]
@@ -83,16 +92,76 @@ def crossings(log: dict, model, *, after: float = 0.0) -> list[Section]:
     for i in np.flatnonzero((h[:-1] > 0) & (h[1:] <= 0)):
         if t[i] < after or not (swinging[i] and swinging[i + 1]):
             continue
+        mode = log["leg_mode"][i].copy()
+        if substeps is not None:
+            exact = _exact_crossing(model, log["state"][i], substeps)
+            if exact is not None:
+                out.append(Section(exact[0], exact[1], exact[2], mode))
+                continue
         w = h[i] / (h[i] - h[i + 1])
         q = (1 - w) * log["qpos"][i] + w * log["qpos"][i + 1]
         v = (1 - w) * log["qvel"][i] + w * log["qvel"][i + 1]
-        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v))
+        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v, mode))
     return out
 
 
+def _exact_crossing(model, state: np.ndarray, substeps: int):
+    """(t, qpos, qvel) where the back toe's height reaches the section within the
+    tick that starts at `state`, or None if it does not in the replay."""
+    import mujoco
+
+    from .model import TOE_RADIUS
+    from .simulation import INTEGRATION_STATE
+
+    data = mujoco.MjData(model)
+    slope, toe = model.body("slope").id, model.site("back_toe").id
+
+    def height() -> float:
+        mujoco.mj_kinematics(model, data)
+        rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
+        return float(((data.site_xpos[toe] - origin) @ rot)[2]) - TOE_RADIUS - SECTION_HEIGHT
+
+    def load(st):
+        mujoco.mj_setState(model, data, st, INTEGRATION_STATE)
+
+    dt = model.opt.timestep
+    load(state)
+    h0 = height()
+    before = np.empty_like(state)
+    try:
+        for _ in range(substeps):
+            mujoco.mj_getState(model, data, before, INTEGRATION_STATE)
+            mujoco.mj_step(model, data)
+            h1 = height()
+            if h0 > 0 >= h1:
+                break
+            h0 = h1
+        else:
+            return None
+        # secant on the length of the last step, from the bracket (0, h0), (dt, h1)
+        a, fa, b, fb = 0.0, h0, dt, h1
+        for _ in range(8):
+            step = b - fb * (b - a) / (fb - fa)
+            load(before)
+            model.opt.timestep = step
+            mujoco.mj_step(model, data)
+            model.opt.timestep = dt
+            fs = height()
+            if abs(fs) < 1e-12:
+                break
+            a, fa, b, fb = b, fb, step, fs
+        return float(data.time), data.qpos.copy(), data.qvel.copy()
+    finally:
+        model.opt.timestep = dt
+
+
 def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
-               nthread: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """P(x) for each row of xs, and the return times (NaN where no return)."""
+               nthread: int = 0, mode: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """P(x) for each row of xs, and the return times (NaN where no return).
+
+    mode: (2,) the leg modes on the section (the discrete part of the state; default:
+    guessed from contact). A return whose modes differ from it is no return."""
     from .batch import run_batch
 
     model = build_model(config)
@@ -101,44 +170,53 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
     initial = []
     for x in xs:
         qpos, qvel = co.expand(x)
-        initial.append((qpos, qvel))
+        initial.append((qpos, qvel, mode))
     results = run_batch([c] * len(xs), nthread=nthread, initial=initial)
     px = np.full_like(xs, np.nan)
     times = np.full(len(xs), np.nan)
     for k, r in enumerate(results):
-        secs = crossings(r.log, model, after=0.05)
-        if secs and r.summary["status"] in ("ok",):
+        secs = crossings(r.log, model, after=0.05, substeps=c.substeps)
+        if (secs and r.summary["status"] in ("ok",)
+                and (mode is None or np.array_equal(secs[0].mode, mode))):
             px[k] = co.reduce(secs[0].qpos, secs[0].qvel)
             times[k] = secs[0].t
     return px, times
 
 
 def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
-                duration: float = 30.0) -> np.ndarray:
+                duration: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
     """The section state of the config's own run (after `settle` s, over `duration` s)
-    that returns closest to itself one cycle later: Newton's start."""
+    that returns closest to itself one cycle later, with the same leg modes: Newton's
+    start (x, modes)."""
     from .run import run
 
     c = cfg.replace(config, {"scenario.duration": duration})
     r = run(c)
     model = build_model(c)
     co = Coordinates(model)
-    secs = crossings(r.log, model, after=settle)
+    secs = crossings(r.log, model, after=settle, substeps=c.substeps)
     if len(secs) < 2:
         raise cfg.ConfigError("the run crosses the section (back toe descending before "
                               "touchdown) fewer than twice: no cycle to analyse")
     x = np.array([co.reduce(s.qpos, s.qvel) for s in secs])
     gaps = np.linalg.norm((x[1:] - x[:-1]) / co.scale, axis=1)
-    return x[int(np.argmin(gaps))]
+    same = np.array([np.array_equal(a.mode, b.mode) for a, b in zip(secs[:-1], secs[1:])])
+    gaps[~same] = np.inf
+    best = int(np.argmin(gaps))
+    return x[best], secs[best].mode
 
 
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
-                  x0: np.ndarray | None = None, nthread: int = 0) -> dict:
-    """Newton's method on P(x) - x from x0 (default `start_point`)."""
+                  x0: np.ndarray | None = None, mode: np.ndarray | None = None,
+                  nthread: int = 0) -> dict:
+    """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
     model = build_model(config)
     co = Coordinates(model)
     scale = co.scale
-    x = start_point(config) if x0 is None else np.asarray(x0, dtype=float)
+    if x0 is None:
+        x, mode = start_point(config)
+    else:
+        x = np.asarray(x0, dtype=float)
     n = len(x)
     eps = 1e-6 * scale
     history = []
@@ -147,7 +225,7 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     discontinuous = 0
     for it in range(iterations):
         probes = np.vstack([x, x + np.diag(eps), x - np.diag(eps)])
-        px, times = return_map(config, probes, nthread=nthread)
+        px, times = return_map(config, probes, nthread=nthread, mode=mode)
         if not np.isfinite(px[0]).all():
             break
         f0 = (px[0] - x) / scale
@@ -168,7 +246,7 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
             for mu in (0.1, 1.0, 10.0, 100.0)]
         for dz in trials:
             trial = x + dz * scale
-            pt, _ = return_map(config, trial[None], nthread=nthread)
+            pt, _ = return_map(config, trial[None], nthread=nthread, mode=mode)
             if np.isfinite(pt[0]).all() and np.linalg.norm((pt[0] - trial) / scale) < residual:
                 x = trial
                 break
@@ -188,6 +266,7 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
         "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
         "stride_period_s": period,
+        "section_modes": None if mode is None else [int(m) for m in mode],
         "discontinuous_columns": discontinuous,
     }
 

@@ -183,8 +183,8 @@ class Loop:
                  initial: Sequence[tuple[np.ndarray, np.ndarray]] | None = None):
         """model: the model every simulation runs, or one per simulation (same layout:
         models compiled from the one MJCF with different parameters).
-        initial: (qpos, qvel) per simulation instead of each config's start (the
-        return-map analysis starts runs on its section)."""
+        initial: (qpos, qvel) or (qpos, qvel, leg modes (2,)) per simulation instead of
+        each config's start (the return-map analysis starts runs on its section)."""
         first = configs[0]
         models = [model] * len(configs) if isinstance(model, mujoco.MjModel) else list(model)
         if len(models) != len(configs):
@@ -222,7 +222,7 @@ class Loop:
     def reset(self) -> None:
         """Back to each config's initial state, controller and detector fresh."""
         backend, layout, g = self.backend, self.layout, self._gait
-        qpos0, qvel0 = zip(*(self.initial if self.initial is not None else
+        qpos0, qvel0 = zip(*(tuple(x[:2] for x in self.initial) if self.initial is not None else
                              (initial_state(m, c) for m, c in zip(self.models, self.configs))))
         backend.reset(np.array(qpos0), np.array(qvel0))
         touch = backend.sensordata[:, layout.touch]
@@ -231,6 +231,15 @@ class Loop:
             g("touchdown_debounce"), g("liftoff_debounce"),
             initial_contact=touch > g("touch_on")[:, None])
         self.state = self.controller.reset(backend.time, self.detector)
+        if self.initial is not None:
+            # A start on a gait's state (the return map's section) continues that gait:
+            # the last contact events and mode changes lie far back, so no minimum
+            # stance or flight time gates the first touchdown, and a leg mode given
+            # with the state (third item) replaces the one guessed from contact.
+            self.state.t_switch[:] = -np.inf
+            for k, start in enumerate(self.initial):
+                if len(start) > 2 and start[2] is not None:
+                    self.state.mode[k] = start[2]
         self.status = np.zeros(self.nsim, dtype=np.int64)
         self.reasons = [""] * self.nsim
         self.t_end = np.full(self.nsim, np.nan)
