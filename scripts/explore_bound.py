@@ -37,6 +37,8 @@ BOX = {
 CHOICES = {
     "gait.unload_knee": ("fold", "hold", "extend"),
     "gait.liftoff_on_touchdown": ("off", "on"),
+    "gait.liftoff_frame": ("ground", "trunk"),
+    "gait.touchdown_frame": ("gravity", "trunk"),
 }
 
 
@@ -63,6 +65,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--fix", action="append", default=[], metavar="FIELD=VALUE",
+                    help="hold a field (box or choice) at a value")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
@@ -79,6 +83,9 @@ def main(argv=None) -> int:
             for _ in range(n):
                 v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in BOX.items()}
                 v.update({k: str(rng.choice(c)) for k, c in CHOICES.items()})
+                for item in args.fix:
+                    k, _, val = item.partition("=")
+                    v[k] = val if k in CHOICES else float(val)
                 cands.append(v)
             results = run_batch([cfg.replace(base, v) for v in cands], nthread=args.threads)
             for v, r in zip(cands, results):

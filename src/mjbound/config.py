@@ -102,6 +102,9 @@ class GaitParams:
     unload_knee: str = _f("fold", "-", "ours: the knee after the push: fold to swing_knee, "
                           "hold the touchdown flexion, or extend as in stance",
                           choices=("fold", "hold", "extend"))
+    liftoff_frame: str = _f("ground", "-", "ours: the lift-off angles are leg angles from "
+                            "the ground normal (ground) or from the trunk normal, i.e. "
+                            "hip-joint readings (trunk)", choices=("ground", "trunk"))
     liftoff_on_touchdown: str = _f(
         "off", "-", "ours: end a leg's push when the other leg touches down (on), as the "
         "paper's phase sequence back stance, flight, front stance, flight implies, or only "

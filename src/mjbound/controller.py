@@ -106,6 +106,7 @@ class OpenLoopController:
         self._rest_extension = free_lower - self.lower0
         self._spring_dof = layout.spring_dof
         self._pitch_weight = col(lambda c: float(c.gait.touchdown_frame != "trunk"))
+        self._liftoff_pitch = col(lambda c: float(c.gait.liftoff_frame == "trunk"))
         # In the gravity frame a touchdown angle is measured from the vertical: uphill
         # (incline > 0) the vertical leans back from the ground normal by the incline.
         self._frame_shift = col(lambda c: -c.scenario.incline
@@ -167,7 +168,8 @@ class OpenLoopController:
         # that scuffs the ground short of its touchdown angle unloads too: a loaded toe
         # is never dragged forward.
         extended = (q[:, 5:7] >= self._rest_extension) & (qvel[:, self._spring_dof] > 0)
-        pushed = ((stance & ((phi <= self._minus_liftoff) | extended)
+        swept = phi - self._liftoff_pitch * q[:, :1] <= self._minus_liftoff
+        pushed = ((stance & (swept | extended)
                    & (since >= detector.min_stance)) | (landed & ~near)
                   | (stance & self._yield_to_other & touchdown[:, ::-1]))
         airborne = ~swing & ~detector.contact
