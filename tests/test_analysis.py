@@ -179,3 +179,27 @@ def test_jacobian_ignores_the_side_of_a_probe_that_jumps():
     jac, jumps = _jacobian(p0, plus, minus, eps)
     np.testing.assert_allclose(jac, a, rtol=1e-9)
     assert jumps == 1
+
+
+def test_newton_finds_a_known_fixed_point_and_its_multipliers():
+    """On a smooth map with a known fixed point (one unstable direction, a complex
+    pair), Newton converges and the multipliers are the linear part's eigenvalues."""
+    from mjbound.periodic import multipliers_of, newton
+
+    rng = np.random.default_rng(3)
+    lam = np.array([[1.8, 0, 0, 0], [0, 0.3, -0.4, 0], [0, 0.4, 0.3, 0], [0, 0, 0, -0.2]])
+    basis = rng.normal(size=(4, 4))
+    a = basis @ lam @ np.linalg.inv(basis)
+    star = np.array([0.3, -1.0, 2.0, 0.5])
+    scale = np.array([0.01, 0.01, 0.1, 0.1])
+
+    def step(xs):
+        d = xs - star
+        return star + d @ a.T + 0.5 * d ** 2, np.full(len(xs), 0.3)
+
+    sol = newton(step, star + 0.05 * rng.normal(size=4) * scale * 10, scale, iterations=20,
+                 tol=1e-9)
+    assert sol["residual_history"][-1] < 1e-9
+    np.testing.assert_allclose(sol["x"], star, atol=1e-10)
+    mags = np.sort(np.abs(multipliers_of(sol["jacobian"])))[::-1]
+    np.testing.assert_allclose(mags, [1.8, 0.5, 0.5, 0.2], rtol=1e-5)

@@ -8,18 +8,22 @@ there without the forward position (the map is invariant to it): 17 numbers
 (`Coordinates.names`); the section fixes one combination of them, so one
 multiplier is zero.
 
-The map P(x) starts a fresh run of the config's controller from x (the controller
-and phase detector reset: back leg swinging, front leg in stance or swing as its
-toe is loaded or not) and returns the state at the next crossing of the section. The fixed point x* = P(x*) is found by Newton's method with shortened and
-Levenberg-Marquardt-damped steps on P(x) - x, with central-difference Jacobians, each one batch (`mjbound.batch`) of 35 runs; the
-Floquet multipliers are the eigenvalues of the Jacobian at x*: the orbit is stable
-when all lie inside the unit circle.
+The map P(x) starts a run of the config's controller from x and the leg modes on the
+section (a start that continues the gait: no minimum stance or flight time gates its
+first events) and returns the state at the next crossing with the same modes, located
+exactly by replaying the last tick's physics steps. The fixed point x* = P(x*) is
+found by Newton's method (`newton`) with shortened and Levenberg-Marquardt-damped
+steps on P(x) - x, with central-difference Jacobians, each one batch
+(`mujoco.batch`) of 35 runs; the Floquet multipliers are the eigenvalues of the
+Jacobian at x*: the orbit is stable when all lie inside the unit circle.
 
-Caveats: the controller acts every control tick, so the map is smooth only between
-tick-crossings of its events (finite differences use steps small enough not to
-cross them, most of the time); a controller with internal state (the tracking
-controller's filter and integral) restarts at each crossing, so for it the map is
-that of a constant command with its integral reset.
+Caveats: the map is only piecewise smooth. A contact or joint limit switches on at a
+physics step and an event is seen at a control tick, so the map jumps where either
+moves by a step (docs/analysis: the jumps shrink with the timestep); finite
+differences use steps small enough not to cross them, most of the time. The control
+ticks restart at the section, and a controller with internal state (the tracking
+controller's filter and integral) restarts there too, so for it the map is that of a
+constant command with its integral reset.
 """
 
 from __future__ import annotations
@@ -206,26 +210,26 @@ def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
     return x[best], secs[best].mode
 
 
-def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
-                  x0: np.ndarray | None = None, mode: np.ndarray | None = None,
-                  nthread: int = 0) -> dict:
-    """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
-    model = build_model(config)
-    co = Coordinates(model)
-    scale = co.scale
-    if x0 is None:
-        x, mode = start_point(config)
-    else:
-        x = np.asarray(x0, dtype=float)
+def newton(step, x0: np.ndarray, scale: np.ndarray, *, iterations: int = 12,
+           tol: float = 1e-6, rel_eps: float = 1e-6) -> dict:
+    """Newton's method on P(x) - x for any batched map.
+
+    step(xs) -> (P(xs), return times), rows NaN where there is no return. Each
+    iteration evaluates x and its central-difference probes as one batch, then tries,
+    one run each, Newton steps on the scaled residual f = (P(x) - x) / scale with
+    A = J - I scaled, (A^T A + mu I) dz = -A^T f, first undamped and shortened (1 to
+    1/32), then Levenberg-Marquardt-damped (mu = 0.1 .. 100): the first that lowers
+    the residual is taken; none does, the search stops.
+
+    Returns {x, residual_history, jacobian (at the last x evaluated), period,
+    discontinuous_columns}.
+    """
+    x = np.asarray(x0, dtype=float)
     n = len(x)
-    eps = 1e-6 * scale
-    history = []
-    jac = None
-    period = np.nan
-    discontinuous = 0
-    for it in range(iterations):
-        probes = np.vstack([x, x + np.diag(eps), x - np.diag(eps)])
-        px, times = return_map(config, probes, nthread=nthread, mode=mode)
+    eps = rel_eps * scale
+    history, jac, period, discontinuous = [], None, np.nan, 0
+    for _ in range(iterations):
+        px, times = step(np.vstack([x, x + np.diag(eps), x - np.diag(eps)]))
         if not np.isfinite(px[0]).all():
             break
         f0 = (px[0] - x) / scale
@@ -235,29 +239,46 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         jac, discontinuous = _jacobian(px[0], px[1:n + 1], px[n + 1:], eps)
         if residual < tol:
             break
-        # Trials, each one run: Newton steps on the scaled residual f = (P(x) - x) /
-        # scale with A = J - I scaled, (A^T A + mu I) dz = -A^T f, first undamped and
-        # shortened (1 to 1/32), then Levenberg-Marquardt-damped (mu = 0.1 .. 100):
-        # the first that lowers the residual is taken.
         a_mat = (jac - np.eye(n)) * (1 / scale)[:, None] * scale[None, :]
-        newton = np.linalg.lstsq(a_mat, -f0, rcond=None)[0]
-        trials = [newton * 0.5 ** k for k in range(6)] + [
+        full = np.linalg.lstsq(a_mat, -f0, rcond=None)[0]
+        trials = [full * 0.5 ** k for k in range(6)] + [
             np.linalg.solve(a_mat.T @ a_mat + mu * np.eye(n), -a_mat.T @ f0)
             for mu in (0.1, 1.0, 10.0, 100.0)]
         for dz in trials:
             trial = x + dz * scale
-            pt, _ = return_map(config, trial[None], nthread=nthread, mode=mode)
+            pt, _ = step(trial[None])
             if np.isfinite(pt[0]).all() and np.linalg.norm((pt[0] - trial) / scale) < residual:
                 x = trial
                 break
         else:
             break
-    multipliers = np.linalg.eigvals(jac) if jac is not None else np.array([])
-    order = np.argsort(-np.abs(multipliers))
-    multipliers = multipliers[order]
+    return {"x": x, "residual_history": history, "jacobian": jac, "period": period,
+            "discontinuous_columns": discontinuous}
+
+
+def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
+    """Eigenvalues of the map's Jacobian, largest modulus first."""
+    if jac is None:
+        return np.array([])
+    mult = np.linalg.eigvals(jac)
+    return mult[np.argsort(-np.abs(mult))]
+
+
+def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
+                  x0: np.ndarray | None = None, mode: np.ndarray | None = None,
+                  nthread: int = 0) -> dict:
+    """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
+    model = build_model(config)
+    co = Coordinates(model)
+    if x0 is None:
+        x0, mode = start_point(config)
+    sol = newton(lambda xs: return_map(config, xs, nthread=nthread, mode=mode),
+                 np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
+    history = sol["residual_history"]
+    multipliers = multipliers_of(sol["jacobian"])
     return {
         "coordinates": co.names,
-        "fixed_point": {name: float(v) for name, v in zip(co.names, x)},
+        "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},
         "residual": history[-1] if history else None,
         "residual_history": history,
         "iterations": len(history),
@@ -265,9 +286,9 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         "floquet_multipliers": [[float(m.real), float(m.imag)] for m in multipliers],
         "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
         "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
-        "stride_period_s": period,
+        "stride_period_s": sol["period"],
         "section_modes": None if mode is None else [int(m) for m in mode],
-        "discontinuous_columns": discontinuous,
+        "discontinuous_columns": sol["discontinuous_columns"],
     }
 
 
