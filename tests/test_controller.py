@@ -113,3 +113,20 @@ def test_other_legs_touchdown_ends_the_push_when_asked(model, rule, expected):
     ctl(np.array([0.2]), qpos, np.zeros((1, model.nv)), det, state)
     assert state.mode[0, 1] == STANCE
     assert state.mode[0, 0] == expected
+
+
+@pytest.mark.parametrize("frame, expected", [("trunk", UNLOAD), ("ground", STANCE)])
+def test_liftoff_frame_reads_the_angle_at_the_hip_or_from_the_ground(model, frame, expected):
+    """With the trunk pitched nose-up by 0.3 rad and the hip swept back by the lift-off
+    angle, the leg is past lift-off at the hip joint but not from the ground normal."""
+    c = cfg.apply_overrides(cfg.RunConfig(), [f"gait.liftoff_frame={frame}"])
+    ctl = _controller(model, [c])
+    det = _detector(np.array([[True, True]]))
+    state = ctl.reset(np.zeros(1), det)
+    layout = ctl.layout
+    qpos = model.keyframe("home").qpos[None].copy()
+    qpos[0, layout.pitch] = 0.3
+    qpos[0, layout.hip[0]] = -c.gait.back_liftoff_angle - 0.01
+    ctl(np.array([0.1]), qpos, np.zeros((1, model.nv)), det, state)
+    assert ctl.leg_angle(qpos)[0, 0] > -c.gait.back_liftoff_angle  # not past it from the ground
+    assert state.mode[0, 0] == expected
