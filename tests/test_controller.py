@@ -95,9 +95,11 @@ def test_servo_gains_follow_frequency_and_damping():
     assert (kp5 > 0).all() and (kd5 > 0).all()
 
 
-@pytest.mark.parametrize("rule, expected", [("on", UNLOAD), ("off", STANCE)])
+@pytest.mark.parametrize("rule, expected", [("on", UNLOAD), ("back", UNLOAD), ("off", STANCE),
+                                            ("front", STANCE)])
 def test_other_legs_touchdown_ends_the_push_when_asked(model, rule, expected):
-    """gait.liftoff_on_touchdown=on: the back leg stops pushing when the front lands."""
+    """gait.liftoff_on_touchdown on or back: the back leg stops pushing when the front
+    lands; off or front: it pushes on."""
     c = cfg.apply_overrides(cfg.RunConfig(), [f"gait.liftoff_on_touchdown={rule}"])
     ctl = _controller(model, [c])
     det = _detector(np.array([[True, False]]))

@@ -106,9 +106,11 @@ class GaitParams:
                             "the ground normal (ground) or from the trunk normal, i.e. "
                             "hip-joint readings (trunk)", choices=("ground", "trunk"))
     liftoff_on_touchdown: str = _f(
-        "off", "-", "ours: end a leg's push when the other leg touches down (on), as the "
-        "paper's phase sequence back stance, flight, front stance, flight implies, or only "
-        "at the lift-off angle or spring extension (off)", choices=("off", "on"))
+        "off", "-", "ours: end a leg's push when the other leg touches down, as the "
+        "paper's phase sequence back stance, flight, front stance, flight implies: for both "
+        "legs (on), only the back leg's push at the front touchdown (back), only the "
+        "front's (front), or never (off: only at the lift-off angle or spring extension)",
+        choices=("off", "on", "back", "front"))
     servo_frequency: float = _f(
         29.84344026245896, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)

@@ -113,7 +113,9 @@ class OpenLoopController:
                                 if c.gait.touchdown_frame == "gravity" else 0.0)
         self._unload_extends = col(lambda c: c.gait.unload_knee == "extend").astype(bool)
         self._unload_holds = col(lambda c: c.gait.unload_knee == "hold").astype(bool)
-        self._yield_to_other = col(lambda c: c.gait.liftoff_on_touchdown == "on").astype(bool)
+        self._yield_to_other = np.array([[c.gait.liftoff_on_touchdown in ("on", "back"),
+                                          c.gait.liftoff_on_touchdown in ("on", "front")]
+                                         for c in configs])
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
         self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
