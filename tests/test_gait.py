@@ -1,10 +1,5 @@
 """The paper's open-loop experiment, on the default configuration (what the README's
-main command and `mjbound run` use).
-
-The issue's bound criteria that the default gait does not meet yet stay here at their
-full strength as strict xfails: they fail loudly (XPASS) the day a better gait meets
-them, so the marker cannot outlive the gap it records.
-"""
+main command and `mjbound run` use)."""
 
 import numpy as np
 import pytest
@@ -31,9 +26,9 @@ def test_open_loop_gait_is_mostly_a_bound(flat_run):
     assert s["flight_fraction"] > 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="default gait: double stance 13.3 %, 29 of 32 cycles "
-                   "with both single stances (issue 2 asks < 10 % and every cycle)")
 def test_open_loop_flat_10s_is_a_true_bound(flat_run):
+    """Issue 2's bound: every cycle has a back-only and a front-only stance, and
+    double stance is under 10 % of the time."""
     s, rows = flat_run.summary, flat_run.strides
     assert s["double_stance_fraction"] < 0.10
     assert all(r["back_stance_s"] > 0 and r["front_stance_s"] > 0 for r in rows)

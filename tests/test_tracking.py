@@ -37,11 +37,20 @@ def test_builtin_library_is_sorted_and_interpolates_between_entries():
     np.testing.assert_allclose(outside, [values[0], values[-1]])  # flat beyond the ends
 
 
-def test_library_holds_the_default_gait_with_the_papers_torques():
+def test_library_holds_its_base_gait_with_the_papers_torques():
+    """One entry is the base set-up's own gait (posture from the library's base, the
+    paper's torques), and a tracking run simulates that base, not the config's."""
     speeds, values = gait_library.load("builtin")
-    default = cfg.RunConfig().gait
-    row = [getattr(default, f.split(".")[1]) for f in gait_library.FIELDS]
+    config = gait_library.resolve(cfg.replace(cfg.RunConfig(),
+                                              {"scenario.controller": "tracking"}))
+    row = [getattr(config.gait, f.split(".")[1]) for f in gait_library.FIELDS]
     assert any(np.allclose(r, row) for r in values)
+    assert config.robot.spring_free_length != cfg.RunConfig().robot.spring_free_length
+    own = cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
+                                        "tracking.base": "config"})
+    assert gait_library.resolve(own) == own
+    open_loop = cfg.RunConfig()
+    assert gait_library.resolve(open_loop) == open_loop
 
 
 def test_bad_library_file_is_refused(tmp_path):

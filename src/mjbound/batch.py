@@ -103,7 +103,9 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
 
     initial: optional (qpos, qvel) per config, instead of its scenario's start.
     """
-    configs = list(configs)
+    from .gait_library import resolve
+
+    configs = [resolve(c) for c in configs]
     groups: dict[GroupKey, list[int]] = {}
     for i, c in enumerate(configs):
         groups.setdefault(_group(c), []).append(i)

@@ -54,7 +54,7 @@ class RobotParams:
     spring_damping: float = _f(30.0, "N s/m", "Table 2 (b)", 0.0, 1e5)
     spring_k: float = _f(3600.0, "N/m", "Table 2 (k)", 0.0, 1e7, lo_open=True)
     spring_free_length: float = _f(
-        0.3027963768316592, "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
+        0.270181237940955, "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
         0.1, 0.6)
     legs_per_lumped_leg: int = _f(
         2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
@@ -78,22 +78,22 @@ class GaitParams:
     front_liftoff_angle: float = _f(25 * DEG, "rad", "paper (25 deg): leg angle behind the hip "
                                     "at which stance ends", 0.0, 1.2)
     back_touchdown_angle: float = _f(
-        -0.021813642114339213, "rad", "ours (search): leg angle ahead of the hip "
+        -0.010566128122598162, "rad", "ours (search): leg angle ahead of the hip "
                                      "at touchdown", -0.6, 0.8)
     front_touchdown_angle: float = _f(
-        0.061947318498352805, "rad", "ours (search): leg angle ahead of the hip "
+        0.04491186381730167, "rad", "ours (search): leg angle ahead of the hip "
                                       "at touchdown", -0.6, 0.8)
     back_touchdown_knee: float = _f(
-        0.5179214644123483, "rad", "ours (search): knee flexion at touchdown",
+        0.6210351635923573, "rad", "ours (search): knee flexion at touchdown",
                                     0.0, 2.2)
     front_touchdown_knee: float = _f(
-        0.8643795547106085, "rad", "ours (search): knee flexion at touchdown",
+        0.9578862444356236, "rad", "ours (search): knee flexion at touchdown",
                                      0.0, 2.2)
     back_swing_knee: float = _f(
-        1.348158093829593, "rad", "ours: knee flexion early in the swing (toe "
+        1.264372902524626, "rad", "ours: knee flexion early in the swing (toe "
                                 "clearance)", 0.0, 2.2)
     front_swing_knee: float = _f(
-        1.7515571829958836, "rad", "ours: knee flexion early in the swing (toe "
+        1.7890217307605596, "rad", "ours: knee flexion early in the swing (toe "
                                  "clearance)", 0.0, 2.2)
     touchdown_frame: str = _f("gravity", "-", "ours: touchdown angles measured from the "
                               "vertical (gravity; on flat ground the same as ground), from "
@@ -106,13 +106,13 @@ class GaitParams:
                             "the ground normal (ground) or from the trunk normal, i.e. "
                             "hip-joint readings (trunk)", choices=("ground", "trunk"))
     liftoff_on_touchdown: str = _f(
-        "off", "-", "ours: end a leg's push when the other leg touches down, as the "
+        "back", "-", "ours: end a leg's push when the other leg touches down, as the "
         "paper's phase sequence back stance, flight, front stance, flight implies: for both "
         "legs (on), only the back leg's push at the front touchdown (back), only the "
         "front's (front), or never (off: only at the lift-off angle or spring extension)",
         choices=("off", "on", "back", "front"))
     servo_frequency: float = _f(
-        29.84344026245896, "Hz", "ours: natural frequency of the flight-phase leg "
+        21.940853919250273, "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)
     servo_damping_ratio: float = _f(0.9, "-", "ours: damping ratio of the flight servo",
                                     0.05, 3.0)
@@ -129,7 +129,7 @@ class GaitParams:
     liftoff_debounce: float = _f(0.010, "s", "ours: touch force must stay below touch_off "
                                  "this long to count (a sliding toe chatters)", 0.0, 0.1)
     touchdown_window: float = _f(
-        0.31303976464586114, "rad", "ours: a touchdown counts only once the leg has "
+        0.34019408012206803, "rad", "ours: a touchdown counts only once the leg has "
                                  "swung within this angle of its touchdown angle", 0.0, 3.2)
 
 
@@ -154,6 +154,10 @@ class TrackingGains:
 
     library: str = _f("builtin", "-", "ours: gait library, 'builtin' (the package's "
                       "gait_library.json, made by scripts/build_gait_library.py) or a path")
+    base: str = _f("library", "-", "ours: the robot and gait set-up a tracking run uses for "
+                   "the fields its library's gaits were found on (the library file's 'base': "
+                   "spring free length, servo frequency, lift-off rule): the library's "
+                   "(library) or this config's own (config)", choices=("library", "config"))
     command_rate: float = _f(0.8481815749920494, "m/s^2", "ours: the library's feedforward follows the "
                              "command at most this fast (a step becomes a ramp)", 0.01, 100.0)
     speed_filter: float = _f(0.251728373097567, "s", "ours: time constant of the low-pass filter on the "

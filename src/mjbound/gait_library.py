@@ -17,6 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
+from . import config as cfg
 from .config import ConfigError
 
 BUILTIN = Path(__file__).with_name("gait_library.json")
@@ -55,6 +56,27 @@ def load(name: str) -> tuple[np.ndarray, np.ndarray]:
     if np.any(np.diff(speeds) <= 0):
         raise ConfigError(f"{where}: two entries have the same speed")
     return speeds, values
+
+
+@lru_cache(maxsize=16)
+def _base(name: str) -> tuple[tuple[str, object], ...]:
+    path = BUILTIN if name == "builtin" else Path(name)
+    try:
+        data = json.loads(path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return ()  # load() reports the bad file when the controller starts
+    base = data.get("base", {}) if isinstance(data, dict) else {}
+    return tuple(sorted(base.items())) if isinstance(base, dict) else ()
+
+
+def resolve(config):
+    """The config a run simulates: for the tracking controller with `tracking.base =
+    library`, the config with its library's base values (the set-up the library's
+    gaits were found on); any other config unchanged."""
+    if config.scenario.controller != "tracking" or config.tracking.base != "library":
+        return config
+    base = dict(_base(config.tracking.library))
+    return cfg.replace(config, base) if base else config
 
 
 def stack(names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:

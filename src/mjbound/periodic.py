@@ -167,7 +167,9 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
     mode: (2,) the leg modes on the section (the discrete part of the state; default:
     guessed from contact). A return whose modes differ from it is no return."""
     from .batch import run_batch
+    from .gait_library import resolve
 
+    config = resolve(config)  # the model below must be the one the runs simulate
     model = build_model(config)
     co = Coordinates(model)
     c = cfg.replace(config, {"scenario.duration": horizon})
@@ -196,9 +198,9 @@ def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
 
     c = cfg.replace(config, {"scenario.duration": duration})
     r = run(c)
-    model = build_model(c)
+    model = build_model(r.config)
     co = Coordinates(model)
-    secs = crossings(r.log, model, after=settle, substeps=c.substeps)
+    secs = crossings(r.log, model, after=settle, substeps=r.config.substeps)
     if len(secs) < 2:
         raise cfg.ConfigError("the run crosses the section (back toe descending before "
                               "touchdown) fewer than twice: no cycle to analyse")

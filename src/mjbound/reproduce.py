@@ -109,7 +109,7 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
             if parse(config.scenario.speed_command) is not None:
                 entry["tracking"] = tracking_summary(result.strides,
                                                      config.scenario.speed_command)
-            model = build_model(config)
+            model = build_model(result.config)
             if exp.video:
                 _log(f"{tag}: rendering video")
                 info = write_video(model, log, tmp / f"{exp.name}.mp4", options=video,

@@ -36,6 +36,9 @@ def run(config: RunConfig, *, progress: Callable[[float], None] | None = None,
     energetics: also replay the log for the energy bookkeeping (energetics.py; about
     0.07 s per simulated second), filling its summary keys and stride columns.
     """
+    from .gait_library import resolve
+
+    config = resolve(config)
     model, raw, outcome = simulate_one(config, progress=progress)
     return reduce_run(config, model, raw, outcome, 0, energetics=energetics)
 

@@ -88,6 +88,9 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
     from .simulation import Loop, SingleBackend
     from .speed import batch_command
 
+    from .gait_library import resolve
+
+    config = resolve(config)
     model = build_model(config)
     backend = SingleBackend(model)
     # The viewer runs past scenario.duration: the recorder is off, the loop open-ended.
