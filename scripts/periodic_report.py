@@ -38,7 +38,9 @@ CASES = {
     "open_loop": "",
     "open_loop_fine_step": "--set solver.timestep=0.000125",
     "tracking_1.6": "--scenario speed-control --speed 1.6",
-    "library_fast": " ".join(f"--set {k}={v}" for k, v in FAST.items()),
+    # the library's gaits were found on its base set-up (session 2's gait)
+    "library_fast": "--config docs/gait_search/session2_default.json "
+                    + " ".join(f"--set {k}={v}" for k, v in FAST.items()),
     "regular_slow": "--config docs/analysis/regular_slow_gait.json",
 }
 

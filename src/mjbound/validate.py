@@ -98,13 +98,15 @@ def stance_frequency() -> list[Row]:
 
 def energy_conservation() -> list[Row]:
     """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
-    gravitational plus spring energy stays constant (a contact voids the row)."""
+    gravitational plus spring energy stays constant. Any active constraint (a contact
+    or a joint limit, whose soft constraint damps) voids the row, so the start keeps
+    every joint inside its range (knees bent 1 rad)."""
     c = cfg.replace(cfg.RunConfig(), {"robot.spring_damping": 0.0, "solver.timestep": 0.0002})
     m = build_model(c)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     for leg in ("back", "front"):
-        d.joint(f"{leg}_knee").qpos = 0.6
+        d.joint(f"{leg}_knee").qpos = 1.0
         d.joint(f"{leg}_knee").qvel = 1.0
         d.joint(f"{leg}_hip").qvel = -1.5
         d.joint(f"{leg}_spring").qpos = -0.03
@@ -117,7 +119,7 @@ def energy_conservation() -> list[Row]:
         qpos.append(d.qpos.copy())
         qvel.append(d.qvel.copy())
         mujoco.mj_step(m, d)
-        airborne = airborne and d.ncon == 0
+        airborne = airborne and d.nefc == 0
     e = mechanical_energy(m, np.array(qpos), np.array(qvel))
     drift = float(np.abs(e - e[0]).max())
     return [Row("energy conservation, dampers and motors off (in flight)",
