@@ -156,7 +156,8 @@ class TrackingGains:
                       "gait_library.json, made by scripts/build_gait_library.py) or a path")
     base: str = _f("library", "-", "ours: the robot and gait set-up a tracking run uses for "
                    "the fields its library's gaits were found on (the library file's 'base': "
-                   "spring free length, servo frequency, lift-off rule): the library's "
+                   "spring free length, servo frequency and the posture its gains refer to, "
+                   "lift-off rule): the library's "
                    "(library) or this config's own (config)", choices=("library", "config"))
     command_rate: float = _f(0.8481815749920494, "m/s^2", "ours: the library's feedforward follows the "
                              "command at most this fast (a step becomes a ramp)", 0.01, 100.0)
