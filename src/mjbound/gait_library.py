@@ -29,20 +29,31 @@ FIELDS = tuple(f"gait.{leg}_{name}" for name in PER_LEG for leg in ("back", "fro
 
 
 @lru_cache(maxsize=16)
-def load(name: str) -> tuple[np.ndarray, np.ndarray]:
-    """(speeds (K,), values (K, len(FIELDS))) of a library, sorted by speed.
-
-    name: "builtin" or a path to a library JSON file.
-    """
+def _read(name: str) -> dict:
+    """A library file's parsed JSON; name: "builtin" or a path."""
     path = BUILTIN if name == "builtin" else Path(name)
-    where = "tracking.library" + ("" if name == "builtin" else f" {name!r}")
+    where = _where(name)
     try:
         data = json.loads(path.read_text())
     except FileNotFoundError:
         raise ConfigError(f"{where}: no such file") from None
     except json.JSONDecodeError as exc:
         raise ConfigError(f"{where} is not valid JSON: {exc}") from None
-    entries = data.get("entries") if isinstance(data, dict) else None
+    return data if isinstance(data, dict) else {}
+
+
+def _where(name: str) -> str:
+    return "tracking.library" + ("" if name == "builtin" else f" {name!r}")
+
+
+@lru_cache(maxsize=16)
+def load(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(speeds (K,), values (K, len(FIELDS))) of a library, sorted by speed.
+
+    name: "builtin" or a path to a library JSON file.
+    """
+    data, where = _read(name), _where(name)
+    entries = data.get("entries")
     if not entries:
         raise ConfigError(f"{where} has no entries")
     try:
@@ -58,25 +69,14 @@ def load(name: str) -> tuple[np.ndarray, np.ndarray]:
     return speeds, values
 
 
-@lru_cache(maxsize=16)
-def _base(name: str) -> tuple[tuple[str, object], ...]:
-    path = BUILTIN if name == "builtin" else Path(name)
-    try:
-        data = json.loads(path.read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return ()  # load() reports the bad file when the controller starts
-    base = data.get("base", {}) if isinstance(data, dict) else {}
-    return tuple(sorted(base.items())) if isinstance(base, dict) else ()
-
-
 def resolve(config):
     """The config a run simulates: for the tracking controller with `tracking.base =
     library`, the config with its library's base values (the set-up the library's
     gaits were found on); any other config unchanged."""
     if config.scenario.controller != "tracking" or config.tracking.base != "library":
         return config
-    base = dict(_base(config.tracking.library))
-    return cfg.replace(config, base) if base else config
+    base = _read(config.tracking.library).get("base")
+    return cfg.replace(config, base) if isinstance(base, dict) and base else config
 
 
 def stack(names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
