@@ -51,9 +51,10 @@ def test_batch_rows_equal_single_runs(model):
     assert not np.array_equal(out[0], out[1])  # the configs really differ
 
 
-def _one_leg_setup(model, contact):
-    """A default controller, detector and state for one simulation at home."""
-    c = cfg.RunConfig()
+def _one_leg_setup(model, contact, overrides=()):
+    """A controller (default config plus `overrides`), detector and state for one
+    simulation at home."""
+    c = cfg.apply_overrides(cfg.RunConfig(), list(overrides))
     ctl = _controller(model, [c])
     det = _detector(np.array([contact]))
     state = ctl.reset(np.zeros(1), det)
@@ -100,12 +101,8 @@ def test_servo_gains_follow_frequency_and_damping():
 def test_other_legs_touchdown_ends_the_push_when_asked(model, rule, expected):
     """gait.liftoff_on_touchdown on or back: the back leg stops pushing when the front
     lands; off or front: it pushes on."""
-    c = cfg.apply_overrides(cfg.RunConfig(), [f"gait.liftoff_on_touchdown={rule}"])
-    ctl = _controller(model, [c])
-    det = _detector(np.array([[True, False]]))
-    state = ctl.reset(np.zeros(1), det)
-    layout = ctl.layout
-    qpos = model.keyframe("home").qpos[None].copy()
+    c, ctl, layout, det, state, qpos = _one_leg_setup(
+        model, [True, False], [f"gait.liftoff_on_touchdown={rule}"])
     # the front leg swung to its touchdown angle (within the window), the back leg
     # mid-stance, well short of its lift-off angle
     qpos[0, layout.hip[1]] = c.gait.front_touchdown_angle
@@ -121,12 +118,8 @@ def test_other_legs_touchdown_ends_the_push_when_asked(model, rule, expected):
 def test_liftoff_frame_reads_the_angle_at_the_hip_or_from_the_ground(model, frame, expected):
     """With the trunk pitched nose-up by 0.3 rad and the hip swept back by the lift-off
     angle, the leg is past lift-off at the hip joint but not from the ground normal."""
-    c = cfg.apply_overrides(cfg.RunConfig(), [f"gait.liftoff_frame={frame}"])
-    ctl = _controller(model, [c])
-    det = _detector(np.array([[True, True]]))
-    state = ctl.reset(np.zeros(1), det)
-    layout = ctl.layout
-    qpos = model.keyframe("home").qpos[None].copy()
+    c, ctl, layout, det, state, qpos = _one_leg_setup(
+        model, [True, True], [f"gait.liftoff_frame={frame}"])
     qpos[0, layout.pitch] = 0.3
     qpos[0, layout.hip[0]] = -c.gait.back_liftoff_angle - 0.01
     ctl(np.array([0.1]), qpos, np.zeros((1, model.nv)), det, state)

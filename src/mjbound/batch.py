@@ -101,7 +101,8 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
     """Run every config; results in input order, each equal to `run(config)` (but for
     wall_time_s, the batch's wall time).
 
-    initial: optional (qpos, qvel) per config, instead of its scenario's start.
+    initial: optional (qpos, qvel), or (qpos, qvel, leg modes), per config, instead of
+    its scenario's start (`Loop`).
     """
     from .gait_library import resolve
 

@@ -83,12 +83,11 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
     import mujoco
     import mujoco.viewer
 
+    from .gait_library import resolve
     from .model import build_model
     from .phase import PHASE_NAMES, phase_code
     from .simulation import Loop, SingleBackend
     from .speed import batch_command
-
-    from .gait_library import resolve
 
     config = resolve(config)
     model = build_model(config)
