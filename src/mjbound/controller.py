@@ -6,10 +6,12 @@ Per leg (index 0 back, 1 front) the controller is in one of three modes:
   within `touchdown_window` of its touchdown angle; the hip then gets the paper's
   constant torque sweeping the leg back (tau1, tau3) and the knee the paper's
   constant torque extending it (tau2, tau4);
-* UNLOAD starts when the leg angle passes the paper's lift-off angle behind the hip,
-  or when the leg spring has extended back to its free length (the lift-off event of
-  the paper's spring-leg stance model), or when a swinging toe scuffs the ground
-  before it is within the touchdown window: the torques stop, the hip goes limp and
+* UNLOAD starts when the leg angle passes the paper's lift-off angle behind the hip
+  (from the ground normal, or at the hip joint with `gait.liftoff_frame=trunk`), or
+  when the leg spring has extended back to its free length (the lift-off event of
+  the paper's spring-leg stance model), or when the other leg touches down (per
+  `gait.liftoff_on_touchdown`; default: the back leg at the front touchdown), or when
+  a swinging toe scuffs the ground before it is within the touchdown window: the torques stop, the hip goes limp and
   the knee folds, until the toe leaves the ground, so that a leg never swings forward
   while it carries the body;
 * SWING (flight) starts when the toe leaves the ground: a PD servo brings the leg to
