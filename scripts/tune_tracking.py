@@ -58,6 +58,28 @@ REGULARITY_SPACE = {
     "tracking.speed_filter": (0.05, 0.5),
 }
 
+#: --space placement: the regularity search over the continuous attitude foot
+#: placement (touchdown angle per rad of pitch and rad/s of pitch rate, per leg) as
+#: well as the stance attitude and speed gains.
+PLACEMENT_SPACE = {
+    "tracking.back_touchdown_pitch_gain": (-0.4, 0.4),
+    "tracking.front_touchdown_pitch_gain": (-0.4, 0.4),
+    "tracking.back_touchdown_pitch_rate_gain": (-0.06, 0.06),
+    "tracking.front_touchdown_pitch_rate_gain": (-0.06, 0.06),
+    "tracking.pitch_gain": (-60.0, 60.0),
+    "tracking.pitch_rate_gain": (-15.0, 15.0),
+    "tracking.torque_kv": (-1.0, 4.0),
+    "tracking.angle_kv": (-0.3, 0.4),
+}
+
+#: --space hop: the placement space and hop regulation (per-leg knee thrust on the
+#: hip's landing speed).
+HOP_SPACE = {**PLACEMENT_SPACE,
+             "tracking.back_thrust_gain": (-2.0, 2.0),
+             "tracking.front_thrust_gain": (-2.0, 2.0),
+             "tracking.back_landing_speed": (0.05, 1.5),
+             "tracking.front_landing_speed": (0.05, 1.5)}
+
 
 def regularity_cost(result) -> float:
     s = result.summary
@@ -100,6 +122,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="tune_tracking.json")
     p.add_argument("--start", metavar="JSON", help="start from this file's best_values")
     p.add_argument("--objective", choices=("speed", "regularity"), default="speed")
+    p.add_argument("--space", choices=("default", "placement", "hop"), default="default",
+                   help="placement: search the attitude foot-placement gains too")
     args = p.parse_args(argv)
     import cma
 
@@ -107,7 +131,9 @@ def main(argv=None) -> int:
     if args.start:
         with open(args.start) as fh:
             base = cfg.replace(base, json.load(fh)["best_values"])
-    space = REGULARITY_SPACE if args.objective == "regularity" else SPACE
+    space = (HOP_SPACE if args.space == "hop"
+             else PLACEMENT_SPACE if args.space == "placement"
+             else REGULARITY_SPACE if args.objective == "regularity" else SPACE)
     names = list(space)
     lo = np.array([space[n][0] for n in names])
     hi = np.array([space[n][1] for n in names])

@@ -45,7 +45,10 @@ def test_library_holds_its_base_gait_with_the_papers_torques():
                                               {"scenario.controller": "tracking"}))
     row = [getattr(config.gait, f.split(".")[1]) for f in gait_library.FIELDS]
     assert any(np.allclose(r, row) for r in values)
-    assert config.robot.spring_free_length != cfg.RunConfig().robot.spring_free_length
+    base = gait_library._read("builtin")["base"]
+    for name, value in base.items():
+        section, field = name.split(".")
+        assert getattr(getattr(config, section), field) == value, name
     own = cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
                                         "tracking.base": "config"})
     assert gait_library.resolve(own) == own
@@ -87,6 +90,58 @@ def test_uphill_stance_hips_add_the_weights_share_along_the_slope():
     mass = sum(model.body_mass)
     extra = -(out[1, layout.hip_act] - out[0, layout.hip_act])  # hip torque sweeping back
     np.testing.assert_allclose(extra, mass * 9.81 * np.sin(0.1) * ctl.leg_length[1], rtol=1e-6)
+
+
+def test_attitude_foot_placement_follows_the_pitch_through_the_swing():
+    """touchdown angle = the one placed at lift-off + k_theta theta + k_omega theta_dot,
+    per leg, recomputed every tick (continuous in the state)."""
+    gains = {"tracking.back_touchdown_pitch_gain": 0.2,
+             "tracking.front_touchdown_pitch_gain": -0.1,
+             "tracking.back_touchdown_pitch_rate_gain": 0.01,
+             "tracking.front_touchdown_pitch_rate_gain": 0.03}
+    configs = [tracking("1.5", 1.0), tracking("1.5", 1.0, **gains)]
+    model, layout, ctl = _controller(configs)
+    det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
+                               initial_contact=np.zeros((2, 2), bool))
+    state = ctl.reset(np.zeros(2), det)
+    qpos = np.tile(model.keyframe("home").qpos, (2, 1))
+    qvel = np.zeros((2, model.nv))
+    qvel[:, layout.rootx_dof] = 1.5
+    for pitch, rate in ((0.1, -2.0), (-0.05, 1.5)):
+        qpos[:, layout.pitch], qvel[:, layout.pitch_dof] = pitch, rate
+        ctl(np.full(2, 0.01), qpos, qvel, det, state)
+        offset = state.touchdown_angle[1] - state.touchdown_angle[0]
+        np.testing.assert_allclose(offset, [0.2 * pitch + 0.01 * rate,
+                                            -0.1 * pitch + 0.03 * rate], atol=1e-12)
+
+
+def test_hop_regulation_scales_the_knee_thrust_by_the_landing_speed():
+    """Each stance's knee torque is scaled by 1 + k (v_td + v_ref), v_td the hip's
+    normal velocity at touchdown (frozen through the stance)."""
+    gains = {"tracking.back_thrust_gain": 1.0, "tracking.front_thrust_gain": 0.5,
+             "tracking.back_landing_speed": 0.4, "tracking.front_landing_speed": 0.6}
+    configs = [tracking("1.5", 1.0), tracking("1.5", 1.0, **gains)]
+    model, layout, ctl = _controller(configs)
+    det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
+                               initial_contact=np.zeros((2, 2), bool))
+    state = ctl.reset(np.zeros(2), det)
+    qpos = np.tile(model.keyframe("home").qpos, (2, 1))
+    qvel = np.zeros((2, model.nv))
+    qvel[:, layout.rootx_dof] = 1.5
+    qvel[:, layout.rootz_dof], qvel[:, layout.pitch_dof] = -0.8, 0.5
+    ctl(np.full(2, 0.01), qpos, qvel, det, state)  # in flight: the factor follows
+    half = configs[0].robot.hip_spacing / 2
+    v_hip = np.array([-0.8 - half * 0.5, -0.8 + half * 0.5])  # pitch 0 at home
+    np.testing.assert_allclose(ctl.thrust[1], 1 + np.array([1.0, 0.5]) * (v_hip + [0.4, 0.6]))
+    np.testing.assert_allclose(ctl.thrust[0], 1.0)
+    state.mode[:] = STANCE  # in stance it is frozen, whatever the velocity
+    det.contact[:] = True
+    frozen = ctl.thrust.copy()
+    qvel[:, layout.rootz_dof] = 0.3
+    u = ctl(np.full(2, 0.02), qpos, qvel, det, state)
+    np.testing.assert_array_equal(ctl.thrust, frozen)
+    np.testing.assert_allclose(u[1, layout.knee_act] / u[0, layout.knee_act], frozen[1],
+                               rtol=1e-12)
 
 
 def test_holds_one_and_two_metres_per_second_on_average():

@@ -175,6 +175,26 @@ class TrackingGains:
                            "(the hips' reaction levels the trunk)", -200.0, 200.0)
     pitch_rate_gain: float = _f(1.6915744690750323, "N m s/rad", "ours: stance hip torque per rad/s of "
                                 "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
+    back_touchdown_pitch_gain: float = _f(0.0, "rad/rad", "ours: the back leg's touchdown "
+                                          "angle, set through its swing, adds this per rad "
+                                          "of trunk pitch (continuous foot placement)",
+                                          -3.0, 3.0)
+    front_touchdown_pitch_gain: float = _f(0.0, "rad/rad", "ours: the same for the front "
+                                           "leg", -3.0, 3.0)
+    back_touchdown_pitch_rate_gain: float = _f(0.0, "rad/(rad/s)", "ours: the back leg's "
+                                               "touchdown angle adds this per rad/s of trunk "
+                                               "pitch rate", -1.0, 1.0)
+    front_touchdown_pitch_rate_gain: float = _f(0.0, "rad/(rad/s)", "ours: the same for the "
+                                                "front leg", -1.0, 1.0)
+    back_thrust_gain: float = _f(0.0, "1/(m/s)", "ours: hop regulation, the back stance's "
+                                 "knee torque is scaled by 1 + this (v_td + back_landing_speed), "
+                                 "v_td the hip's velocity normal to the ground at touchdown",
+                                 -5.0, 5.0)
+    front_thrust_gain: float = _f(0.0, "1/(m/s)", "ours: the same for the front stance",
+                                  -5.0, 5.0)
+    back_landing_speed: float = _f(0.5, "m/s", "ours: the back hip's downward speed at "
+                                   "touchdown that hop regulation aims at", 0.0, 3.0)
+    front_landing_speed: float = _f(0.5, "m/s", "ours: the same for the front hip", 0.0, 3.0)
     integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed deficit "
                                "(anti-windup)", 0.0, 10.0)
     torque_scale_limits: float = _f(2.0, "-", "ours: feedback keeps the stance torques "

@@ -58,6 +58,14 @@ class TrackingController(OpenLoopController):
         self.t_v, self.t_i = tr("torque_kv"), tr("torque_ki")
         self.k_pitch, self.k_pitch_rate = tr("pitch_gain"), tr("pitch_rate_gain")
         self.e_max = tr("integral_limit")
+        self.thrust_gain = np.hstack([tr("back_thrust_gain"), tr("front_thrust_gain")])
+        self.landing_speed = np.hstack([tr("back_landing_speed"), tr("front_landing_speed")])
+        half = col(lambda c: c.robot.hip_spacing / 2)
+        self._hip_arm = np.hstack([-half, half])  # back hip behind the CoM, front ahead
+        self.td_pitch = np.hstack([tr("back_touchdown_pitch_gain"),
+                                   tr("front_touchdown_pitch_gain")])
+        self.td_pitch_rate = np.hstack([tr("back_touchdown_pitch_rate_gain"),
+                                        tr("front_touchdown_pitch_rate_gain")])
         self.s_max = tr("torque_scale_limits")
         self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
         self.dt = col(lambda c: c.solver.control_period)
@@ -77,6 +85,10 @@ class TrackingController(OpenLoopController):
         self.v_ff = np.zeros(self.nsim)
         self.deficit = np.zeros((self.nsim, 1))
         self._started = False
+        self.thrust = np.ones((self.nsim, 2))  # per-leg knee-torque scale (hop regulation)
+        self._rootz_dof = layout.rootz_dof
+        self.placed = np.zeros((self.nsim, 2))  # touchdown angles chosen at lift-off
+        self._placement_fb = np.zeros((self.nsim, 2))
         self._apply_library(np.full(self.nsim, np.nan))
 
     def _apply_library(self, v_ff: np.ndarray) -> None:
@@ -95,6 +107,7 @@ class TrackingController(OpenLoopController):
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
         self._started = False
         self.deficit[:] = 0.0
+        self.thrust[:] = 1.0
         return super().reset(time, detector)
 
     def _update(self, time: np.ndarray, qvel: np.ndarray) -> np.ndarray:
@@ -120,14 +133,24 @@ class TrackingController(OpenLoopController):
         v_d = self._v_d
         new = (self.lib_touchdown_angle + self.a_v * (self.v_f - v_d)
                - self.a_i * self.deficit)
-        np.clip(new, -self.max_angle, self.max_angle, out=new)
-        np.copyto(state.touchdown_angle, new, where=lifted)
+        np.copyto(self.placed, new, where=lifted)
+        self._place(state)
+
+    def _place(self, state: ControllerState) -> None:
+        np.clip(self.placed + self._placement_fb, -self.max_angle, self.max_angle,
+                out=state.touchdown_angle)
 
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
         first = not self._started
         v_d = self._v_d = self._update(time, qvel)
         if first:  # the first flight aims at the start's library gait
-            state.touchdown_angle[:] = self.lib_touchdown_angle
+            self.placed[:] = self.lib_touchdown_angle
+        # Continuous foot placement on the trunk's attitude: through the swing the
+        # touchdown angle follows the pitch and pitch rate, so where the foot lands is
+        # a smooth function of the state at touchdown (no event to quantise).
+        self._placement_fb = (self.td_pitch * qpos[:, self._pitch][:, None]
+                              + self.td_pitch_rate * qvel[:, self._pitch_dof][:, None])
+        self._place(state)
         scale = np.clip(1 + self.t_v * (v_d - self.v_f) + self.t_i * self.deficit,
                         1 / self.s_max, self.s_max)
         # Uphill, the weight's component along the ground, M g sin(alpha), must come
@@ -136,7 +159,15 @@ class TrackingController(OpenLoopController):
         # M g sin(alpha) l (times the compensation share).
         slope = self._slope_force * self.leg_length
         self._hip_stance = -(scale * self.lib_hip_torque + slope)
-        self._knee_stance = -scale * self.lib_knee_torque
+        # Hop regulation: through each swing the leg's thrust factor follows its hip's
+        # velocity normal to the ground, and it is frozen at touchdown: a harder landing
+        # than aimed at gets less knee thrust in that stance.
+        pitch = qpos[:, self._pitch][:, None]
+        v_hip = (qvel[:, self._rootz_dof][:, None]
+                 + self._hip_arm * np.cos(pitch) * qvel[:, self._pitch_dof][:, None])
+        np.copyto(self.thrust, np.clip(1 + self.thrust_gain * (v_hip + self.landing_speed),
+                                       0.25, 2.5), where=state.mode != STANCE)
+        self._knee_stance = -scale * self.lib_knee_torque * self.thrust
         ctrl = super().__call__(time, qpos, qvel, detector, state)
         stance = state.mode == STANCE
         # Attitude: a hip torque tau on the leg pushes the trunk with -tau, so positive
