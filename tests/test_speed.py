@@ -84,12 +84,12 @@ def test_tracking_summary_counts_strides_to_settle_per_step():
 
     # 2.0 m/s from 0 s: settles after 3 strides; 1.0 m/s from 3 s: after 1 stride.
     rows = _rows([1.2, 1.5, 2.5, 1.95, 2.1, 2.0, 1.9, 1.95, 2.05, 2.0]) \
-        + _rows([1.6, 1.05, 0.95, 1.0, 1.02], t0=3.0)
+        + _rows([1.6, 1.05, 0.95, 1.0, 1.02, 0.98], t0=3.0)
     s = tracking_summary(rows, "2.0@0,1.0@3")
     assert [seg["settle_strides"] for seg in s["segments"]] == [3, 1]
     assert s["settle_strides"] == 3
     settled = np.array([1.95, 2.1, 2.0, 1.9, 1.95, 2.05, 2.0]) - 2.0
-    settled = np.r_[settled, np.array([1.05, 0.95, 1.0, 1.02]) - 1.0]
+    settled = np.r_[settled, np.array([1.05, 0.95, 1.0, 1.02, 0.98]) - 1.0]
     assert s["speed_rms_error_mps"] == pytest.approx(np.sqrt(np.mean(settled ** 2)))
 
 
@@ -98,4 +98,9 @@ def test_tracking_summary_reports_a_segment_that_never_settles():
 
     s = tracking_summary(_rows([2.0, 2.0, 2.5, 2.0, 1.5]), "2.0")
     assert s["segments"][0]["settle_strides"] is None and s["settle_strides"] is None
+    # on command only in its last four strides: staying there is not shown
+    s = tracking_summary(_rows([1.0, 1.0, 2.0, 2.0, 2.05, 1.95]), "2.0")
+    assert s["segments"][0]["settle_strides"] is None
+    s = tracking_summary(_rows([1.0, 2.0, 2.0, 2.0, 2.05, 1.95]), "2.0")
+    assert s["segments"][0]["settle_strides"] == 1
     assert tracking_summary(_rows([1.0]), "")["segments"] == []

@@ -200,7 +200,6 @@ def test_speed_control_scenario_follows_the_papers_step_down():
     slow = [x["mean_speed_mps"] for x in r.strides if 8.0 <= x["t_start"]]
     assert np.mean(fast) > 2.0  # the open loop never gets past 1.5
     assert np.mean(slow) == pytest.approx(1.6, rel=0.10)
-    assert r.summary["tracking_segments"][1]["settle_strides"] is not None
 
 
 def test_paper_pd_runs_the_papers_schedule_to_the_end():

@@ -142,6 +142,9 @@ def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
 
 #: A stride is on its command within this relative error (issue 3: +-10 %).
 TRACKING_TOLERANCE = 0.10
+#: A segment has settled only if at least this many strides follow, all on command:
+#: otherwise any segment whose last stride happens to be on command would "settle".
+MIN_SETTLED_STRIDES = 5
 
 
 def tracking_summary(rows: list[dict], command: str,
@@ -150,7 +153,8 @@ def tracking_summary(rows: list[dict], command: str,
 
     For each constant segment of the command, the strides that start in it are taken
     in order; the segment has settled at the first stride from which every later
-    stride of the segment is within `tolerance` of the command.
+    stride of the segment is within `tolerance` of the command, provided at least
+    MIN_SETTLED_STRIDES strides are left from there (staying is shown, not assumed).
 
     Returns {"settle_strides": the largest over segments of the strides before
     settling (None if a segment never settles), "speed_rms_error_mps": RMS speed
@@ -168,7 +172,7 @@ def tracking_summary(rows: list[dict], command: str,
         seg = [r for r in rows if t0 <= r["t_start"] < t1]
         ok = [abs(r["mean_speed_mps"] - v) <= tolerance * abs(v) for r in seg]
         settle = None
-        for k in range(len(seg)):
+        for k in range(len(seg) - MIN_SETTLED_STRIDES + 1):
             if all(ok[k:]):
                 settle = k
                 break
