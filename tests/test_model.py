@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.model import LEGS, build_model, model_path, set_incline
+from mjbound.model import LEGS, Layout, build_model, model_path, set_incline
 
 N = cfg.RobotParams().legs_per_lumped_leg
 
@@ -105,3 +105,43 @@ def test_incline_tilts_the_ground_at_run_time(model, incline):
         assert np.sign(along[2]) == np.sign(incline)  # uphill positive raises +x
     finally:
         set_incline(model, 0.0)
+
+
+def _toe_forces(impedance: str, depths) -> list[float]:
+    """Total normal force on the toes, standing still with the leg springs at rest,
+    pressed `depth` m into the ground."""
+    from mjbound.model import TOE_RADIUS
+
+    c = cfg.replace(cfg.RunConfig(), {"solver.contact_impedance": impedance})
+    m = build_model(c)
+    data = mujoco.MjData(m)
+    home = m.keyframe("home").qpos.copy()
+    home[Layout.of(m).spring] = c.robot.spring_free_length - c.robot.shank_length
+    data.qpos[:] = home
+    mujoco.mj_kinematics(m, data)
+    lowest = min(data.site_xpos[m.site(f"{leg}_toe").id][2] for leg in ("back", "front"))
+    out = []
+    for depth in depths:
+        data.qpos[:] = home
+        data.qpos[Layout.of(m).rootz] += TOE_RADIUS - lowest - depth
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(m, data)
+        f, total = np.zeros(6), 0.0
+        for i in range(data.ncon):
+            mujoco.mj_contactForce(m, data, i, f)
+            total += f[0]
+        out.append(total)
+    return out
+
+
+def test_contact_force_at_zero_distance_is_the_load_or_nothing():
+    """MuJoCo's default impedance (0.9 at zero distance) lets a barely touching toe
+    hold what it carries (here the lower links' weight, in a push the spring's force),
+    so the force drops to zero within one step as the toe lets go; the continuous
+    impedance makes it vanish with the penetration."""
+    held, = _toe_forces("mujoco", [1e-6])
+    shank_weight = 2 * 2 * cfg.RobotParams().shank_mass * 9.81  # 2 lumped legs of 2
+    assert held > 0.5 * shank_weight
+    touching, pressed = _toe_forces("continuous", [1e-6, 5e-4])
+    assert touching < 0.01 * held
+    assert pressed > 10 * touching

@@ -217,6 +217,15 @@ class SolverOptions:
                          "the servo and springs in a way that breaks momentum conservation "
                          "in flight by up to 3 %)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
+    contact_impedance: str = _f(
+        "mujoco", "-", "ours: the contacts' and joint limits' impedance at zero distance: "
+        "MuJoCo's default (mujoco: solimp 0.9 0.95 0.001, a constraint that holds its full "
+        "load up to the instant it opens, so a loaded toe lets go within one physics step) "
+        "or rising from zero over solver.contact_width (continuous: the force is "
+        "continuous in the distance, the return map far smoother; docs/analysis)",
+        choices=("mujoco", "continuous"))
+    contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
+                              "impedance rises to 0.95", 1e-5, 0.01)
 
 
 @dataclass(frozen=True)

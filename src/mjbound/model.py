@@ -75,6 +75,14 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
+    if solver.contact_impedance == "continuous":
+        # solimp = (d at zero distance, d at full width, width, midpoint, power):
+        # starting at MuJoCo's smallest impedance, a constraint's force grows from zero
+        # with penetration, as in a compliant-contact model, so that neither a landing
+        # nor a lift-off switches a finite force on or off between two physics steps.
+        imp = [mujoco.mjMINIMP, 0.95, solver.contact_width, 0.5, 2.0]
+        model.geom_solimp[:] = imp
+        model.jnt_solimp[:] = imp
 
 
 def slope_quat(incline: float) -> np.ndarray:

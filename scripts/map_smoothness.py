@@ -1,0 +1,110 @@
+"""How smooth is the return map? The width of its smooth pieces under each engine and
+controller setting (docs/analysis/map_smoothness.json, quoted in docs/analysis/README.md).
+
+    python scripts/map_smoothness.py            # about 3 minutes on 2 cores
+
+At a gait's stored Newton iterate x (docs/analysis/periodic_<gait>.json), each column
+i of the map's Jacobian is estimated by central differences with steps
+eps * scale_i, eps = 1e-7 ... 1e-2. Below the first jump it crosses, a column does
+not depend on eps; the smooth width of column i is the largest eps whose column
+agrees with the eps = 1e-7 one within 1 %. A Newton step only lands where the
+linearisation holds, so this width bounds how far any iterate can move towards a
+fixed point in one step. Variants: MuJoCo's contact impedance (the default) and
+`solver.contact_impedance=continuous`, the controller at its 5 ms tick or at every
+physics step, and the three integrators.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mjbound import config as cfg
+from mjbound.model import build_model
+from mjbound.periodic import Coordinates, return_map
+
+ROOT = Path(__file__).resolve().parents[1]
+EPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
+GAITS = {  # name: (config file or None for the defaults, stored Newton iterate)
+    "regular_slow": ("docs/analysis/regular_slow_gait.json", "periodic_regular_slow.json"),
+    "open_loop": (None, "periodic_open_loop.json"),
+}
+VARIANTS = {
+    "default (rk4, MuJoCo contact, 5 ms tick)": {},
+    "controller every physics step": {"solver.control_period": 0.0005},
+    "integrator implicitfast": {"solver.integrator": "implicitfast"},
+    "integrator euler": {"solver.integrator": "euler"},
+    "continuous contact": {"solver.contact_impedance": "continuous"},
+    "continuous contact, controller every step": {"solver.contact_impedance": "continuous",
+                                                  "solver.control_period": 0.0005},
+}
+
+
+def smooth_widths(config: cfg.RunConfig, x: np.ndarray, mode: np.ndarray) -> np.ndarray:
+    """(n,) per coordinate, the largest eps of EPS at which its column still agrees
+    (None if x itself has no return)."""
+    co = Coordinates(build_model(config))
+    n = len(x)
+    starts = [x]
+    for eps in EPS:
+        for i in range(n):
+            d = np.zeros(n)
+            d[i] = eps * co.scale[i]
+            starts += [x + d, x - d]
+    px, _ = return_map(config, np.array(starts), mode=mode)
+    if not np.isfinite(px[0]).all():
+        return None  # the variant moves the gait: x has no return with these modes
+    cols = np.full((len(EPS), n, n), np.nan)
+    for k, eps in enumerate(EPS):
+        for i in range(n):
+            a, b = px[1 + 2 * (k * n + i)], px[2 + 2 * (k * n + i)]
+            cols[k, i] = (a - b) / (2 * eps)  # scaled input step, unscaled output
+    widths = np.zeros(n)
+    for i in range(n):
+        ref = cols[0, i]
+        for k in range(len(EPS)):
+            if not (np.isfinite(cols[k, i]).all() and np.linalg.norm(cols[k, i] - ref)
+                    <= 0.01 * max(np.linalg.norm(ref), 1e-12)):
+                break
+            widths[i] = EPS[k]
+    return widths
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "docs" / "analysis" / "map_smoothness.json"))
+    args = ap.parse_args(argv)
+    out = {"eps": list(EPS), "command": "python scripts/map_smoothness.py", "gaits": {}}
+    for gait, (config_file, iterate) in GAITS.items():
+        base = cfg.load(ROOT / config_file) if config_file else cfg.RunConfig()
+        rep = json.loads((ROOT / "docs" / "analysis" / iterate).read_text())
+        names = list(rep["fixed_point"])
+        x = np.array([rep["fixed_point"][k] for k in names])
+        mode = np.array(rep["section_modes"])
+        rows = {}
+        for label, over in VARIANTS.items():
+            t0 = time.time()
+            w = smooth_widths(cfg.replace(base, over), x, mode)
+            if w is None:
+                rows[label] = {"no_return": True}
+                print(f"{gait:13s} {label:45s} no return from this iterate (the variant "
+                      "changes the gait)", file=sys.stderr, flush=True)
+                continue
+            rows[label] = {"median_width": float(np.median(w)), "min_width": float(w.min()),
+                           "columns_smooth_to_1e-4": int((w >= 1e-4).sum()),
+                           "widths": dict(zip(names, w.tolist()))}
+            print(f"{gait:13s} {label:45s} median {np.median(w):.0e}  min {w.min():.0e}  "
+                  f"smooth to 1e-4: {(w >= 1e-4).sum():2d}/{len(w)}  ({time.time() - t0:.0f} s)",
+                  file=sys.stderr, flush=True)
+        out["gaits"][gait] = rows
+    Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
