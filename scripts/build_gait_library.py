@@ -15,7 +15,14 @@ over strides 3-20 s of a 20 s open-loop run (not its search target). The entries
 
     python scripts/build_gait_library.py [--out src/mjbound/gait_library.json]
 
-It takes about 15 minutes on 2 cores (the two searches dominate).
+It takes about 15 minutes on 2 cores (the two searches dominate). With
+`--fast-from LIBRARY` the searches are skipped and that library's `fast` entry is
+re-measured on this set-up instead (1 minute): how the current library was made, on
+session 3's default gait, from session 2's library (its `fast` was searched on
+session 2's set-up and runs faster on this one: 2.02 against 1.89 m/s).
+
+The library's `base` is the set-up its entries were measured on: the default
+config's spring free length, servo frequency, lift-off rule and posture.
 """
 
 from __future__ import annotations
@@ -31,9 +38,16 @@ import numpy as np
 
 from mjbound import config as cfg
 from mjbound.gait_library import FIELDS
+
+#: Fields of the set-up the entries are measured on, stored as the library's `base`.
+BASE_FIELDS = ("robot.spring_free_length", "gait.servo_frequency",
+               "gait.liftoff_on_touchdown", "gait.back_touchdown_angle",
+               "gait.front_touchdown_angle", "gait.back_touchdown_knee",
+               "gait.front_touchdown_knee", "gait.back_swing_knee", "gait.front_swing_knee",
+               "gait.touchdown_window")
 from mjbound.run import run
 
-OFFSETS = (0.02, 0.04, 0.06)  # rad, touchdown-angle offsets tried for the slow entry
+OFFSETS = (0.02, 0.04, 0.06, 0.08)  # rad, touchdown-angle offsets tried for the slow entry
 SEARCHES = (  # (name, start, arguments, kept in the library)
     ("fast_stage1", None, ["--target-speed", "2.5", "--samples", "12", "--rounds", "16", "--seed", "12",
                     "--sigma", "0.25", "--set", "scenario.initial_speed=2.5"], False),
@@ -72,6 +86,8 @@ def search(name: str, start: Path | None, extra: list[str], workdir: Path) -> cf
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="src/mjbound/gait_library.json")
+    ap.add_argument("--fast-from", metavar="LIBRARY",
+                    help="re-measure this library file's fast entry instead of searching")
     args = ap.parse_args(argv)
     base = cfg.RunConfig()
     entries = []
@@ -92,9 +108,18 @@ def main(argv=None) -> int:
     m = measure(base)
     entries.append({"name": "default", "speed": m["speed"], "measured": m,
                     "source": "default gait (docs/gait_search)", "values": values_of(base)})
+    if args.fast_from:
+        old = json.loads(Path(args.fast_from).read_text())
+        fast = next(e for e in old["entries"] if e["name"] == "fast")
+        m = measure(cfg.replace(base, fast["values"]))
+        print(f"fast (re-measured): {m}", file=sys.stderr, flush=True)
+        if m["status"] == "ok":
+            entries.append({"name": "fast", "speed": m["speed"], "measured": m,
+                            "source": fast["source"] + " (on session 2's set-up; "
+                            "re-measured on this base)", "values": fast["values"]})
     with tempfile.TemporaryDirectory() as tmp:
         found = {}
-        for name, start, extra, keep in SEARCHES:
+        for name, start, extra, keep in () if args.fast_from else SEARCHES:
             config, report, command = search(name, found.get(start), extra, Path(tmp))
             found[name] = Path(tmp) / f"{name}.json"
             m = measure(config)
@@ -107,6 +132,11 @@ def main(argv=None) -> int:
     entries.sort(key=lambda e: e["speed"])
     out = {"about": "mjbound tracking controller gait library; made by "
                     "scripts/build_gait_library.py", "fields": list(FIELDS),
+           "base": {f: getattr(getattr(base, f.split(".")[0]), f.split(".")[1])
+                    for f in BASE_FIELDS},
+           "base_about": "the robot and controller set-up the entries were measured on "
+                         "(the default config when the library was built); a tracking run "
+                         "with tracking.base=library uses these values",
            "entries": entries}
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     for e in entries:

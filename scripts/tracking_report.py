@@ -1,11 +1,13 @@
 """Issue 3's tracking experiments in one go: per-stride speed against command for
 the tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline.
 
-Prints one line per experiment (status, strides to settle per command step, RMS
-error after settling, mean speed over each segment's last half) and draws
+Prints one line per experiment (status, strides to settle per command step, the share
+of strides from each segment's 5th on within +-10 % of the command, RMS error after
+settling, mean speed over each segment's last half) and draws
 docs/figures/tracking.png.
 
     python scripts/tracking_report.py [--out docs/figures/tracking.png] [--json FILE]
+                                      [--library FILE]
 """
 
 from __future__ import annotations
@@ -37,9 +39,16 @@ EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
 )
 
 
+def _on_command(strides, seg, end) -> float:
+    rows = [r for r in strides if seg["t_start"] <= r["t_start"] < end][4:]
+    ok = [abs(r["mean_speed_mps"] / seg["speed_mps"] - 1) <= 0.10 for r in rows]
+    return float(np.mean(ok)) if ok else float("nan")
+
+
 def one(exp):
-    label, controller, command, duration, incline = exp
-    c = cfg.replace(cfg.RunConfig(), {"scenario.controller": controller,
+    label, controller, command, duration, incline, *library = exp
+    extra = {"tracking.library": library[0]} if library and library[0] else {}
+    c = cfg.replace(cfg.RunConfig(), {**extra, "scenario.controller": controller,
                                       "scenario.speed_command": command,
                                       "scenario.duration": duration,
                                       "scenario.incline": incline})
@@ -56,6 +65,12 @@ def one(exp):
                           for seg, end in zip(s["tracking_segments"],
                                               [g["t_start"] for g in s["tracking_segments"][1:]]
                                               + [duration])],
+            # share of each segment's strides from its 5th on within +-10 % of the
+            # command: how far from issue 3's criterion (all of them) a run is
+            "on_command": [_on_command(r.strides, seg, end)
+                           for seg, end in zip(s["tracking_segments"],
+                                               [g["t_start"] for g in s["tracking_segments"][1:]]
+                                               + [duration])],
             "t": [row["t_start"] for row in r.strides],
             "v": [row["mean_speed_mps"] for row in r.strides],
             "cmd_t": r.log["time"][::10].tolist(),
@@ -66,9 +81,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs/figures/tracking.png")
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--library", help="tracking.library of every tracking run "
+                    "(default: builtin)")
     args = ap.parse_args(argv)
     with mp.get_context("spawn").Pool(2) as pool:
-        results = pool.map(one, EXPERIMENTS)
+        results = pool.map(one, [(*e, args.library) for e in EXPERIMENTS])
     fig, axes = plt.subplots(4, 3, figsize=(15, 13), sharey=True)
     for ax, res in zip(axes.flat, results):
         ax.step(res["t"], res["v"], where="post", lw=1.5, label="per-stride mean speed")
@@ -89,7 +106,9 @@ def main(argv=None) -> int:
     fig.savefig(args.out, dpi=100)
     for res in results:
         segs = ", ".join(f"{g['speed_mps']:g} m/s: settle {g['settle_strides']}, "
-                         f"late mean {m:.2f}" for g, m in zip(res["segments"], res["late_mean"]))
+                         f"on command {share:.0%}, late mean {m:.2f}"
+                         for g, m, share in zip(res["segments"], res["late_mean"],
+                                                res["on_command"]))
         rms = res["speed_rms_error_mps"]
         print(f"{res['label']:40s} {res['status']:4s} t={res['t_end_s']:5.2f} "
               f"mean {res['mean_speed_mps']:.2f} m/s; {segs or 'no command'}; "
