@@ -47,6 +47,28 @@ def cost_of(result, command: str) -> float:
     return float(np.sqrt(np.mean(np.square(errs)))) if errs else 10.0
 
 
+def settle_cost(result) -> float:
+    """Issue 3's criterion as a cost: per command segment, the share of its strides
+    before the per-stride speed is within +-10 % for good (all of them if it never
+    is), plus the RMS relative error of the strides after each segment's first four."""
+    s = result.summary
+    duration = s["config"]["scenario"]["duration"]
+    if s["status"] != "ok":
+        return 10.0 + 10.0 * (1 - s["t_end_s"] / duration)
+    total, errs = 0.0, []
+    segments = s["tracking_segments"]
+    ends = [g["t_start"] for g in segments[1:]] + [duration]
+    for seg, end in zip(segments, ends):
+        rows = [r for r in result.strides if seg["t_start"] <= r["t_start"] < end]
+        if not rows:
+            total += 1.0
+            continue
+        settle = seg["settle_strides"]
+        total += 1.0 if settle is None else settle / len(rows)
+        errs += [r["speed_error_mps"] / r["commanded_speed_mps"] for r in rows[4:]]
+    return total + (float(np.sqrt(np.mean(np.square(errs)))) if errs else 1.0)
+
+
 #: --objective regularity: hold 1.6 m/s and make the strides alike (the gait is
 #: chaotic; a stabilising attitude loop would make it period one).
 REGULARITY_RUNS = (("1.6", 10.0), ("1.2", 10.0))
@@ -96,20 +118,15 @@ def regularity_cost(result) -> float:
 
 def evaluate(args):
     base, values, objective = args if len(args) == 3 else (*args, "speed")
-    if objective == "regularity":
-        costs = []
-        for command, duration in REGULARITY_RUNS:
-            c = cfg.replace(base, {**values, "scenario.controller": "tracking",
-                                   "scenario.speed_command": command,
-                                   "scenario.duration": duration})
-            costs.append(regularity_cost(run(c)))
-        return values, float(sum(costs)), costs
+    runs, cost = {"settle": (RUNS, lambda r, _: settle_cost(r)),
+                  "regularity": (REGULARITY_RUNS, lambda r, _: regularity_cost(r)),
+                  "speed": (RUNS, cost_of)}[objective]
     costs = []
-    for command, duration in RUNS:
+    for command, duration in runs:
         c = cfg.replace(base, {**values, "scenario.controller": "tracking",
                                "scenario.speed_command": command,
                                "scenario.duration": duration})
-        costs.append(cost_of(run(c), command))
+        costs.append(cost(run(c), command))
     return values, float(sum(costs)), costs
 
 
@@ -121,17 +138,23 @@ def main(argv=None) -> int:
     p.add_argument("--sigma", type=float, default=0.25)
     p.add_argument("--out", default="tune_tracking.json")
     p.add_argument("--start", metavar="JSON", help="start from this file's best_values")
-    p.add_argument("--objective", choices=("speed", "regularity"), default="speed")
-    p.add_argument("--space", choices=("default", "placement", "hop"), default="default",
+    p.add_argument("--library", help="tracking.library of every run (default: builtin)")
+    p.add_argument("--objective", choices=("speed", "regularity", "settle"), default="speed",
+                   help="speed: RMS per-stride error; settle: issue 3's settling "
+                        "criterion; regularity: stride-to-stride variation")
+    p.add_argument("--space", choices=("default", "placement", "hop", "all"), default="default",
                    help="placement: search the attitude foot-placement gains too")
     args = p.parse_args(argv)
     import cma
 
     base = cfg.RunConfig()
+    if args.library:
+        base = cfg.replace(base, {"tracking.library": args.library})
     if args.start:
         with open(args.start) as fh:
             base = cfg.replace(base, json.load(fh)["best_values"])
-    space = (HOP_SPACE if args.space == "hop"
+    space = ({**SPACE, **HOP_SPACE} if args.space == "all"
+             else HOP_SPACE if args.space == "hop"
              else PLACEMENT_SPACE if args.space == "placement"
              else REGULARITY_SPACE if args.objective == "regularity" else SPACE)
     names = list(space)
