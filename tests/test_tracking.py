@@ -76,15 +76,22 @@ def _controller(configs):
     return model, layout, make_controller(configs, layout, kp)
 
 
-def test_uphill_stance_hips_add_the_weights_share_along_the_slope():
-    configs = [tracking("1.5", 1.0, **{"scenario.incline": a}) for a in (0.0, 0.1)]
+def _two_at_home(configs, contact: bool):
+    """Controller, detector (both toes down or both up), state and the home state at
+    1.5 m/s for two simulations."""
     model, layout, ctl = _controller(configs)
     det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
-                               initial_contact=np.ones((2, 2), bool))
+                               initial_contact=np.full((2, 2), contact))
     state = ctl.reset(np.zeros(2), det)
     qpos = np.tile(model.keyframe("home").qpos, (2, 1))
     qvel = np.zeros((2, model.nv))
     qvel[:, layout.rootx_dof] = 1.5
+    return model, layout, ctl, det, state, qpos, qvel
+
+
+def test_uphill_stance_hips_add_the_weights_share_along_the_slope():
+    configs = [tracking("1.5", 1.0, **{"scenario.incline": a}) for a in (0.0, 0.1)]
+    model, layout, ctl, det, state, qpos, qvel = _two_at_home(configs, contact=True)
     out = ctl(np.zeros(2), qpos, qvel, det, state).copy()
     assert (state.mode == STANCE).all()
     mass = sum(model.body_mass)
@@ -100,13 +107,7 @@ def test_attitude_foot_placement_follows_the_pitch_through_the_swing():
              "tracking.back_touchdown_pitch_rate_gain": 0.01,
              "tracking.front_touchdown_pitch_rate_gain": 0.03}
     configs = [tracking("1.5", 1.0), tracking("1.5", 1.0, **gains)]
-    model, layout, ctl = _controller(configs)
-    det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
-                               initial_contact=np.zeros((2, 2), bool))
-    state = ctl.reset(np.zeros(2), det)
-    qpos = np.tile(model.keyframe("home").qpos, (2, 1))
-    qvel = np.zeros((2, model.nv))
-    qvel[:, layout.rootx_dof] = 1.5
+    model, layout, ctl, det, state, qpos, qvel = _two_at_home(configs, contact=False)
     for pitch, rate in ((0.1, -2.0), (-0.05, 1.5)):
         qpos[:, layout.pitch], qvel[:, layout.pitch_dof] = pitch, rate
         ctl(np.full(2, 0.01), qpos, qvel, det, state)
@@ -121,13 +122,7 @@ def test_hop_regulation_scales_the_knee_thrust_by_the_landing_speed():
     gains = {"tracking.back_thrust_gain": 1.0, "tracking.front_thrust_gain": 0.5,
              "tracking.back_landing_speed": 0.4, "tracking.front_landing_speed": 0.6}
     configs = [tracking("1.5", 1.0), tracking("1.5", 1.0, **gains)]
-    model, layout, ctl = _controller(configs)
-    det = PhaseDetector.create(*(np.full(2, x) for x in (20, 5, 0, 0, 0, 0)),
-                               initial_contact=np.zeros((2, 2), bool))
-    state = ctl.reset(np.zeros(2), det)
-    qpos = np.tile(model.keyframe("home").qpos, (2, 1))
-    qvel = np.zeros((2, model.nv))
-    qvel[:, layout.rootx_dof] = 1.5
+    model, layout, ctl, det, state, qpos, qvel = _two_at_home(configs, contact=False)
     qvel[:, layout.rootz_dof], qvel[:, layout.pitch_dof] = -0.8, 0.5
     ctl(np.full(2, 0.01), qpos, qvel, det, state)  # in flight: the factor follows
     half = configs[0].robot.hip_spacing / 2

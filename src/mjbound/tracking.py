@@ -26,6 +26,12 @@ and at each lift-off, the leg's next touchdown angle (Raibert-style placement):
 
       phi_td = phi_lib(v_ff) + a_v (v_f - v_d) - a_i e.
 
+Optional (gains 0 by default, docs/tracking/README.md "Session 4"): through each
+swing the touchdown angle also follows the trunk's attitude, + k_theta theta +
+k_omega theta_dot per leg, and each stance's knee torque is scaled by
+1 + k_h (v_td + v_ref), v_td the hip's velocity normal to the ground at touchdown
+(hop regulation).
+
 The gains' derivation is in docs/tracking/README.md.
 """
 
