@@ -42,6 +42,14 @@ CHOICES = {
 }
 
 
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def late_stats(result, t_from: float) -> dict:
     rows = [r for r in result.strides if r["t_start"] >= t_from]
     if len(rows) < 3:
@@ -66,11 +74,12 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--out", required=True)
     ap.add_argument("--fix", action="append", default=[], metavar="FIELD=VALUE",
-                    help="hold a field (box or choice) at a value")
+                    help="hold a field (box, choice or any other) at a value")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
     names = list(BOX) + list(CHOICES)
+    names += [k for k in (item.partition("=")[0] for item in args.fix) if k not in names]
     stats_keys = ["status", "t_end_s", "late_cycles", "late_speed", "late_double_stance",
                   "late_bound_fraction", "late_period_cv", "late_speed_cv"]
     t0 = time.perf_counter()
@@ -85,7 +94,7 @@ def main(argv=None) -> int:
                 v.update({k: str(rng.choice(c)) for k, c in CHOICES.items()})
                 for item in args.fix:
                     k, _, val = item.partition("=")
-                    v[k] = val if k in CHOICES else float(val)
+                    v[k] = val if k in CHOICES or not _is_number(val) else float(val)
                 cands.append(v)
             results = run_batch([cfg.replace(base, v) for v in cands], nthread=args.threads)
             for v, r in zip(cands, results):
