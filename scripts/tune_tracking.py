@@ -113,7 +113,11 @@ def regularity_cost(result) -> float:
         return 10.0
     v = np.array([r["mean_speed_mps"] for r in late])
     period = np.array([r["duration_s"] for r in late])
-    return float(v.std() / v.mean() + period.std() / period.mean())
+    command = late[0]["commanded_speed_mps"]
+    # the speed's CV is taken against the command, and missing the command costs too:
+    # a gait that stands or runs backwards is not a regular bound at that speed
+    return float(v.std() / command + period.std() / period.mean()
+                 + abs(v.mean() / command - 1))
 
 
 def evaluate(args):
