@@ -7,8 +7,8 @@ Writes docs/analysis/periodic_<name>.json (the `mjbound analyze periodic --json`
 report of each gait, plus the command that reproduces it) and the figure: the
 residual |P(x) - x| along a line through the regular gait's last Newton iterate, and
 how far apart two runs end 50 ms after starts 1e-3 of a coordinate step apart, at the
-default and at half the timestep (the jumps come from contacts and joint limits that
-switch on at a physics step).
+default and at half the timestep (for where the jumps come from, measured, see
+scripts/map_smoothness.py).
 """
 
 from __future__ import annotations

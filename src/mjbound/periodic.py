@@ -3,7 +3,7 @@ multipliers.
 
 Section: the back toe descending through `SECTION_HEIGHT` above the ground while
 the back leg swings, just before each back touchdown (once per bounding cycle),
-located between control ticks by linear interpolation. Coordinates: the state
+located within its tick by replaying the tick's physics steps. Coordinates: the state
 there without the forward position (the map is invariant to it): 17 numbers
 (`Coordinates.names`); the section fixes one combination of them, so one
 multiplier is zero.
@@ -17,10 +17,12 @@ steps on P(x) - x, with central-difference Jacobians, each one batch
 (`mujoco.batch`) of 35 runs; the Floquet multipliers are the eigenvalues of the
 Jacobian at x*: the orbit is stable when all lie inside the unit circle.
 
-Caveats: the map is only piecewise smooth. A contact or joint limit switches on at a
-physics step and an event is seen at a control tick, so the map jumps where either
-moves by a step (docs/analysis: the jumps shrink with the timestep); finite
-differences use steps small enough not to cross them, most of the time. The control
+Caveats: the map is only piecewise smooth. An event is acted on at a control tick,
+and with MuJoCo's contact impedance a loaded toe's force vanishes within one physics
+step as it lets go, so the map jumps where an event moves across a tick or a step: on
+the default gait its smooth pieces are 1e-5 of a coordinate's scale wide
+(scripts/map_smoothness.py, docs/analysis); the finite differences here (1e-6 of the
+scale) are smaller than that, most of the time, but a Newton step is not. The control
 ticks restart at the section, and a controller with internal state (the tracking
 controller's filter and integral) restarts there too, so for it the map is that of a
 constant command with its integral reset.
