@@ -2,6 +2,9 @@
 controller setting (docs/analysis/map_smoothness.json, quoted in docs/analysis/README.md).
 
     python scripts/map_smoothness.py            # about 3 minutes on 2 cores
+    python scripts/map_smoothness.py --plot-only  # the figure from the stored JSON
+
+Writes the JSON and docs/figures/map_smoothness.png.
 
 At a gait's stored Newton iterate x (docs/analysis/periodic_<gait>.json), each column
 i of the map's Jacobian is estimated by central differences with steps
@@ -78,7 +81,12 @@ def smooth_widths(config: cfg.RunConfig, x: np.ndarray, mode: np.ndarray) -> np.
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "docs" / "analysis" / "map_smoothness.json"))
+    ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "map_smoothness.png"))
+    ap.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     args = ap.parse_args(argv)
+    if args.plot_only:
+        plot(json.loads(Path(args.out).read_text()), args.figure)
+        return 0
     out = {"eps": list(EPS), "command": "python scripts/map_smoothness.py", "gaits": {}}
     for gait, (config_file, iterate) in GAITS.items():
         base = cfg.load(ROOT / config_file) if config_file else cfg.RunConfig()
@@ -103,7 +111,44 @@ def main(argv=None) -> int:
                   file=sys.stderr, flush=True)
         out["gaits"][gait] = rows
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
+    plot(out, args.figure)
     return 0
+
+
+def plot(out: dict, path: str) -> None:
+    """Per variant and gait, every column's smooth width (dots) and their median (bar)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(VARIANTS)
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    for g, (gait, rows) in enumerate(out["gaits"].items()):
+        for k, label in enumerate(labels):
+            row = rows.get(label, {})
+            xpos = k + (g - 0.5) * 0.36
+            if row.get("no_return"):
+                ax.text(xpos, 2e-7, "no\nreturn", ha="center", va="bottom", fontsize=7)
+                continue
+            w = np.array(list(row["widths"].values()))
+            ax.bar(xpos, np.median(w), width=0.34, color=f"C{g}", alpha=0.5,
+                   label=gait.replace("_", " ") if k == 0 else None)
+            jitter = np.linspace(-0.12, 0.12, len(w))
+            ax.plot(xpos + jitter, np.maximum(w, 1e-8), ".", color=f"C{g}", ms=3)
+    ax.set_yscale("log")
+    ax.set_ylim(1e-7, 3e-2)
+    ax.set_xticks(range(len(labels)))
+    ax.set_xticklabels([t.replace(" (", "\n(").replace(", ", ",\n") for t in labels],
+                       fontsize=7)
+    ax.set_ylabel("smooth width (share of the coordinate's scale)")
+    ax.set_title("Return map: how far a start can move before the map jumps "
+                 "(per Jacobian column; bar = median)", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
