@@ -165,6 +165,27 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
     assert len(mags) == len(rep["fixed_point"]) == 17
     assert rep["stable"] == (max(mags) < 1.0)
     assert 0.1 < rep["stride_period_s"] < 1.0
+    check = rep["jacobian_check"]
+    assert check["columns"] == 17 and 0 <= check["columns_agreeing"] <= 17
+
+
+def test_smooth_columns_counts_the_columns_without_a_jump_nearby():
+    from mjbound.periodic import smooth_columns
+
+    a = np.array([[0.5, 0.2], [0.1, 1.5]])
+    x, scale = np.array([0.3, -0.2]), np.array([0.01, 0.1])
+
+    def smooth(xs):
+        return xs @ a.T, np.zeros(len(xs))
+
+    def jumpy(xs):  # a jump 5e-7 above x in coordinate 0: inside a 1e-4-of-scale probe
+        px = xs @ a.T
+        px[xs[:, 0] > x[0] + 5e-7, 1] += 0.02
+        return px, np.zeros(len(xs))
+
+    assert smooth_columns(smooth, x, scale, a) == 2
+    assert smooth_columns(jumpy, x, scale, a) == 1
+    assert smooth_columns(smooth, x, scale, None) == 0
 
 
 def test_jacobian_ignores_the_side_of_a_probe_that_jumps():

@@ -360,7 +360,13 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
               f"stride period {report['stride_period_s']:.3f} s")
         print("Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
               + (" ..." if len(mags) > 6 else ""))
-        print("stable" if report["stable"] else "unstable (a multiplier outside the unit circle)")
+        verdict = "stable" if report["stable"] else "unstable (a multiplier outside the unit circle)"
+        print(verdict + ("" if report["converged"] else
+                         " at the last iterate, which is not a fixed point"))
+        check = report["jacobian_check"]
+        print(f"Jacobian at 100x the step: {check['columns_agreeing']} of {check['columns']} "
+              "columns agree" + ("" if check["columns_agreeing"] == check["columns"] else
+                                 " (the map jumps within 1e-4 of a scale of this point)"))
     return 0
 
 

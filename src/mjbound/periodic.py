@@ -260,6 +260,27 @@ def newton(step, x0: np.ndarray, scale: np.ndarray, *, iterations: int = 12,
             "discontinuous_columns": discontinuous}
 
 
+def smooth_columns(step, x: np.ndarray, scale: np.ndarray, jac: np.ndarray | None, *,
+                   rel_eps: float = 1e-4, rtol: float = 0.01) -> int:
+    """How many of the Jacobian's columns central differences at a 100x larger step
+    (rel_eps * scale) reproduce within rtol: all of them if the map is smooth that far
+    around x, fewer where a probe crosses a jump (the residual and multipliers then
+    describe a piece narrower than rel_eps * scale). One batch of 2n runs."""
+    if jac is None:
+        return 0
+    n = len(x)
+    eps = rel_eps * scale
+    px, _ = step(np.vstack([x + np.diag(eps), x - np.diag(eps)]))
+    agree = 0
+    for i in range(n):
+        col = (px[i] - px[n + i]) / (2 * eps[i])
+        ref = jac[:, i]
+        if np.isfinite(col).all() and (np.linalg.norm(col - ref)
+                                       <= rtol * max(np.linalg.norm(ref), 1e-12)):
+            agree += 1
+    return agree
+
+
 def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
     """Eigenvalues of the map's Jacobian, largest modulus first."""
     if jac is None:
@@ -280,6 +301,8 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
                  np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
     history = sol["residual_history"]
     multipliers = multipliers_of(sol["jacobian"])
+    agreeing = smooth_columns(lambda xs: return_map(config, xs, nthread=nthread, mode=mode),
+                              sol["x"], co.scale, sol["jacobian"])
     return {
         "coordinates": co.names,
         "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},
@@ -293,6 +316,10 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
         "stride_period_s": sol["period"],
         "section_modes": None if mode is None else [int(m) for m in mode],
         "discontinuous_columns": sol["discontinuous_columns"],
+        # the Jacobian (1e-6 steps) against one from 1e-4 steps: fewer than all columns
+        # agreeing means the map jumps within 1e-4 of a scale of the iterate
+        "jacobian_check": {"relative_step": 1e-4, "columns_agreeing": agreeing,
+                           "columns": len(sol["x"])},
     }
 
 
