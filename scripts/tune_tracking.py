@@ -88,10 +88,8 @@ PLACEMENT_SPACE = {
     "tracking.front_touchdown_pitch_gain": (-0.4, 0.4),
     "tracking.back_touchdown_pitch_rate_gain": (-0.06, 0.06),
     "tracking.front_touchdown_pitch_rate_gain": (-0.06, 0.06),
-    "tracking.pitch_gain": (-60.0, 60.0),
-    "tracking.pitch_rate_gain": (-15.0, 15.0),
-    "tracking.torque_kv": (-1.0, 4.0),
-    "tracking.angle_kv": (-0.3, 0.4),
+    **{k: SPACE[k] for k in ("tracking.pitch_gain", "tracking.pitch_rate_gain",
+                             "tracking.torque_kv", "tracking.angle_kv")},
 }
 
 #: --space hop: the placement space and hop regulation (per-leg knee thrust on the
