@@ -55,8 +55,11 @@ def leg_offset(knee: np.ndarray, thigh: np.ndarray, lower: np.ndarray) -> np.nda
     return np.arctan2(lower * np.sin(knee), thigh + lower * np.cos(knee))
 
 
-def _per_leg(configs: Sequence[RunConfig], back: str, front: str) -> np.ndarray:
-    return np.array([[getattr(c.gait, back), getattr(c.gait, front)] for c in configs])
+def _per_leg(configs: Sequence[RunConfig], back: str, front: str,
+             section: str = "gait") -> np.ndarray:
+    """(nsim, 2) [back, front] values of a pair of per-leg fields of one config section."""
+    return np.array([[getattr(getattr(c, section), back), getattr(getattr(c, section), front)]
+                     for c in configs])
 
 
 @dataclass

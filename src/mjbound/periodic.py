@@ -297,12 +297,13 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     co = Coordinates(model)
     if x0 is None:
         x0, mode = start_point(config)
-    sol = newton(lambda xs: return_map(config, xs, nthread=nthread, mode=mode),
-                 np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
+    def step(xs):
+        return return_map(config, xs, nthread=nthread, mode=mode)
+
+    sol = newton(step, np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
     history = sol["residual_history"]
     multipliers = multipliers_of(sol["jacobian"])
-    agreeing = smooth_columns(lambda xs: return_map(config, xs, nthread=nthread, mode=mode),
-                              sol["x"], co.scale, sol["jacobian"])
+    agreeing = smooth_columns(step, sol["x"], co.scale, sol["jacobian"])
     return {
         "coordinates": co.names,
         "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},

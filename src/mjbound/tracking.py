@@ -43,7 +43,7 @@ import numpy as np
 
 from . import gait_library
 from .config import RunConfig
-from .controller import STANCE, ControllerState, OpenLoopController, leg_offset
+from .controller import STANCE, ControllerState, OpenLoopController, _per_leg, leg_offset
 from .model import Layout
 from .phase import PhaseDetector
 from .speed import batch_command, parse, stack
@@ -64,14 +64,13 @@ class TrackingController(OpenLoopController):
         self.t_v, self.t_i = tr("torque_kv"), tr("torque_ki")
         self.k_pitch, self.k_pitch_rate = tr("pitch_gain"), tr("pitch_rate_gain")
         self.e_max = tr("integral_limit")
-        self.thrust_gain = np.hstack([tr("back_thrust_gain"), tr("front_thrust_gain")])
-        self.landing_speed = np.hstack([tr("back_landing_speed"), tr("front_landing_speed")])
+        legs = lambda name: _per_leg(configs, f"back_{name}", f"front_{name}",  # noqa: E731
+                                     section="tracking")
+        self.thrust_gain, self.landing_speed = legs("thrust_gain"), legs("landing_speed")
+        self.td_pitch = legs("touchdown_pitch_gain")
+        self.td_pitch_rate = legs("touchdown_pitch_rate_gain")
         half = col(lambda c: c.robot.hip_spacing / 2)
         self._hip_arm = np.hstack([-half, half])  # back hip behind the CoM, front ahead
-        self.td_pitch = np.hstack([tr("back_touchdown_pitch_gain"),
-                                   tr("front_touchdown_pitch_gain")])
-        self.td_pitch_rate = np.hstack([tr("back_touchdown_pitch_rate_gain"),
-                                        tr("front_touchdown_pitch_rate_gain")])
         self.s_max = tr("torque_scale_limits")
         self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
         self.dt = col(lambda c: c.solver.control_period)
@@ -151,11 +150,12 @@ class TrackingController(OpenLoopController):
         v_d = self._v_d = self._update(time, qvel)
         if first:  # the first flight aims at the start's library gait
             self.placed[:] = self.lib_touchdown_angle
+        pitch = qpos[:, self._pitch][:, None]
+        pitch_rate = qvel[:, self._pitch_dof][:, None]
         # Continuous foot placement on the trunk's attitude: through the swing the
         # touchdown angle follows the pitch and pitch rate, so where the foot lands is
         # a smooth function of the state at touchdown (no event to quantise).
-        self._placement_fb = (self.td_pitch * qpos[:, self._pitch][:, None]
-                              + self.td_pitch_rate * qvel[:, self._pitch_dof][:, None])
+        self._placement_fb = self.td_pitch * pitch + self.td_pitch_rate * pitch_rate
         self._place(state)
         scale = np.clip(1 + self.t_v * (v_d - self.v_f) + self.t_i * self.deficit,
                         1 / self.s_max, self.s_max)
@@ -168,9 +168,7 @@ class TrackingController(OpenLoopController):
         # Hop regulation: through each swing the leg's thrust factor follows its hip's
         # velocity normal to the ground, and it is frozen at touchdown: a harder landing
         # than aimed at gets less knee thrust in that stance.
-        pitch = qpos[:, self._pitch][:, None]
-        v_hip = (qvel[:, self._rootz_dof][:, None]
-                 + self._hip_arm * np.cos(pitch) * qvel[:, self._pitch_dof][:, None])
+        v_hip = qvel[:, self._rootz_dof][:, None] + self._hip_arm * np.cos(pitch) * pitch_rate
         np.copyto(self.thrust, np.clip(1 + self.thrust_gain * (v_hip + self.landing_speed),
                                        0.25, 2.5), where=state.mode != STANCE)
         self._knee_stance = -scale * self.lib_knee_torque * self.thrust
@@ -178,7 +176,6 @@ class TrackingController(OpenLoopController):
         stance = state.mode == STANCE
         # Attitude: a hip torque tau on the leg pushes the trunk with -tau, so positive
         # gains level a nose-up trunk and damp its pitching.
-        attitude = (self.k_pitch * qpos[:, self._pitch][:, None]
-                    + self.k_pitch_rate * qvel[:, self._pitch_dof][:, None])
+        attitude = self.k_pitch * pitch + self.k_pitch_rate * pitch_rate
         ctrl[:, self._hip_act] += stance * attitude
         return ctrl
