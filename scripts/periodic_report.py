@@ -14,7 +14,6 @@ scripts/map_smoothness.py).
 from __future__ import annotations
 
 import json
-import shlex
 import sys
 from pathlib import Path
 
@@ -26,7 +25,7 @@ import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
 from mjbound.batch import run_batch  # noqa: E402
-from mjbound.cli import _add_run_options, _Parser, build_config  # noqa: E402
+from mjbound.cli import config_from_args  # noqa: E402
 from mjbound.model import build_model  # noqa: E402
 from mjbound.periodic import Coordinates, find_periodic, return_map  # noqa: E402
 
@@ -47,9 +46,7 @@ CASES = {
 
 def config_of(args: str) -> cfg.RunConfig:
     """The config `mjbound analyze periodic ARGS` would analyse."""
-    parser = _Parser()
-    _add_run_options(parser)
-    return build_config(parser.parse_args(shlex.split(args)))
+    return config_from_args(args)
 
 
 def analyse(name: str, args: str) -> dict:

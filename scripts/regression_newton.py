@@ -14,14 +14,13 @@ scale r: it bounds the residual any Newton iterate can reach.
 from __future__ import annotations
 
 import argparse
-import shlex
 import sys
 import time
 
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.cli import _add_run_options, _Parser, build_config
+from mjbound.cli import config_from_args
 from mjbound.model import build_model
 from mjbound.periodic import Coordinates, return_map, start_point
 
@@ -34,10 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--radius", type=float, default=0.1, help="initial r (scaled units)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    parser = _Parser()
-    _add_run_options(parser)
-    c = cfg.apply_overrides(build_config(parser.parse_args(shlex.split(args.run_args))),
-                            args.set)
+    c = cfg.apply_overrides(config_from_args(args.run_args), args.set)
     co = Coordinates(build_model(c))
     sc, n = co.scale, len(co.scale)
     x, mode = start_point(c)

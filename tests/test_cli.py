@@ -105,3 +105,13 @@ def test_search_gait_writes_a_config_that_run_accepts(tmp_path, capsys):
     for dotted, value in report["best_values"].items():
         section, name = dotted.split(".")
         assert s["config"][section][name] == value
+
+
+def test_config_from_args_builds_what_the_options_say():
+    from mjbound.cli import UsageError, config_from_args
+
+    c = config_from_args("--scenario speed-control --speed 1.6 --set robot.spring_k=4000")
+    assert c.scenario.controller == "tracking" and c.scenario.speed_command == "1.6"
+    assert c.robot.spring_k == 4000.0
+    with pytest.raises(UsageError, match="--nope"):
+        config_from_args("--nope")

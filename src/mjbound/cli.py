@@ -53,6 +53,16 @@ def build_config(args: argparse.Namespace) -> cfg.RunConfig:
     return cfg.apply_overrides(config, args.set or [])
 
 
+def config_from_args(args: str) -> cfg.RunConfig:
+    """The config a run-like command's options ARGS (one shell-quoted string, e.g.
+    "--scenario speed-control --speed 1.6") describe, for scripts that take them."""
+    import shlex
+
+    parser = _Parser()
+    _add_run_options(parser)
+    return build_config(parser.parse_args(shlex.split(args)))
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", choices=sorted(SCENARIOS), default="open-loop",
                    help="experiment preset (default: open-loop)")
