@@ -42,14 +42,6 @@ CHOICES = {
 }
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def late_stats(result, t_from: float) -> dict:
     rows = [r for r in result.strides if r["t_start"] >= t_from]
     if len(rows) < 3:
@@ -78,8 +70,17 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
+    try:  # parsed and range-checked once, by each field's type
+        held = cfg.apply_overrides(cfg.RunConfig(), args.fix)
+    except cfg.ConfigError as exc:
+        print(f"explore_bound: {exc}", file=sys.stderr)
+        return 2
+    fixed = {}
+    for item in args.fix:
+        section, _, name = item.partition("=")[0].partition(".")
+        fixed[f"{section}.{name}"] = getattr(getattr(held, section), name)
     names = list(BOX) + list(CHOICES)
-    names += [k for k in (item.partition("=")[0] for item in args.fix) if k not in names]
+    names += [k for k in fixed if k not in names]
     stats_keys = ["status", "t_end_s", "late_cycles", "late_speed", "late_double_stance",
                   "late_bound_fraction", "late_period_cv", "late_speed_cv"]
     t0 = time.perf_counter()
@@ -92,9 +93,7 @@ def main(argv=None) -> int:
             for _ in range(n):
                 v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in BOX.items()}
                 v.update({k: str(rng.choice(c)) for k, c in CHOICES.items()})
-                for item in args.fix:
-                    k, _, val = item.partition("=")
-                    v[k] = val if k in CHOICES or not _is_number(val) else float(val)
+                v.update(fixed)
                 cands.append(v)
             results = run_batch([cfg.replace(base, v) for v in cands], nthread=args.threads)
             for v, r in zip(cands, results):

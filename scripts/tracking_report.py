@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
+from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
 from mjbound.run import run  # noqa: E402
 
 EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
@@ -41,7 +42,7 @@ EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
 
 def _on_command(strides, seg, end) -> float:
     rows = [r for r in strides if seg["t_start"] <= r["t_start"] < end][4:]
-    ok = [abs(r["mean_speed_mps"] / seg["speed_mps"] - 1) <= 0.10 for r in rows]
+    ok = [abs(r["mean_speed_mps"] / seg["speed_mps"] - 1) <= TRACKING_TOLERANCE for r in rows]
     return float(np.mean(ok)) if ok else float("nan")
 
 
@@ -54,23 +55,20 @@ def one(exp):
                                       "scenario.incline": incline})
     r = run(c)
     s = r.summary
+    segments = s["tracking_segments"]
+    ends = [g["t_start"] for g in segments[1:]] + [duration]
     return {"label": label, "status": s["status"], "t_end_s": s["t_end_s"],
             "mean_speed_mps": s["mean_speed_mps"], "cycles": s["cycles"],
             "settle_strides": s["settle_strides"],
             "speed_rms_error_mps": s["speed_rms_error_mps"],
-            "segments": s["tracking_segments"],
+            "segments": segments,
             "late_mean": [float(np.mean([row["mean_speed_mps"] for row in r.strides
                                          if seg["t_start"] + 0.5 * (end - seg["t_start"])
                                          <= row["t_start"] < end] or [np.nan]))
-                          for seg, end in zip(s["tracking_segments"],
-                                              [g["t_start"] for g in s["tracking_segments"][1:]]
-                                              + [duration])],
+                          for seg, end in zip(segments, ends)],
             # share of each segment's strides from its 5th on within +-10 % of the
             # command: how far from issue 3's criterion (all of them) a run is
-            "on_command": [_on_command(r.strides, seg, end)
-                           for seg, end in zip(s["tracking_segments"],
-                                               [g["t_start"] for g in s["tracking_segments"][1:]]
-                                               + [duration])],
+            "on_command": [_on_command(r.strides, seg, end) for seg, end in zip(segments, ends)],
             "t": [row["t_start"] for row in r.strides],
             "v": [row["mean_speed_mps"] for row in r.strides],
             "cmd_t": r.log["time"][::10].tolist(),
