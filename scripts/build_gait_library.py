@@ -38,6 +38,7 @@ import numpy as np
 
 from mjbound import config as cfg
 from mjbound.gait_library import FIELDS
+from mjbound.run import run
 
 #: Fields of the set-up the entries are measured on, stored as the library's `base`.
 BASE_FIELDS = ("robot.spring_free_length", "gait.servo_frequency",
@@ -45,7 +46,6 @@ BASE_FIELDS = ("robot.spring_free_length", "gait.servo_frequency",
                "gait.front_touchdown_angle", "gait.back_touchdown_knee",
                "gait.front_touchdown_knee", "gait.back_swing_knee", "gait.front_swing_knee",
                "gait.touchdown_window")
-from mjbound.run import run
 
 OFFSETS = (0.02, 0.04, 0.06, 0.08)  # rad, touchdown-angle offsets tried for the slow entry
 SEARCHES = (  # (name, start, arguments, kept in the library)

@@ -155,10 +155,9 @@ def main(argv=None) -> int:
     if args.start:
         with open(args.start) as fh:
             base = cfg.replace(base, json.load(fh)["best_values"])
-    space = ({**SPACE, **HOP_SPACE} if args.space == "all"
-             else HOP_SPACE if args.space == "hop"
-             else PLACEMENT_SPACE if args.space == "placement"
-             else REGULARITY_SPACE if args.objective == "regularity" else SPACE)
+    default = REGULARITY_SPACE if args.objective == "regularity" else SPACE
+    space = {"all": {**SPACE, **HOP_SPACE}, "hop": HOP_SPACE,
+             "placement": PLACEMENT_SPACE}.get(args.space, default)
     names = list(space)
     lo = np.array([space[n][0] for n in names])
     hi = np.array([space[n][1] for n in names])
