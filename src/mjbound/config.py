@@ -254,6 +254,12 @@ class Scenario:
                            "velocity along the ground at push_time (0: no push)", -5.0, 5.0)
     push_vertical_speed: float = _f(0.0, "m/s", "ours: the push's change of the trunk's "
                                     "velocity normal to the ground", -5.0, 5.0)
+    touchdown_dither: float = _f(0.0, "rad", "ours: system identification (open loop "
+                                 "only): at each back lift-off both legs' next touchdown "
+                                 "angles are drawn uniformly within +-this of their "
+                                 "defaults (0: none)", 0.0, 0.3)
+    dither_seed: int = _f(0, "-", "ours: seed of the touchdown dither (a config gives the "
+                          "same draws alone or in a batch)", 0, 2 ** 31 - 1)
     max_pitch: float = _f(1.0, "rad", "ours: |pitch| beyond which the robot has fallen",
                           0.1, 3.2)
     min_height: float = _f(0.3, "m", "ours: trunk height above the ground below which the "
@@ -335,6 +341,10 @@ def validate(config: RunConfig) -> None:
     from .speed import parse  # late: speed.py imports ConfigError from here
 
     parse(config.scenario.speed_command, name="scenario.speed_command")
+    if config.scenario.touchdown_dither > 0 and config.scenario.controller != "open-loop":
+        raise ConfigError(f"scenario.touchdown_dither = {config.scenario.touchdown_dither!r} "
+                          "needs scenario.controller = 'open-loop' (the speed controllers "
+                          f"choose the touchdown angles), got {config.scenario.controller!r}")
     if config.gait.touch_off > config.gait.touch_on:
         raise ConfigError(f"gait.touch_off = {config.gait.touch_off!r} must not exceed "
                           f"gait.touch_on = {config.gait.touch_on!r} (hysteresis)")

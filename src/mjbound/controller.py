@@ -124,8 +124,14 @@ class OpenLoopController:
         self._hip_stance, self._knee_stance = -self.hip_torque, -self.knee_torque
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
         self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
+        self._dither = col(lambda c: c.scenario.touchdown_dither)
+        self._dither_seeds = [c.scenario.dither_seed for c in configs]
+        self._rngs = None
 
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
+        # one generator per simulation, seeded by its own config: a batch draws what
+        # each of its configs draws alone
+        self._rngs = [np.random.default_rng(s) for s in self._dither_seeds]
         return ControllerState(mode=np.where(detector.contact, STANCE, SWING).astype(np.int8),
                                t_switch=np.repeat(time[:, None], 2, axis=1),
                                touchdown_angle=self.touchdown_angle0.copy())
@@ -134,8 +140,14 @@ class OpenLoopController:
                    lifted: np.ndarray, state: ControllerState) -> None:
         """Choose touchdown angles for the legs that just lifted off ((nsim, 2) bool).
 
-        Open loop keeps them fixed; speed controllers override this.
+        Open loop keeps them fixed, or with `scenario.touchdown_dither` draws both legs'
+        next angles at each back lift-off (an identification input, `stride_map`);
+        speed controllers override this.
         """
+        dithered = lifted[:, 0] & (self._dither[:, 0] > 0)
+        for i in np.flatnonzero(dithered):
+            draw = self._rngs[i].uniform(-1.0, 1.0, 2)
+            state.touchdown_angle[i] = self.touchdown_angle0[i] + self._dither[i, 0] * draw
 
     def leg_angle(self, qpos: np.ndarray) -> np.ndarray:
         """(nsim, 2) rad, leg angles phi from (nsim, nq) qpos."""

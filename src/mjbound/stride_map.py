@@ -1,0 +1,190 @@
+"""The stride-to-stride map as a per-stride controller would see it, identified from logs.
+
+A per-stride speed controller decides, once per stride, the next touchdown angles from
+the state it measures. How well any such controller can do is bounded by two figures
+of the map from one back lift-off to the next:
+
+* its *authority*: how much a stride's mean forward speed changes per radian of the
+  touchdown angles chosen at the lift-off that starts it;
+* its *predictability*: how much of the stride's mean speed a model of the state at
+  that lift-off and the chosen angles explains (linear least squares, and k nearest
+  neighbours as a check that owes nothing to a model's form). What it leaves is beyond the
+  controller's reach: even a controller that knew the model exactly and could set the
+  angles freely would see strides scatter by that much.
+
+Samples come from open-loop runs with `scenario.touchdown_dither` (random angles drawn
+at each back lift-off, recorded in the log's `touchdown_angle`), so both figures are
+read from logs any run writes. Models are scored on runs they were not fitted on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .controller import SWING
+
+
+def liftoff_strides(log: dict[str, np.ndarray], *, rootx: int = 0, skip: int = 3
+                    ) -> dict[str, np.ndarray]:
+    """Samples of the lift-off-to-lift-off map from one log.
+
+    Stride j runs from the j-th back lift-off (the back leg's controller mode turning
+    to swing) to the next. Args: rootx, the forward position's column of qpos (dropped:
+    the map does not depend on it); skip, strides left out at the start (the drop).
+
+    Returns {"x": (n, nq - 1 + nv) state at the lift-off, "u": (n, 2) touchdown angles
+    (back, front) chosen there, "speed": (n,) m/s mean forward speed of the centre of
+    mass over the stride, "period": (n,) s, "t": (n,) s, when the stride starts}.
+    """
+    mode = log["leg_mode"][:, 0]
+    lifts = np.flatnonzero((mode[1:] == SWING) & (mode[:-1] != SWING)) + 1
+    lifts = lifts[skip:]
+    if lifts.size < 2:
+        empty = np.zeros((0,))
+        return {"x": np.zeros((0, log["qpos"].shape[1] - 1 + log["qvel"].shape[1])),
+                "u": np.zeros((0, 2)), "speed": empty, "period": empty, "t": empty}
+    i0, i1 = lifts[:-1], lifts[1:]
+    t = log["time"]
+    keep = np.arange(log["qpos"].shape[1]) != rootx
+    period = t[i1] - t[i0]
+    return {"x": np.c_[log["qpos"][i0][:, keep], log["qvel"][i0]],
+            "u": log["touchdown_angle"][i0].copy(),
+            "speed": (log["com"][i1, 0] - log["com"][i0, 0]) / period,
+            "period": period, "t": t[i0]}
+
+
+ANGLE_SCALE = 0.05  # rad: a touchdown angle's weight against one standard deviation
+#                    of a state coordinate in the nearest-neighbour distance
+
+
+def _standardiser(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    sd = x.std(axis=0)
+    return x.mean(axis=0), np.where(sd > 0, sd, 1.0)
+
+
+def design(x: np.ndarray, u: np.ndarray, x_mean: np.ndarray, x_scale: np.ndarray
+           ) -> np.ndarray:
+    """Regressors: 1, the standardised state, the angles u."""
+    return np.hstack([np.ones((len(x), 1)), (x - x_mean) / x_scale, u])
+
+
+def linear_model(train: dict[str, np.ndarray], ridge: float = 1e-6) -> dict[str, np.ndarray]:
+    """Least squares speed = c0 + a . z + b . u, z the standardised state."""
+    x_mean, x_scale = _standardiser(train["x"])
+    a = design(train["x"], train["u"], x_mean, x_scale)
+    # ridge keeps collinear state columns (the section fixes a combination) harmless
+    coef = np.linalg.solve(a.T @ a + ridge * len(a) * np.eye(a.shape[1]), a.T @ train["speed"])
+    return {"x_mean": x_mean, "x_scale": x_scale, "c0": coef[0], "a": coef[1:-2],
+            "b": coef[-2:]}
+
+
+def predict(model: dict[str, np.ndarray], x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    z = (x - model["x_mean"]) / model["x_scale"]
+    return model["c0"] + z @ model["a"] + u @ model["b"]
+
+
+def nearest_neighbours(train: dict[str, np.ndarray], x: np.ndarray, u: np.ndarray,
+                       k: int = 5, chunk: int = 256) -> np.ndarray:
+    """Mean speed of the k training strides nearest in (standardised state, angles)."""
+    x_mean, x_scale = _standardiser(train["x"])
+    ref = np.c_[(train["x"] - x_mean) / x_scale, train["u"] / ANGLE_SCALE]
+    query = np.c_[(x - x_mean) / x_scale, u / ANGLE_SCALE]
+    out = np.empty(len(query))
+    for i in range(0, len(query), chunk):
+        d = ((query[i:i + chunk, None, :] - ref[None]) ** 2).sum(axis=-1)
+        nearest = np.argpartition(d, k - 1, axis=1)[:, :k]
+        out[i:i + chunk] = train["speed"][nearest].mean(axis=1)
+    return out
+
+
+def fit(train: dict[str, np.ndarray], test: dict[str, np.ndarray], *,
+        method: str = "linear", k: int = 5) -> dict[str, float]:
+    """A model of a stride's mean speed from (x, u) fitted on `train`, scored on `test`
+    (different runs): "linear" least squares or "neighbours" (k nearest).
+
+    Returns the held-out residual's standard deviation (m/s) and its share of the mean
+    speed, the share of variance explained on the held-out strides (r2), and for the
+    linear model the authority: d speed / d angle (m/s per rad), back and front legs.
+    """
+    y = test["speed"]
+    if method == "linear":
+        model = linear_model(train)
+        pred = predict(model, test["x"], test["u"])
+        extra = {"parameters": int(model["a"].size + 3),
+                 "authority_back_mps_per_rad": float(model["b"][0]),
+                 "authority_front_mps_per_rad": float(model["b"][1])}
+    elif method == "neighbours":
+        pred = nearest_neighbours(train, test["x"], test["u"], k)
+        extra = {"neighbours": k}
+    else:
+        raise ValueError(f"method {method!r}: choose linear or neighbours")
+    resid = y - pred
+    return {"method": method, "n_train": int(len(train["speed"])), "n_test": int(len(y)),
+            **extra,
+            "speed_mean_mps": float(y.mean()), "speed_std_mps": float(y.std()),
+            "residual_std_mps": float(resid.std()),
+            "residual_share": float(resid.std() / abs(y.mean())),
+            "r2": float(1.0 - resid.var() / y.var()),
+            "predicted": pred, "observed": y}
+
+
+def pooled(samples: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """One sample set from several runs' `liftoff_strides`."""
+    return {k: np.concatenate([s[k] for s in samples]) for k in samples[0]}
+
+
+def share_within(residual_share: float, tolerance: float) -> float:
+    """Share of strides within +-tolerance of their target if the residual is normal
+    with that relative standard deviation: the best any per-stride controller built on
+    the model can do."""
+    from math import erf, sqrt
+
+    return erf(tolerance / (residual_share * sqrt(2.0)))
+
+
+#: Why a leg's push ended (`push_ends`), in the controller's order of rules.
+PUSH_ENDS = ("liftoff_angle", "spring_extended", "other_leg_touchdown", "left_ground",
+             "scuff")
+
+
+def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
+              ) -> dict[str, dict[str, int]]:
+    """Which rule ended each stance of each leg, counted per leg from the log.
+
+    A push ends at the paper's lift-off angle, when the spring is back at its free
+    length and extending, when the other leg touches down (`gait.liftoff_on_touchdown`),
+    or not at all: the toe leaves the ground while still pushed (left_ground); a swing
+    that meets the ground short of its touchdown window unloads too (scuff). Several
+    rules can hold at once; each is counted. A gait whose stances end by different
+    rules from stride to stride switches between branches of its return map.
+    """
+    from .controller import STANCE, UNLOAD
+
+    g = config.gait
+    liftoff = np.array([g.back_liftoff_angle, g.front_liftoff_angle])
+    out = {}
+    mode, t = log["leg_mode"], log["time"]
+    for leg, name in enumerate(("back", "front")):
+        counts = dict.fromkeys(PUSH_ENDS, 0)
+        prev, now = mode[:-1, leg], mode[1:, leg]
+        for i in np.flatnonzero((now != prev) & (prev != UNLOAD) & (now != STANCE)) + 1:
+            if t[i] < after:
+                continue
+            if prev[i - 1] == SWING:
+                counts["scuff"] += 1
+                continue
+            if now[i - 1] == SWING:
+                counts["left_ground"] += 1
+                continue
+            angle = log["leg_angle"][i, leg] - (log["pitch"][i] if g.liftoff_frame == "trunk"
+                                                else 0.0)
+            length = log[f"{name}_spring_length"][i]
+            counts["liftoff_angle"] += bool(angle <= -liftoff[leg])
+            counts["spring_extended"] += bool(
+                length >= config.robot.spring_free_length
+                and log["qvel"][i, layout.spring_dof[leg]] > 0)
+            other = 1 - leg
+            counts["other_leg_touchdown"] += bool(mode[i, other] == STANCE
+                                                  and mode[i - 1, other] != STANCE)
+        out[name] = counts
+    return out

@@ -1,0 +1,132 @@
+"""The touchdown dither (an identification input) and the stride-map identification."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound.batch import run_batch
+from mjbound.controller import SWING
+from mjbound.model import Layout, build_model
+from mjbound.run import run
+from mjbound.stride_map import fit, liftoff_strides, pooled, share_within
+
+DITHER = 0.08
+
+
+def _dithered(seed: int, duration: float = 4.0) -> cfg.RunConfig:
+    return cfg.replace(cfg.RunConfig(), {"scenario.duration": duration,
+                                         "scenario.touchdown_dither": DITHER,
+                                         "scenario.dither_seed": seed})
+
+
+@pytest.fixture(scope="module")
+def dithered_runs():
+    return run(_dithered(3)), run(_dithered(3)), run(_dithered(4))
+
+
+def test_dither_draws_angles_within_its_band_at_back_liftoffs(dithered_runs):
+    log = dithered_runs[0].log
+    g = cfg.RunConfig().gait
+    default = np.array([g.back_touchdown_angle, g.front_touchdown_angle])
+    mode = log["leg_mode"][:, 0]
+    lifts = np.flatnonzero((mode[1:] == SWING) & (mode[:-1] != SWING)) + 1
+    assert lifts.size >= 8
+    drawn = log["touchdown_angle"][lifts]
+    assert np.all(np.abs(drawn - default) <= DITHER + 1e-12)
+    assert np.abs(drawn - default).max() > DITHER / 4  # it does move them
+    assert len(np.unique(drawn[:, 0])) == lifts.size  # a new draw at every lift-off
+    # between back lift-offs the aims do not change
+    changes = np.flatnonzero(np.any(np.diff(log["touchdown_angle"], axis=0) != 0, axis=1)) + 1
+    assert set(changes) <= set(lifts)
+
+
+def test_dither_is_deterministic_per_seed_alone_or_in_a_batch(dithered_runs):
+    a, b, other = dithered_runs
+    assert np.array_equal(a.log["qpos"], b.log["qpos"])
+    n = min(len(a.log["time"]), len(other.log["time"]))
+    assert not np.array_equal(a.log["touchdown_angle"][:n], other.log["touchdown_angle"][:n])
+    batch = run_batch([_dithered(4), _dithered(3)])
+    assert np.array_equal(batch[1].log["qpos"], a.log["qpos"])
+    assert np.array_equal(batch[0].log["touchdown_angle"], other.log["touchdown_angle"])
+
+
+def test_dither_is_refused_for_a_speed_controller():
+    with pytest.raises(cfg.ConfigError, match=r"scenario.touchdown_dither = 0.05 needs "
+                                              r"scenario.controller = 'open-loop'.*'tracking'"):
+        cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
+                                      "scenario.speed_command": "1.6",
+                                      "scenario.touchdown_dither": 0.05})
+
+
+def test_liftoff_strides_read_back_the_logged_state(dithered_runs):
+    log = dithered_runs[0].log
+    rootx = Layout.of(build_model(cfg.RunConfig())).rootx
+    s = liftoff_strides(log, rootx=rootx, skip=0)
+    mode = log["leg_mode"][:, 0]
+    lifts = np.flatnonzero((mode[1:] == SWING) & (mode[:-1] != SWING)) + 1
+    assert len(s["speed"]) == lifts.size - 1
+    i0, i1 = lifts[0], lifts[1]
+    assert s["t"][0] == log["time"][i0]
+    assert s["x"][0, -1] == log["qvel"][i0, -1]
+    assert s["speed"][0] == pytest.approx((log["com"][i1, 0] - log["com"][i0, 0])
+                                          / (log["time"][i1] - log["time"][i0]))
+    assert np.all((s["speed"] > 0.3) & (s["speed"] < 3.0))  # a bound's strides
+
+
+def _synthetic(rng, n):
+    x = rng.normal(size=(n, 5))
+    u = rng.uniform(-0.1, 0.1, size=(n, 2))
+    speed = 1.4 + 0.2 * x[:, 0] - 0.1 * x[:, 3] - 0.6 * u[:, 0] + 0.3 * u[:, 1]
+    return {"x": x, "u": u, "speed": speed + 0.02 * rng.normal(size=n)}
+
+
+def test_linear_fit_recovers_authority_and_noise():
+    rng = np.random.default_rng(0)
+    train, test = _synthetic(rng, 4000), _synthetic(rng, 2000)
+    f = fit(train, test)
+    assert f["authority_back_mps_per_rad"] == pytest.approx(-0.6, abs=0.03)
+    assert f["authority_front_mps_per_rad"] == pytest.approx(0.3, abs=0.03)
+    assert f["residual_std_mps"] == pytest.approx(0.02, rel=0.05)
+    assert f["r2"] > 0.99
+    knn = fit(train, test, method="neighbours", k=5)
+    assert 0.02 < knn["residual_std_mps"] < 0.2  # a cruder but honest predictor
+    with pytest.raises(ValueError, match="method 'cubic'"):
+        fit(train, test, method="cubic")
+
+
+def test_pooled_and_share_within():
+    a = {"speed": np.array([1.0, 2.0]), "x": np.zeros((2, 3))}
+    b = {"speed": np.array([3.0]), "x": np.ones((1, 3))}
+    p = pooled([a, b])
+    assert p["speed"].tolist() == [1.0, 2.0, 3.0] and p["x"].shape == (3, 3)
+    assert share_within(0.1, 0.1) == pytest.approx(math.erf(1 / math.sqrt(2)))  # 68 %
+    assert share_within(0.05, 0.1) == pytest.approx(0.9545, abs=1e-4)
+
+
+def test_push_ends_names_the_rule_that_ended_each_stance():
+    from mjbound.controller import STANCE, UNLOAD
+    from mjbound.stride_map import push_ends
+
+    c = cfg.RunConfig()
+    layout = Layout.of(build_model(c))
+    free = c.robot.spring_free_length
+    # back: stance, then unload at the lift-off angle; stance, then straight to swing;
+    # front: swing, scuff; stance, then unload with the spring extended as the back
+    # leg touches down
+    mode = np.array([[STANCE, SWING], [UNLOAD, UNLOAD], [SWING, SWING], [STANCE, STANCE],
+                     [SWING, STANCE], [STANCE, UNLOAD]], dtype=np.int8)
+    n = len(mode)
+    log = {"time": np.arange(n) * 0.005, "leg_mode": mode, "pitch": np.zeros(n),
+           "leg_angle": np.zeros((n, 2)), "back_spring_length": np.full(n, free - 0.01),
+           "front_spring_length": np.full(n, free - 0.01),
+           "qvel": np.zeros((n, build_model(c).nv))}
+    log["leg_angle"][1, 0] = -c.gait.back_liftoff_angle - 0.01
+    log["front_spring_length"][5] = free + 0.001
+    log["qvel"][5, layout.spring_dof[1]] = 0.2
+    ends = push_ends(log, c, layout)
+    assert ends["back"] == {"liftoff_angle": 1, "spring_extended": 0, "other_leg_touchdown": 0,
+                            "left_ground": 1, "scuff": 0}
+    assert ends["front"] == {"liftoff_angle": 0, "spring_extended": 1,
+                             "other_leg_touchdown": 1, "left_ground": 0, "scuff": 1}
