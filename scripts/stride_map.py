@@ -16,8 +16,13 @@ authority and predictability, and the chaos of the bound under every numerical s
 3. Chaos against numerics: the default open loop for 20 s at the default setting, with
    the controller at every physics step, at 0.25 and 0.125 ms steps, each with
    MuJoCo's and the continuous contact impedance: stride speed and period scatter,
-   and the rate at which two starts 1e-9 m/s apart separate (largest Lyapunov
-   exponent, 1/s).
+   and the rate at which pairs of starts 1e-9 apart (initial speed, pitch rate,
+   height) separate (largest Lyapunov exponent, 1/s).
+4. Which rule ends each push (`stride_map.push_ends`) against the stride period's
+   scatter, over 38 gaits around the default and the regular slow gait: a gait is
+   regular only where one rule ends every stance.
+
+Takes about 6 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -40,7 +45,7 @@ from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
 from mjbound.model import Layout, build_model  # noqa: E402
 from mjbound.run import run  # noqa: E402
 from mjbound.stride_map import (fit, linear_model, liftoff_strides, pooled, predict,  # noqa: E402
-                                share_within)
+                                push_ends, rule_consistency, share_within)
 
 NUMERICS = (  # (label, overrides)
     ("default (0.5 ms step, 5 ms tick)", {}),
@@ -57,7 +62,8 @@ NUMERICS = (  # (label, overrides)
         "solver.contact_impedance": "continuous", "solver.timestep": 0.000125,
         "solver.control_period": 0.000125}),
 )
-SEPARATION = 1e-9  # m/s, difference of the two starts' initial speed
+SEPARATION = 1e-9  # m/s, rad/s or m: how far apart the two starts of a pair are
+REGULAR_SLOW = "docs/analysis/regular_slow_gait.json"
 
 
 def identify(runs: int, duration: float, dither: float) -> tuple[dict, list, dict, int]:
@@ -112,40 +118,91 @@ def _predictive_run(args):
             "on_command": float(on.mean()) if s.size else None}
 
 
+PERTURBED = ("scenario.initial_speed", "scenario.initial_pitch_rate", "scenario.initial_height")
+
+
+def _stride_stats(r) -> dict:
+    """Scatter of the strides after the first quarter of the run (the gait's attractor,
+    not its start)."""
+    late = [s for s in r.strides if s["t_start"] >= r.config.scenario.duration / 4]
+    v = np.array([s["mean_speed_mps"] for s in late])
+    p = np.array([s["duration_s"] for s in late])
+    ok = v.size > 2
+    return {"status": r.summary["status"], "t_end_s": r.summary["t_end_s"],
+            "strides": int(v.size), "mean_speed_mps": float(v.mean()) if ok else None,
+            "speed_cv": float(v.std() / v.mean()) if ok else None,
+            "period_cv": float(p.std() / p.mean()) if ok else None}
+
+
+def _lyapunov(a: dict, b: dict) -> float | None:
+    """Growth rate (1/s) of the scaled distance between two runs' states, fitted over
+    its exponential phase: from 1e-6 scaled units until it first reaches 0.1 (beyond,
+    the two runs are different strides of the same attractor)."""
+    n = min(len(a["time"]), len(b["time"]))
+    scale = np.r_[np.full(a["qpos"].shape[1], 0.01), np.full(a["qvel"].shape[1], 0.1)]
+    d = np.linalg.norm((np.c_[a["qpos"][:n], a["qvel"][:n]]
+                        - np.c_[b["qpos"][:n], b["qvel"][:n]]) / scale, axis=1)
+    t = a["time"][:n]
+    top = np.flatnonzero(d >= 0.1)
+    end = top[0] if top.size else n
+    grow = np.flatnonzero(d[:end] > 1e-6)
+    if grow.size < 10 or t[grow[-1]] - t[grow[0]] < 0.5:
+        return None
+    return float(np.polyfit(t[grow], np.log(d[grow]), 1)[0])
+
+
 def _numerics_run(args):
     label, over, duration = args
     ctl.CONTROLLERS["open-loop"] = lambda: ctl.OpenLoopController  # a pool worker may
     # have run the predictive controller before
-    out = {"label": label, "overrides": over}
-    logs = []
-    for dv in (0.0, SEPARATION):
-        c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over,
-                                          "scenario.initial_speed": 1.5 + dv})
-        r = run(c)
-        logs.append(r.log)
-        if dv == 0.0:
-            v = np.array([s["mean_speed_mps"] for s in r.strides][4:])
-            p = np.array([s["duration_s"] for s in r.strides][4:])
-            out.update(status=r.summary["status"], t_end_s=r.summary["t_end_s"],
-                       strides=int(v.size), mean_speed_mps=float(v.mean()),
-                       speed_cv=float(v.std() / v.mean()), period_cv=float(p.std() / p.mean()))
-    n = min(len(logs[0]["time"]), len(logs[1]["time"]))
-    scale = np.r_[np.full(logs[0]["qpos"].shape[1], 0.01), np.full(logs[0]["qvel"].shape[1], 0.1)]
-    d = np.linalg.norm((np.c_[logs[0]["qpos"][:n], logs[0]["qvel"][:n]]
-                        - np.c_[logs[1]["qpos"][:n], logs[1]["qvel"][:n]]) / scale, axis=1)
-    t = logs[0]["time"][:n]
-    # the exponential phase: from 1e-6 scaled units up to the first time it reaches 1
-    # (beyond that the two runs are different strides of the same attractor)
-    top = np.flatnonzero(d >= 1.0)
-    end = top[0] if top.size else n
-    grow = np.flatnonzero((d[:end] > 1e-6))
-    if grow.size > 10:
-        slope = np.polyfit(t[grow], np.log(d[grow]), 1)[0]
-        out["lyapunov_per_s"] = float(slope)
-        out["separated_by_s"] = float(t[end - 1])
-    else:
-        out["lyapunov_per_s"], out["separated_by_s"] = None, None
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
+    r = run(base)
+    out = {"label": label, "overrides": over, **_stride_stats(r)}
+    rates = []
+    for name in PERTURBED:
+        sec, fld = name.split(".")
+        nudged = cfg.replace(base, {name: getattr(getattr(base, sec), fld) + SEPARATION})
+        rates.append(_lyapunov(r.log, run(nudged).log))
+    found = [x for x in rates if x is not None]
+    out["lyapunov_per_s"] = rates
+    out["lyapunov_median_per_s"] = float(np.median(found)) if found else None
     return out
+
+
+def _rule_survey_configs() -> list[tuple[str, dict]]:
+    """Gaits around the default and the regular slow gait (touchdown angles +-0.1 rad,
+    and the slow gait with the paper's torques scaled by 1.25 and 1.5)."""
+    g = cfg.RunConfig().gait
+    out = []
+    for db in (-0.05, 0.0, 0.05):
+        for df in (-0.05, 0.0, 0.05):
+            out.append(("default", {"gait.back_touchdown_angle": g.back_touchdown_angle + db,
+                                    "gait.front_touchdown_angle": g.front_touchdown_angle + df}))
+    slow = json.loads(open(REGULAR_SLOW).read())
+    flat = {f"{sec}.{k}": v for sec, d in slow.items() for k, v in d.items()}
+    for db in (-0.1, -0.05, 0.0, 0.05, 0.1):
+        for df in (-0.1, -0.05, 0.0, 0.05, 0.1):
+            out.append(("regular slow", {
+                **flat, "gait.back_touchdown_angle": flat["gait.back_touchdown_angle"] + db,
+                "gait.front_touchdown_angle": flat["gait.front_touchdown_angle"] + df}))
+    for k in (1.25, 1.5):
+        for db in (-0.1, 0.0):
+            out.append((f"regular slow, torques x{k}", {
+                **flat, "gait.back_touchdown_angle": flat["gait.back_touchdown_angle"] + db,
+                "gait.front_touchdown_angle": flat["gait.front_touchdown_angle"] - 0.05,
+                "gait.back_hip_torque": 15.0 * k, "gait.front_hip_torque": 25.0 * k,
+                "gait.back_knee_torque": 30.0 * k, "gait.front_knee_torque": 50.0 * k}))
+    return out
+
+
+def _rule_run(args):
+    family, over, duration = args
+    ctl.CONTROLLERS["open-loop"] = lambda: ctl.OpenLoopController
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
+    r = run(c)
+    ends = push_ends(r.log, c, Layout.of(build_model(c)), after=duration / 4)
+    return {"family": family, "overrides": over, **_stride_stats(r), "push_ends": ends,
+            "rule_consistency": rule_consistency(ends)}
 
 
 def main(argv=None) -> int:
@@ -176,17 +233,31 @@ def main(argv=None) -> int:
                   f"t={c['t_end_s']:.1f}, speed CV {c['speed_cv']:.3f}, on command "
                   f"{100 * c['on_command']:.0f} %", flush=True)
         numerics = pool.map(_numerics_run, [(lab, o, 20.0) for lab, o in NUMERICS])
-    for r in numerics:
-        lyap = "-" if r["lyapunov_per_s"] is None else f"{r['lyapunov_per_s']:.1f}/s"
-        print(f"{r['label']:42s} {r['status']:4s} {r['mean_speed_mps']:.2f} m/s, speed CV "
-              f"{r['speed_cv']:.3f}, period CV {r['period_cv']:.3f}, Lyapunov {lyap}",
+        for r in numerics:
+            lyap = ", ".join("-" if x is None else f"{x:.1f}" for x in r["lyapunov_per_s"])
+            print(f"{r['label']:42s} {r['status']:4s} {r['mean_speed_mps']:.2f} m/s, speed "
+                  f"CV {r['speed_cv']:.3f}, period CV {r['period_cv']:.3f}, Lyapunov "
+                  f"{lyap} /s", flush=True)
+        rules = pool.map(_rule_run, [(f, o, 20.0) for f, o in _rule_survey_configs()])
+    for fam in dict.fromkeys(r["family"] for r in rules):
+        mine = [r for r in rules if r["family"] == fam and r["status"] == "ok"
+                and r["period_cv"] is not None]
+        regular = [r for r in mine if r["period_cv"] < 0.1]
+        top = max((r["mean_speed_mps"] for r in regular), default=float("nan"))
+        print(f"{fam}: {len(mine)} ran 20 s, {len(regular)} with period CV < 0.1 (fastest "
+              f"{top:.2f} m/s), their rule consistency "
+              f"{min((r['rule_consistency'] for r in regular), default=float('nan')):.2f}"
+              f"-1; the others' at most "
+              f"{max((r['rule_consistency'] for r in mine if r['period_cv'] >= 0.1), default=float('nan')):.2f}",
               flush=True)
     summary = {"identification": ident, "predictive_control": control, "numerics": numerics,
+               "push_end_rules": rules,
                "command": "python scripts/stride_map.py " + " ".join(argv or [])}
     with open(args.json, "w") as fh:
         json.dump(summary, fh, indent=1)
 
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, axes = plt.subplots(2, 2, figsize=(13, 9))
+    ax = axes.ravel()
     lin = fits[0]
     ax[0].plot(lin["observed"], lin["predicted"], ".", ms=3, alpha=0.5)
     lo, hi = lin["observed"].min(), lin["observed"].max()
@@ -219,6 +290,18 @@ def main(argv=None) -> int:
     ax[2].set(xlabel="coefficient of variation, default open loop, 20 s",
               title="the scatter does not shrink with the step")
     ax[2].legend(fontsize=8)
+    families = list(dict.fromkeys(r["family"] for r in rules))
+    for fam, marker in zip(families, "osD^"):
+        mine = [r for r in rules if r["family"] == fam and r["period_cv"] is not None
+                and r["status"] == "ok"]
+        sc = ax[3].scatter([r["rule_consistency"] for r in mine], [r["period_cv"] for r in mine],
+                           c=[r["mean_speed_mps"] for r in mine], cmap="viridis", vmin=0.2,
+                           vmax=1.6, marker=marker, label=fam, edgecolors="k", linewidths=0.4)
+    fig.colorbar(sc, ax=ax[3], label="mean speed (m/s)")
+    ax[3].set(xlabel="share of stances ended by the leg's most frequent rule (worse leg)",
+              ylabel="stride period CV", yscale="log",
+              title="regular (period CV < 0.1) only where one rule ends ~every push")
+    ax[3].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(args.out, dpi=110)
     print(f"wrote {args.json} and {args.out} ({time.time() - t0:.0f} s)")

@@ -107,7 +107,7 @@ def test_pooled_and_share_within():
 
 def test_push_ends_names_the_rule_that_ended_each_stance():
     from mjbound.controller import STANCE, UNLOAD
-    from mjbound.stride_map import push_ends
+    from mjbound.stride_map import push_ends, rule_consistency
 
     c = cfg.RunConfig()
     layout = Layout.of(build_model(c))
@@ -127,6 +127,9 @@ def test_push_ends_names_the_rule_that_ended_each_stance():
     log["qvel"][5, layout.spring_dof[1]] = 0.2
     ends = push_ends(log, c, layout)
     assert ends["back"] == {"liftoff_angle": 1, "spring_extended": 0, "other_leg_touchdown": 0,
-                            "left_ground": 1, "scuff": 0}
+                            "left_ground": 1, "scuff": 0, "stances": 2}
     assert ends["front"] == {"liftoff_angle": 0, "spring_extended": 1,
-                             "other_leg_touchdown": 1, "left_ground": 0, "scuff": 1}
+                             "other_leg_touchdown": 1, "left_ground": 0, "scuff": 1,
+                             "stances": 2}
+    assert rule_consistency(ends) == 0.5
+    assert rule_consistency({"back": dict(ends["back"], left_ground=0, liftoff_angle=2)}) == 1.0

@@ -155,8 +155,9 @@ def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
     length and extending, when the other leg touches down (`gait.liftoff_on_touchdown`),
     or not at all: the toe leaves the ground while still pushed (left_ground); a swing
     that meets the ground short of its touchdown window unloads too (scuff). Several
-    rules can hold at once; each is counted. A gait whose stances end by different
-    rules from stride to stride switches between branches of its return map.
+    rules can hold at once; each is counted, and "stances" counts the stances. A gait
+    whose stances end by different rules from stride to stride switches between
+    branches of its return map.
     """
     from .controller import STANCE, UNLOAD
 
@@ -165,11 +166,12 @@ def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
     out = {}
     mode, t = log["leg_mode"], log["time"]
     for leg, name in enumerate(("back", "front")):
-        counts = dict.fromkeys(PUSH_ENDS, 0)
+        counts = dict.fromkeys(PUSH_ENDS + ("stances",), 0)
         prev, now = mode[:-1, leg], mode[1:, leg]
         for i in np.flatnonzero((now != prev) & (prev != UNLOAD) & (now != STANCE)) + 1:
             if t[i] < after:
                 continue
+            counts["stances"] += 1
             if prev[i - 1] == SWING:
                 counts["scuff"] += 1
                 continue
@@ -188,3 +190,11 @@ def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
                                                   and mode[i - 1, other] != STANCE)
         out[name] = counts
     return out
+
+
+def rule_consistency(ends: dict[str, dict[str, int]]) -> float:
+    """The smaller over the legs of the share of stances that the leg's most frequent
+    rule ended (1: every stance of both legs ends the same way)."""
+    shares = [max(c[r] for r in PUSH_ENDS) / c["stances"] for c in ends.values()
+              if c["stances"]]
+    return float(min(shares)) if shares else float("nan")
