@@ -31,7 +31,6 @@ def test_batch_rows_equal_single_runs(model):
     configs = [cfg.apply_overrides(cfg.RunConfig(), [f"gait.back_touchdown_angle={a}",
                                                      f"gait.front_hip_torque={t}"])
                for a, t in ((0.05, 25), (0.2, 10), (-0.1, 40))]
-    layout = Layout.of(model)
     qpos = np.tile(model.keyframe("home").qpos, (3, 1)) + rng.normal(0, 0.1, (3, model.nq))
     qvel = rng.normal(0, 1, (3, model.nv))
     contact = np.array([[True, False], [False, True], [True, True]])

@@ -133,3 +133,42 @@ def test_push_ends_names_the_rule_that_ended_each_stance():
                              "stances": 2}
     assert rule_consistency(ends) == 0.5
     assert rule_consistency({"back": dict(ends["back"], left_ground=0, liftoff_angle=2)}) == 1.0
+
+
+@pytest.fixture(scope="module")
+def default_and_regular():
+    from mjbound.cli import config_from_args
+
+    return (run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 20.0})),
+            run(config_from_args("--config docs/analysis/regular_slow_gait.json "
+                                 "--duration 20")))
+
+
+def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
+    from mjbound.run import STRIDE_COLUMNS
+    from mjbound.stride_map import PUSH_ENDS, push_ends
+
+    r = default_and_regular[0]
+    assert {"back_push_end", "front_push_end"} <= set(STRIDE_COLUMNS)
+    masks = np.array([[s["back_push_end"], s["front_push_end"]] for s in r.strides])
+    assert masks.min() >= 0 and masks.max() < 2 ** len(PUSH_ENDS)
+    assert np.count_nonzero(masks[:, 0]) >= 0.9 * len(r.strides)  # a push ends each stride
+    counts = push_ends(r.log, r.config, Layout.of(build_model(r.config)))
+    for leg, col in (("back", 0), ("front", 1)):
+        per_rule = [np.count_nonzero(masks[:, col] & (1 << k)) for k in range(len(PUSH_ENDS))]
+        total = [counts[leg][rule] for rule in PUSH_ENDS]
+        assert all(p <= t for p, t in zip(per_rule, total))
+        assert sum(per_rule) >= 0.8 * sum(total)
+
+
+def test_regular_gait_ends_every_push_by_one_rule_and_the_default_does_not(default_and_regular):
+    """The finding of docs/analysis (session 5) as a regression test: the regular slow
+    gait's stances all end at the other leg's touchdown and its stride period is
+    steady; the default chaotic bound mixes rules and its period scatters."""
+    chaotic, regular = (r.summary for r in default_and_regular)
+    assert regular["status"] == chaotic["status"] == "ok"
+    assert regular["push_end_consistency"] == 1.0
+    assert regular["stride_period_cv"] < 0.1
+    assert chaotic["push_end_consistency"] < 0.7
+    assert chaotic["stride_period_cv"] > 0.15
+    assert chaotic["stride_speed_cv"] > 0.05

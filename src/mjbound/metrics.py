@@ -189,6 +189,15 @@ def tracking_summary(rows: list[dict], command: str,
             "segments": segments}
 
 
+def _cv(values: list[float]) -> float | None:
+    """Coefficient of variation of a run's late strides (None for fewer than 3): 0 for
+    a period-one gait."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 3 or v.mean() == 0:
+        return None
+    return float(v.std() / abs(v.mean()))
+
+
 def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
               status: str, reason: str, t_end: float, sim_steps: int,
               wall_time_s: float) -> dict:
@@ -202,6 +211,7 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
     bound_cycles = sum(1 for r in rows if r["back_stance_s"] > 0 and r["front_stance_s"] > 0)
     span = rows[-1]["t_end"] - rows[0]["t_start"] if rows else 0.0
     tracking = tracking_summary(rows, config.scenario.speed_command)
+    late = [r for r in rows if r["t_start"] >= float(t_end) / 4]
     return {
         "status": status,
         "reason": reason,
@@ -215,6 +225,8 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "double_stance_fraction": float(dt[log["phase"] == DOUBLE_STANCE].sum() / covered),
         "flight_fraction": float(dt[log["phase"] == FLIGHT].sum() / covered),
         "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
+        "stride_period_cv": _cv([r["duration_s"] for r in late]),
+        "stride_speed_cv": _cv([r["mean_speed_mps"] for r in late]),
         "incline_rad": config.scenario.incline,
         "speed_command": config.scenario.speed_command,
         "settle_strides": tracking["settle_strides"],

@@ -17,8 +17,10 @@ import numpy as np
 from . import energetics as energy
 from .config import RunConfig
 from .metrics import derive_log, strides, summarize
+from .model import Layout
 from .simulation import simulate_one
 from .speed import parse
+from .stride_map import push_end_events, push_ends, rule_consistency, stride_push_ends
 
 
 @dataclass
@@ -51,9 +53,16 @@ def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int, *,
     log["speed_command"] = (schedule.at(log["time"]) if schedule is not None
                             else np.full(log["time"].shape, np.nan))
     rows = strides(log)
+    ends = push_end_events(log, config, Layout.of(model))
+    stride_push_ends(rows, ends)
     summary = summarize(config, log, rows, status=outcome.status[i], reason=outcome.reason[i],
                         t_end=outcome.t_end[i], sim_steps=outcome.sim_steps[i],
                         wall_time_s=outcome.wall_time_s)
+    # after the first quarter: the start's stances end however the drop makes them
+    quarter = float(log["time"][-1]) / 4 if log["time"].size else 0.0
+    counts = push_ends(log, config, Layout.of(model), after=quarter)
+    consistency = rule_consistency(counts)
+    summary["push_end_consistency"] = None if np.isnan(consistency) else consistency
     summary.update({k: None for k in energy.SUMMARY_KEYS})
     if energetics and len(log["time"]) > 1:
         totals, per_stride = energy.summarize(model, log, rows, config.substeps)
@@ -67,7 +76,8 @@ STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean
                   "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
                   "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
                   "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
-                  "commanded_speed_mps", "speed_error_mps", *energy.STRIDE_KEYS)
+                  "commanded_speed_mps", "speed_error_mps", "back_push_end",
+                  "front_push_end", *energy.STRIDE_KEYS)
 
 
 def write_outputs(result: RunResult, out: str | Path) -> Path:

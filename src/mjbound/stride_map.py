@@ -142,54 +142,74 @@ def share_within(residual_share: float, tolerance: float) -> float:
     return erf(tolerance / (residual_share * sqrt(2.0)))
 
 
-#: Why a leg's push ended (`push_ends`), in the controller's order of rules.
+#: Why a leg's push ended (`push_ends`), in the controller's order of rules; bit k of a
+#: stride's `*_push_end` column (strides.csv) is set when rule k ended that stance.
 PUSH_ENDS = ("liftoff_angle", "spring_extended", "other_leg_touchdown", "left_ground",
              "scuff")
 
 
-def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
-              ) -> dict[str, dict[str, int]]:
-    """Which rule ended each stance of each leg, counted per leg from the log.
+def push_end_events(log: dict[str, np.ndarray], config, layout
+                    ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per leg (back, front): (times (m,) s, bit masks (m,) int) of each stance's end.
 
     A push ends at the paper's lift-off angle, when the spring is back at its free
     length and extending, when the other leg touches down (`gait.liftoff_on_touchdown`),
     or not at all: the toe leaves the ground while still pushed (left_ground); a swing
     that meets the ground short of its touchdown window unloads too (scuff). Several
-    rules can hold at once; each is counted, and "stances" counts the stances. A gait
-    whose stances end by different rules from stride to stride switches between
-    branches of its return map.
+    rules can hold at once: bit k of the mask is PUSH_ENDS[k].
     """
     from .controller import STANCE, UNLOAD
 
     g = config.gait
     liftoff = np.array([g.back_liftoff_angle, g.front_liftoff_angle])
-    out = {}
     mode, t = log["leg_mode"], log["time"]
+    bit = {name: 1 << k for k, name in enumerate(PUSH_ENDS)}
+    out = []
     for leg, name in enumerate(("back", "front")):
-        counts = dict.fromkeys(PUSH_ENDS + ("stances",), 0)
         prev, now = mode[:-1, leg], mode[1:, leg]
-        for i in np.flatnonzero((now != prev) & (prev != UNLOAD) & (now != STANCE)) + 1:
-            if t[i] < after:
+        ticks = np.flatnonzero((now != prev) & (prev != UNLOAD) & (now != STANCE)) + 1
+        masks = np.zeros(ticks.size, dtype=np.int64)
+        for j, i in enumerate(ticks):
+            if mode[i - 1, leg] == SWING:
+                masks[j] = bit["scuff"]
                 continue
-            counts["stances"] += 1
-            if prev[i - 1] == SWING:
-                counts["scuff"] += 1
-                continue
-            if now[i - 1] == SWING:
-                counts["left_ground"] += 1
+            if mode[i, leg] == SWING:
+                masks[j] = bit["left_ground"]
                 continue
             angle = log["leg_angle"][i, leg] - (log["pitch"][i] if g.liftoff_frame == "trunk"
                                                 else 0.0)
-            length = log[f"{name}_spring_length"][i]
-            counts["liftoff_angle"] += bool(angle <= -liftoff[leg])
-            counts["spring_extended"] += bool(
-                length >= config.robot.spring_free_length
-                and log["qvel"][i, layout.spring_dof[leg]] > 0)
             other = 1 - leg
-            counts["other_leg_touchdown"] += bool(mode[i, other] == STANCE
-                                                  and mode[i - 1, other] != STANCE)
-        out[name] = counts
+            masks[j] = (bit["liftoff_angle"] * bool(angle <= -liftoff[leg])
+                        + bit["spring_extended"] * bool(
+                            log[f"{name}_spring_length"][i] >= config.robot.spring_free_length
+                            and log["qvel"][i, layout.spring_dof[leg]] > 0)
+                        + bit["other_leg_touchdown"] * bool(mode[i, other] == STANCE
+                                                            and mode[i - 1, other] != STANCE))
+        out.append((t[ticks], masks))
     return out
+
+
+def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
+              ) -> dict[str, dict[str, int]]:
+    """Which rule ended each stance of each leg from `after` on, counted per leg
+    (`push_end_events`; a stance that several rules ended counts for each), and
+    "stances", the number of stances. A gait whose stances end by different rules from
+    stride to stride switches between branches of its return map."""
+    out = {}
+    for name, (times, masks) in zip(("back", "front"), push_end_events(log, config, layout)):
+        masks = masks[times >= after]
+        out[name] = {rule: int(np.count_nonzero(masks & (1 << k)))
+                     for k, rule in enumerate(PUSH_ENDS)} | {"stances": int(masks.size)}
+    return out
+
+
+def stride_push_ends(rows: list[dict], events) -> None:
+    """Add `back_push_end` and `front_push_end` (bit masks of PUSH_ENDS, OR over the
+    stance ends within the stride; 0 if none) to per-stride records, in place."""
+    for leg, (times, masks) in zip(("back", "front"), events):
+        for row in rows:
+            inside = masks[(times >= row["t_start"]) & (times < row["t_end"])]
+            row[f"{leg}_push_end"] = int(np.bitwise_or.reduce(inside)) if inside.size else 0
 
 
 def rule_consistency(ends: dict[str, dict[str, int]]) -> float:

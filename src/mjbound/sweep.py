@@ -25,7 +25,8 @@ from . import config as cfg
 #: The summary figures written to results.csv, in order.
 FIGURES = ("status", "reason", "t_end_s", "duration_s", "distance_m", "mean_speed_mps",
            "cycles", "stride_frequency_hz", "bound_cycle_fraction", "double_stance_fraction",
-           "flight_fraction", "max_abs_pitch_rad", "incline_rad", "settle_strides",
+           "flight_fraction", "max_abs_pitch_rad", "stride_period_cv", "stride_speed_cv",
+           "push_end_consistency", "incline_rad", "settle_strides",
            "speed_rms_error_mps", "cost_of_transport", "energy_balance_error", "sim_steps")
 MAX_POINTS = 100_000
 
