@@ -206,6 +206,10 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     assert "| Open loop, flat ground, 2 s | status |" in report
     assert (out / "survival_map.png").is_file() and summary["survival_map"]["points"] == 9
     assert (out / "survival_map" / "results.csv").is_file()
+    sm = summary["survival_map"]
+    assert (out / sm["regularity_figure"]).stat().st_size > 1000
+    assert f"![regularity map]({sm['regularity_figure']})" in report
+    assert 0 <= sm["regular"] <= sm["ok"]
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
 
 

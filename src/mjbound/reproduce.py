@@ -144,10 +144,14 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
     return summary
 
 
+#: A run whose late stride periods scatter less than this counts as regular (docs/analysis).
+REGULAR_PERIOD_CV = 0.1
+
+
 def survival_map(base: cfg.RunConfig, out: Path, *, fast: bool) -> dict:
     """How long the open-loop bound survives over the two touchdown angles (+-0.1 rad
     around the defaults), one batched sweep; its heatmap goes into the report."""
-    from .sweep import define, plot, run_sweep
+    from .sweep import define, load_results, plot, run_sweep
 
     g = base.gait
     n, duration = (3, 2.0) if fast else (7, 10.0)
@@ -159,8 +163,17 @@ def survival_map(base: cfg.RunConfig, out: Path, *, fast: bool) -> dict:
     folder = out / "survival_map"
     summary = run_sweep(sweep, folder, chunk=64)
     png = plot(folder, "t_end_s", out / "survival_map.png")
-    return {**summary, "out": "survival_map", "figure": png.name, "duration_s": duration,
-            "grid": grids}
+    # the same runs coloured by how regular their strides are: where a period-one gait
+    # (and so a fixed point of the return map) could be
+    regularity = plot(folder, "stride_period_cv", out / "regularity_map.png")
+    _, rows = load_results(folder)
+    cvs = [float(r["stride_period_cv"]) for r in rows
+           if r["status"] == "ok" and r.get("stride_period_cv") not in (None, "", "None")]
+    return {**summary, "out": "survival_map", "figure": png.name,
+            "regularity_figure": regularity.name,
+            "regular": int(sum(cv < REGULAR_PERIOD_CV for cv in cvs)),
+            "min_stride_period_cv": min(cvs) if cvs else None,
+            "duration_s": duration, "grid": grids}
 
 
 def _fmt(x, digits=2) -> str:
@@ -206,6 +219,13 @@ def report_markdown(summary: dict) -> str:
                   f"{sm['points']} open-loop runs of {sm['duration_s']:g} s, one batched sweep "
                   f"(`survival_map/results.csv`): {sm['ok']} ran to the end, {sm['fell']} fell. "
                   "Colour: seconds survived.", "", f"![survival map]({sm['figure']})"]
+        if sm.get("regularity_figure"):
+            lines += ["", f"The same runs coloured by the stride period's coefficient of "
+                      f"variation after the first quarter (0: period one): "
+                      f"{sm['regular']} of them below {REGULAR_PERIOD_CV:g}, the lowest "
+                      f"{_fmt(sm['min_stride_period_cv'], 3)}. The bounds around the "
+                      "default gait are chaotic (docs/analysis).", "",
+                      f"![regularity map]({sm['regularity_figure']})"]
     lines += ["", "## Figures and videos", ""]
     for name, entry in ex.items():
         lines += [f"### {entry['title']}", ""]
