@@ -1,9 +1,10 @@
 """Issue 3's tracking experiments in one go: per-stride speed against command for
 the tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline.
 
-Prints one line per experiment (status, strides to settle per command step, the share
-of strides from each segment's 5th on within +-10 % of the command, RMS error after
-settling, mean speed over each segment's last half) and draws
+Prints one line per experiment (status, strides to settle per command step, singly
+and on the 4-stride mean, the share of strides from each segment's 5th on within
++-10 % of the command, RMS error after settling, mean speed over each segment's last
+half) and draws
 docs/figures/tracking.png.
 
     python scripts/tracking_report.py [--out docs/figures/tracking.png] [--json FILE]
@@ -23,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
-from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
+from mjbound.metrics import SPEED_WINDOW_STRIDES  # noqa: E402
 from mjbound.run import run  # noqa: E402
 
 EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
@@ -38,12 +39,6 @@ EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
     ("incline 0.1, 2.0 m/s, tracking", "tracking", "2.0", 10.0, 0.1),
     ("incline 0.1, open loop", "open-loop", "", 10.0, 0.1),
 )
-
-
-def _on_command(strides, seg, end) -> float:
-    rows = [r for r in strides if seg["t_start"] <= r["t_start"] < end][4:]
-    ok = [abs(r["mean_speed_mps"] / seg["speed_mps"] - 1) <= TRACKING_TOLERANCE for r in rows]
-    return float(np.mean(ok)) if ok else float("nan")
 
 
 def one(exp):
@@ -68,7 +63,9 @@ def one(exp):
                           for seg, end in zip(segments, ends)],
             # share of each segment's strides from its 5th on within +-10 % of the
             # command: how far from issue 3's criterion (all of them) a run is
-            "on_command": [_on_command(r.strides, seg, end) for seg, end in zip(segments, ends)],
+            "on_command": [float("nan") if seg["on_command_share"] is None
+                           else seg["on_command_share"] for seg in segments],
+            "window_settle_strides": s["window_settle_strides"],
             "t": [row["t_start"] for row in r.strides],
             "v": [row["mean_speed_mps"] for row in r.strides],
             "cmd_t": r.log["time"][::10].tolist(),
@@ -103,8 +100,10 @@ def main(argv=None) -> int:
     fig.tight_layout()
     fig.savefig(args.out, dpi=100)
     for res in results:
-        segs = ", ".join(f"{g['speed_mps']:g} m/s: settle {g['settle_strides']}, "
-                         f"on command {share:.0%}, late mean {m:.2f}"
+        segs = ", ".join(f"{g['speed_mps']:g} m/s: settle {g['settle_strides']} "
+                         f"({SPEED_WINDOW_STRIDES}-stride mean: "
+                         f"{g['window_settle_strides']}), on command {share:.0%}, "
+                         f"late mean {m:.2f}"
                          for g, m, share in zip(res["segments"], res["late_mean"],
                                                 res["on_command"]))
         rms = res["speed_rms_error_mps"]

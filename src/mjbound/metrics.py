@@ -145,6 +145,17 @@ TRACKING_TOLERANCE = 0.10
 #: A segment has settled only if at least this many strides follow, all on command:
 #: otherwise any segment whose last stride happens to be on command would "settle".
 MIN_SETTLED_STRIDES = 5
+#: The windowed tracking figures average the speed over this many strides (distance
+#: over time): what a chaotic bound can hold when single strides cannot (docs/tracking).
+SPEED_WINDOW_STRIDES = 4
+
+
+def _settle(ok: list[bool]) -> int | None:
+    """First index from which every later entry is true, with MIN_SETTLED_STRIDES left."""
+    for k in range(len(ok) - MIN_SETTLED_STRIDES + 1):
+        if all(ok[k:]):
+            return k
+    return None
 
 
 def tracking_summary(rows: list[dict], command: str,
@@ -156,36 +167,54 @@ def tracking_summary(rows: list[dict], command: str,
     stride of the segment is within `tolerance` of the command, provided at least
     MIN_SETTLED_STRIDES strides are left from there (staying is shown, not assumed).
 
+    The same on the mean speed over SPEED_WINDOW_STRIDES consecutive strides of the
+    segment (window k ends at stride k; the first full window is stride W - 1):
+    `window_settle_strides`. `on_command_share` is the share of a segment's strides
+    from its 5th on within tolerance.
+
     Returns {"settle_strides": the largest over segments of the strides before
     settling (None if a segment never settles), "speed_rms_error_mps": RMS speed
-    error of the settled strides (None if none), "segments": [{"t_start",
-    "speed_mps", "strides", "settle_strides", "rms_error_mps"}]}.
+    error of the settled strides (None if none), "window_settle_strides" (likewise),
+    "segments": [{"t_start", "speed_mps", "strides", "settle_strides",
+    "rms_error_mps", "window_settle_strides", "on_command_share"}]}.
     """
     from .speed import parse
 
     schedule = parse(command, name="scenario.speed_command")
     if schedule is None:
-        return {"settle_strides": None, "speed_rms_error_mps": None, "segments": []}
+        return {"settle_strides": None, "speed_rms_error_mps": None,
+                "window_settle_strides": None, "segments": []}
     ends = schedule.times[1:] + (float("inf"),)
     segments, settled_errors = [], []
+    w = SPEED_WINDOW_STRIDES
     for t0, t1, v in zip(schedule.times, ends, schedule.speeds):
         seg = [r for r in rows if t0 <= r["t_start"] < t1]
         ok = [abs(r["mean_speed_mps"] - v) <= tolerance * abs(v) for r in seg]
-        settle = None
-        for k in range(len(seg) - MIN_SETTLED_STRIDES + 1):
-            if all(ok[k:]):
-                settle = k
-                break
+        settle = _settle(ok)
         errors = [r["mean_speed_mps"] - v for r in seg[settle:]] if settle is not None else []
         settled_errors += errors
+        dist = np.cumsum([0.0] + [r["distance_m"] for r in seg])
+        time = np.cumsum([0.0] + [r["duration_s"] for r in seg])
+        windowed = (dist[w:] - dist[:-w]) / (time[w:] - time[:-w]) if len(seg) >= w else []
+        window_settle = _settle([abs(m - v) <= tolerance * abs(v) for m in windowed])
+        later = ok[4:]
         segments.append({"t_start": t0, "speed_mps": v, "strides": len(seg),
                          "settle_strides": settle,
                          "rms_error_mps": float(np.sqrt(np.mean(np.square(errors))))
-                         if errors else None})
-    settles = [s["settle_strides"] for s in segments if s["strides"]]
-    return {"settle_strides": None if (not settles or None in settles) else max(settles),
+                         if errors else None,
+                         "window_settle_strides": None if window_settle is None
+                         else window_settle + w - 1,
+                         "on_command_share": float(np.mean(later)) if later else None})
+    present = [s for s in segments if s["strides"]]
+
+    def worst(key):
+        values = [s[key] for s in present]
+        return None if (not values or None in values) else max(values)
+
+    return {"settle_strides": worst("settle_strides"),
             "speed_rms_error_mps": float(np.sqrt(np.mean(np.square(settled_errors))))
             if settled_errors else None,
+            "window_settle_strides": worst("window_settle_strides"),
             "segments": segments}
 
 
@@ -231,6 +260,7 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "speed_command": config.scenario.speed_command,
         "settle_strides": tracking["settle_strides"],
         "speed_rms_error_mps": tracking["speed_rms_error_mps"],
+        "window_settle_strides": tracking["window_settle_strides"],
         "tracking_segments": tracking["segments"],
         "sim_steps": int(sim_steps),
         "wall_time_s": float(wall_time_s),
