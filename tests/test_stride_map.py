@@ -179,13 +179,13 @@ def test_windowed_tracking_settles_where_single_strides_scatter():
 
     # strides alternate 0.8 and 1.2 m/s (each 0.25 s): no single stride is within
     # 10 % of 1.0 m/s, every 4-stride mean is exactly 1.0 m/s
-    rows = [{"t_start": 0.25 * k, "duration_s": 0.25, "mean_speed_mps": v,
-             "distance_m": 0.25 * v} for k, v in enumerate([0.8, 1.2] * 10)]
+    rows = [{"t_start": 0.25 * k, "t_end": 0.25 * (k + 1), "mean_speed_mps": v}
+            for k, v in enumerate([0.8, 1.2] * 10)]
     s = tracking_summary(rows, "1.0")
     seg = s["segments"][0]
     assert s["settle_strides"] is None and seg["on_command_share"] == 0.0
     assert s["window_settle_strides"] == SPEED_WINDOW_STRIDES - 1
     # a slow drift out of the band at the end unsettles the windows too
-    rows[-4:] = [dict(r, mean_speed_mps=0.5, distance_m=0.125) for r in rows[-4:]]
+    rows[-4:] = [dict(r, mean_speed_mps=0.5) for r in rows[-4:]]
     assert tracking_summary(rows, "1.0")["window_settle_strides"] is None
     assert tracking_summary(rows, "")["window_settle_strides"] is None

@@ -193,8 +193,9 @@ def tracking_summary(rows: list[dict], command: str,
         settle = _settle(ok)
         errors = [r["mean_speed_mps"] - v for r in seg[settle:]] if settle is not None else []
         settled_errors += errors
-        dist = np.cumsum([0.0] + [r["distance_m"] for r in seg])
-        time = np.cumsum([0.0] + [r["duration_s"] for r in seg])
+        span = np.array([r["t_end"] - r["t_start"] for r in seg])
+        dist = np.cumsum(np.r_[0.0, span * [r["mean_speed_mps"] for r in seg]])
+        time = np.cumsum(np.r_[0.0, span])
         windowed = (dist[w:] - dist[:-w]) / (time[w:] - time[:-w]) if len(seg) >= w else []
         window_settle = _settle([abs(m - v) <= tolerance * abs(v) for m in windowed])
         later = ok[4:]
@@ -229,8 +230,11 @@ def _cv(values: list[float]) -> float | None:
 
 def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
               status: str, reason: str, t_end: float, sim_steps: int,
-              wall_time_s: float) -> dict:
-    """The machine-readable summary of one run (summary.json, `--json`)."""
+              wall_time_s: float, push_end_consistency: float | None = None) -> dict:
+    """The machine-readable summary of one run (summary.json, `--json`).
+
+    The regularity figures (stride period and speed CV, and `push_end_consistency`,
+    from `stride_map.rule_consistency`) use the strides after the first quarter."""
     t = log["time"]
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     distance = float(log["com"][-1, 0] - log["com"][0, 0]) if t.size else 0.0
@@ -256,6 +260,7 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
         "stride_period_cv": _cv([r["duration_s"] for r in late]),
         "stride_speed_cv": _cv([r["mean_speed_mps"] for r in late]),
+        "push_end_consistency": push_end_consistency,
         "incline_rad": config.scenario.incline,
         "speed_command": config.scenario.speed_command,
         "settle_strides": tracking["settle_strides"],

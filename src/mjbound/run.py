@@ -53,16 +53,17 @@ def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int, *,
     log["speed_command"] = (schedule.at(log["time"]) if schedule is not None
                             else np.full(log["time"].shape, np.nan))
     rows = strides(log)
-    ends = push_end_events(log, config, Layout.of(model))
-    stride_push_ends(rows, ends)
+    layout = Layout.of(model)
+    events = push_end_events(log, config, layout)
+    stride_push_ends(rows, events)
+    # after the first quarter, as the summary's other regularity figures: the start's
+    # stances end however the drop makes them
+    consistency = rule_consistency(push_ends(log, config, layout, events=events,
+                                             after=float(outcome.t_end[i]) / 4))
     summary = summarize(config, log, rows, status=outcome.status[i], reason=outcome.reason[i],
                         t_end=outcome.t_end[i], sim_steps=outcome.sim_steps[i],
-                        wall_time_s=outcome.wall_time_s)
-    # after the first quarter: the start's stances end however the drop makes them
-    quarter = float(log["time"][-1]) / 4 if log["time"].size else 0.0
-    counts = push_ends(log, config, Layout.of(model), after=quarter)
-    consistency = rule_consistency(counts)
-    summary["push_end_consistency"] = None if np.isnan(consistency) else consistency
+                        wall_time_s=outcome.wall_time_s,
+                        push_end_consistency=None if np.isnan(consistency) else consistency)
     summary.update({k: None for k in energy.SUMMARY_KEYS})
     if energetics and len(log["time"]) > 1:
         totals, per_stride = energy.summarize(model, log, rows, config.substeps)

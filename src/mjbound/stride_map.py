@@ -189,14 +189,17 @@ def push_end_events(log: dict[str, np.ndarray], config, layout
     return out
 
 
-def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0
-              ) -> dict[str, dict[str, int]]:
+def push_ends(log: dict[str, np.ndarray], config, layout, *, after: float = 0.0,
+              events=None) -> dict[str, dict[str, int]]:
     """Which rule ended each stance of each leg from `after` on, counted per leg
-    (`push_end_events`; a stance that several rules ended counts for each), and
-    "stances", the number of stances. A gait whose stances end by different rules from
-    stride to stride switches between branches of its return map."""
+    (`push_end_events`, or the `events` it returned; a stance that several rules ended
+    counts for each), and "stances", the number of stances. A gait whose stances end
+    by different rules from stride to stride switches between branches of its return
+    map."""
+    if events is None:
+        events = push_end_events(log, config, layout)
     out = {}
-    for name, (times, masks) in zip(("back", "front"), push_end_events(log, config, layout)):
+    for name, (times, masks) in zip(("back", "front"), events):
         masks = masks[times >= after]
         out[name] = {rule: int(np.count_nonzero(masks & (1 << k)))
                      for k, rule in enumerate(PUSH_ENDS)} | {"stances": int(masks.size)}
