@@ -8,13 +8,19 @@ of the map from one back lift-off to the next:
   touchdown angles chosen at the lift-off that starts it;
 * its *predictability*: how much of the stride's mean speed a model of the state at
   that lift-off and the chosen angles explains (linear least squares, and k nearest
-  neighbours as a check that owes nothing to a model's form). What it leaves is beyond the
-  controller's reach: even a controller that knew the model exactly and could set the
-  angles freely would see strides scatter by that much.
+  neighbours as a check that owes nothing to a model's form). What it leaves is
+  beyond the controller's reach: even a controller that knew the model exactly and
+  could set the angles freely would see strides scatter by that much.
 
 Samples come from open-loop runs with `scenario.touchdown_dither` (random angles drawn
 at each back lift-off, recorded in the log's `touchdown_angle`), so both figures are
 read from logs any run writes. Models are scored on runs they were not fitted on.
+
+The map's branches: each stance ends by whichever of the controller's rules comes
+first (`push_end_events`); a gait that changes rule from stride to stride hops between
+branches of the map, and only gaits that keep one rule are regular (docs/analysis).
+Every run records the rules per stride (strides.csv `*_push_end`) and their
+consistency (summary `push_end_consistency`).
 """
 
 from __future__ import annotations
