@@ -40,12 +40,11 @@ import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
 from mjbound import controller as ctl  # noqa: E402
-from mjbound.batch import run_batch  # noqa: E402
 from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
 from mjbound.model import Layout, build_model  # noqa: E402
 from mjbound.run import run  # noqa: E402
-from mjbound.stride_map import (fit, linear_model, liftoff_strides, pooled, predict,  # noqa: E402
-                                push_ends, rule_consistency, share_within)
+from mjbound.stride_map import (identify, linear_model, liftoff_strides,  # noqa: E402
+                                predict, push_ends, rule_consistency)
 
 NUMERICS = (  # (label, overrides)
     ("default (0.5 ms step, 5 ms tick)", {}),
@@ -64,25 +63,6 @@ NUMERICS = (  # (label, overrides)
 )
 SEPARATION = 1e-9  # m/s, rad/s or m: how far apart the two starts of a pair are
 REGULAR_SLOW = "docs/analysis/regular_slow_gait.json"
-
-
-def identify(runs: int, duration: float, dither: float) -> tuple[dict, list, dict, int]:
-    configs = [cfg.replace(cfg.RunConfig(), {"scenario.duration": duration,
-                                             "scenario.touchdown_dither": dither,
-                                             "scenario.dither_seed": s})
-               for s in range(runs)]
-    results = run_batch(configs)
-    rootx = Layout.of(build_model(configs[0])).rootx
-    samples = [liftoff_strides(r.log, rootx=rootx) for r in results]
-    train, test = pooled(samples[0::2]), pooled(samples[1::2])
-    fits = [fit(train, test, method="linear"), fit(train, test, method="neighbours")]
-    status = [r.summary["status"] for r in results]
-    return {"runs": runs, "duration_s": duration, "dither_rad": dither,
-            "statuses": {s: status.count(s) for s in set(status)},
-            "models": [{k: v for k, v in f.items() if k not in ("predicted", "observed")}
-                       | {"best_share_within_10pct": share_within(f["residual_share"],
-                                                                  TRACKING_TOLERANCE)}
-                       for f in fits]}, fits, train, rootx
 
 
 class _Predictive(ctl.OpenLoopController):
@@ -215,7 +195,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="docs/figures/stride_map.png")
     args = ap.parse_args(argv)
     t0 = time.time()
-    ident, fits, train, rootx = identify(args.runs, args.duration, args.dither)
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
+    ident, fits, train = identify(base, runs=args.runs, dither=args.dither)
+    rootx = Layout.of(build_model(base)).rootx
     for m in ident["models"]:
         auth = (f", authority back {m['authority_back_mps_per_rad']:.2f} front "
                 f"{m['authority_front_mps_per_rad']:.2f} m/s per rad"

@@ -189,3 +189,25 @@ def test_windowed_tracking_settles_where_single_strides_scatter():
     rows[-4:] = [dict(r, mean_speed_mps=0.5) for r in rows[-4:]]
     assert tracking_summary(rows, "1.0")["window_settle_strides"] is None
     assert tracking_summary(rows, "")["window_settle_strides"] is None
+
+
+def test_analyze_stride_map_command(capsys):
+    import json
+
+    from mjbound.cli import main
+
+    assert main(["analyze", "stride-map", "--runs", "4", "--duration", "10", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    linear, knn = report["models"]
+    assert linear["method"] == "linear" and knn["method"] == "neighbours"
+    assert linear["n_train"] >= 50 and linear["n_test"] >= 50
+    assert 0 < linear["residual_share"] < 0.5
+    assert 0 < linear["best_share_within_10pct"] <= 1
+    assert report["undithered"]["status"] == "ok"
+    assert report["undithered"]["push_ends"]["back"]["stances"] > 5
+    for bad, message in ((["--runs", "1"], "--runs 1 must be at least 2"),
+                         (["--dither", "0.5"], "--dither 0.5 must be in"),
+                         (["--controller", "tracking", "--speed", "1.6"],
+                          "identified on the open-loop controller")):
+        assert main(["analyze", "stride-map", "--duration", "3", *bad]) == 2
+        assert message in capsys.readouterr().err

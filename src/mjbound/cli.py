@@ -354,9 +354,52 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_stride_map(args: argparse.Namespace) -> int:
+    from .model import Layout, build_model
+    from .run import run
+    from .stride_map import identify, push_ends, rule_consistency
+
+    if not 0 < args.dither <= 0.3:
+        raise UsageError(f"--dither {args.dither!r} must be in (0, 0.3] rad")
+    if args.runs < 2:
+        raise UsageError(f"--runs {args.runs} must be at least 2 (even runs fit, odd score)")
+    config = build_config(args)
+    with Progress(f"stride map, {args.runs} runs", enabled=not args.json) as bar:
+        try:
+            report, _, _ = identify(config, runs=args.runs, dither=args.dither,
+                                    nthread=args.threads, progress=bar.update)
+        except cfg.ConfigError as exc:
+            raise UsageError(str(exc)) from None
+        plain = run(config)
+    ends = push_ends(plain.log, plain.config, Layout.of(build_model(plain.config)),
+                     after=config.scenario.duration / 4)
+    report["undithered"] = {k: plain.summary[k] for k in (
+        "status", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
+        "push_end_consistency")} | {"push_ends": ends}
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    for m in report["models"]:
+        auth = (f"; authority back {m['authority_back_mps_per_rad']:.2f}, front "
+                f"{m['authority_front_mps_per_rad']:.2f} m/s per rad"
+                if m["method"] == "linear" else "")
+        print(f"{m['method']:10s} held-out residual {m['residual_std_mps']:.3f} m/s "
+              f"({100 * m['residual_share']:.1f} % of {m['speed_mean_mps']:.2f} m/s), "
+              f"r2 {m['r2']:.2f}{auth}; at best {100 * m['best_share_within_10pct']:.0f} % "
+              "of strides within 10 % of a command")
+    u = report["undithered"]
+    print(f"without dither: {u['status']}, {u['mean_speed_mps']:.2f} m/s, push-end "
+          f"consistency {rule_consistency(ends):.2f} ("
+          + "; ".join(f"{leg}: " + ", ".join(f"{k} {v}" for k, v in c.items() if v and k != "stances")
+                      + f" of {c['stances']}" for leg, c in ends.items()) + ")")
+    return 0
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from .periodic import find_periodic
 
+    if args.what == "stride-map":
+        return _cmd_stride_map(args)
     if args.iterations < 1:
         raise UsageError(f"--iterations {args.iterations} must be at least 1")
     config = build_config(args)
@@ -516,10 +559,15 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("analyze", help="gait analysis: `analyze periodic` (return map, "
-                       "fixed point, Floquet multipliers)")
-    p.add_argument("what", choices=("periodic",))
+                       "fixed point, Floquet multipliers), `analyze stride-map` (how far "
+                       "a per-stride speed controller can reach; open loop)")
+    p.add_argument("what", choices=("periodic", "stride-map"))
     _add_run_options(p)
-    p.add_argument("--iterations", type=int, default=8, help="Newton iterations")
+    p.add_argument("--iterations", type=int, default=8, help="Newton iterations (periodic)")
+    p.add_argument("--runs", type=int, default=16,
+                   help="stride-map: dithered runs, even ones fit, odd ones score")
+    p.add_argument("--dither", type=float, default=0.08,
+                   help="stride-map: touchdown-angle dither, rad (scenario.touchdown_dither)")
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_analyze)

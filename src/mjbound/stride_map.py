@@ -134,6 +134,46 @@ def fit(train: dict[str, np.ndarray], test: dict[str, np.ndarray], *,
             "predicted": pred, "observed": y}
 
 
+def identify(base, *, runs: int = 16, dither: float = 0.08, nthread: int = 0,
+             progress=None) -> tuple[dict, list[dict], dict]:
+    """Authority and predictability of `base`'s open-loop gait, from one batch of
+    `runs` runs with `scenario.touchdown_dither = dither` (seeds 0..runs-1): even runs
+    fit, odd runs score.
+
+    Returns (report: runs, duration, dither, statuses, and per model ("linear",
+    "neighbours") the `fit` figures plus `best_share_within_10pct`; the linear fits
+    and the held-out predictions (fit's full output); the pooled training samples).
+    """
+    from . import config as cfg
+    from .batch import run_batch  # late: batch -> run -> this module
+    from .metrics import TRACKING_TOLERANCE
+    from .model import Layout, build_model
+
+    if runs < 2:
+        raise cfg.ConfigError(f"runs = {runs} must be at least 2 (even runs fit, odd score)")
+    if base.scenario.controller != "open-loop":
+        raise cfg.ConfigError("the stride map is identified on the open-loop controller, "
+                              f"got scenario.controller = {base.scenario.controller!r}")
+    configs = [cfg.replace(base, {"scenario.touchdown_dither": dither,
+                                  "scenario.dither_seed": s}) for s in range(runs)]
+    results = run_batch(configs, nthread=nthread, progress=progress)
+    rootx = Layout.of(build_model(configs[0])).rootx
+    samples = [liftoff_strides(r.log, rootx=rootx) for r in results]
+    train, test = pooled(samples[0::2]), pooled(samples[1::2])
+    if len(train["speed"]) < 10 or len(test["speed"]) < 10:
+        raise cfg.ConfigError(f"{len(train['speed'])} + {len(test['speed'])} strides are "
+                              "too few to fit: run longer or more runs")
+    fits = [fit(train, test, method="linear"), fit(train, test, method="neighbours")]
+    status = [r.summary["status"] for r in results]
+    report = {"runs": runs, "duration_s": base.scenario.duration, "dither_rad": dither,
+              "statuses": {s: status.count(s) for s in sorted(set(status))},
+              "models": [{k: v for k, v in f.items() if k not in ("predicted", "observed")}
+                         | {"best_share_within_10pct": share_within(f["residual_share"],
+                                                                    TRACKING_TOLERANCE)}
+                         for f in fits]}
+    return report, fits, train
+
+
 def pooled(samples: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """One sample set from several runs' `liftoff_strides`."""
     return {k: np.concatenate([s[k] for s in samples]) for k in samples[0]}
