@@ -43,8 +43,9 @@ from mjbound import controller as ctl  # noqa: E402
 from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
 from mjbound.model import Layout, build_model  # noqa: E402
 from mjbound.run import run  # noqa: E402
-from mjbound.stride_map import (identify, linear_model, liftoff_strides,  # noqa: E402
-                                predict, push_ends, rule_consistency)
+from mjbound.periodic import POSITION_SCALE, VELOCITY_SCALE  # noqa: E402
+from mjbound.stride_map import (describe, identify, linear_model, liftoff_strides,  # noqa: E402
+                                predict, push_ends)
 
 NUMERICS = (  # (label, overrides)
     ("default (0.5 ms step, 5 ms tick)", {}),
@@ -103,15 +104,13 @@ PERTURBED = ("scenario.initial_speed", "scenario.initial_pitch_rate", "scenario.
 
 def _stride_stats(r) -> dict:
     """Scatter of the strides after the first quarter of the run (the gait's attractor,
-    not its start)."""
-    late = [s for s in r.strides if s["t_start"] >= r.config.scenario.duration / 4]
-    v = np.array([s["mean_speed_mps"] for s in late])
-    p = np.array([s["duration_s"] for s in late])
-    ok = v.size > 2
-    return {"status": r.summary["status"], "t_end_s": r.summary["t_end_s"],
-            "strides": int(v.size), "mean_speed_mps": float(v.mean()) if ok else None,
-            "speed_cv": float(v.std() / v.mean()) if ok else None,
-            "period_cv": float(p.std() / p.mean()) if ok else None}
+    not its start): the summary's regularity figures, and those strides' mean speed."""
+    s = r.summary
+    late = [row["mean_speed_mps"] for row in r.strides if row["t_start"] >= s["t_end_s"] / 4]
+    return {"status": s["status"], "t_end_s": s["t_end_s"], "strides": len(late),
+            "mean_speed_mps": float(np.mean(late)) if s["stride_speed_cv"] is not None
+            else None,
+            "speed_cv": s["stride_speed_cv"], "period_cv": s["stride_period_cv"]}
 
 
 def _lyapunov(a: dict, b: dict) -> float | None:
@@ -119,7 +118,8 @@ def _lyapunov(a: dict, b: dict) -> float | None:
     its exponential phase: from 1e-6 scaled units until it first reaches 0.1 (beyond,
     the two runs are different strides of the same attractor)."""
     n = min(len(a["time"]), len(b["time"]))
-    scale = np.r_[np.full(a["qpos"].shape[1], 0.01), np.full(a["qvel"].shape[1], 0.1)]
+    scale = np.r_[np.full(a["qpos"].shape[1], POSITION_SCALE),
+                  np.full(a["qvel"].shape[1], VELOCITY_SCALE)]
     d = np.linalg.norm((np.c_[a["qpos"][:n], a["qvel"][:n]]
                         - np.c_[b["qpos"][:n], b["qvel"][:n]]) / scale, axis=1)
     t = a["time"][:n]
@@ -133,8 +133,6 @@ def _lyapunov(a: dict, b: dict) -> float | None:
 
 def _numerics_run(args):
     label, over, duration = args
-    ctl.CONTROLLERS["open-loop"] = lambda: ctl.OpenLoopController  # a pool worker may
-    # have run the predictive controller before
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
     r = run(base)
     out = {"label": label, "overrides": over, **_stride_stats(r)}
@@ -177,12 +175,11 @@ def _rule_survey_configs() -> list[tuple[str, dict]]:
 
 def _rule_run(args):
     family, over, duration = args
-    ctl.CONTROLLERS["open-loop"] = lambda: ctl.OpenLoopController
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
     r = run(c)
-    ends = push_ends(r.log, c, Layout.of(build_model(c)), after=duration / 4)
+    ends = push_ends(r.log, c, Layout.of(build_model(c)), after=r.summary["t_end_s"] / 4)
     return {"family": family, "overrides": over, **_stride_stats(r), "push_ends": ends,
-            "rule_consistency": rule_consistency(ends)}
+            "rule_consistency": r.summary["push_end_consistency"]}
 
 
 def main(argv=None) -> int:
@@ -199,14 +196,7 @@ def main(argv=None) -> int:
     ident, fits, train = identify(base, runs=args.runs, dither=args.dither)
     rootx = Layout.of(build_model(base)).rootx
     for m in ident["models"]:
-        auth = (f", authority back {m['authority_back_mps_per_rad']:.2f} front "
-                f"{m['authority_front_mps_per_rad']:.2f} m/s per rad"
-                if m["method"] == "linear" else "")
-        print(f"{m['method']}: held-out residual {m['residual_std_mps']:.3f} m/s "
-              f"({100 * m['residual_share']:.1f} % of {m['speed_mean_mps']:.2f} m/s), "
-              f"r2 {m['r2']:.2f}{auth}; best share within 10 %: "
-              f"{100 * m['best_share_within_10pct']:.0f} % ({time.time() - t0:.0f} s)",
-              flush=True)
+        print(f"{describe(m)} ({time.time() - t0:.0f} s)", flush=True)
     model = {**linear_model(train), "limit": args.limit, "rootx": rootx}
     with mp.Pool(2) as pool:
         control = pool.map(_predictive_run, [(model, v, 20.0) for v in (1.0, 1.4, 1.8)])

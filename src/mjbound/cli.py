@@ -357,7 +357,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
 def _cmd_stride_map(args: argparse.Namespace) -> int:
     from .model import Layout, build_model
     from .run import run
-    from .stride_map import identify, push_ends, rule_consistency
+    from .stride_map import describe, identify, push_ends
 
     if not 0 < args.dither <= 0.3:
         raise UsageError(f"--dither {args.dither!r} must be in (0, 0.3] rad")
@@ -371,8 +371,9 @@ def _cmd_stride_map(args: argparse.Namespace) -> int:
         except cfg.ConfigError as exc:
             raise UsageError(str(exc)) from None
         plain = run(config)
+    # counted over the strides the summary's push_end_consistency covers
     ends = push_ends(plain.log, plain.config, Layout.of(build_model(plain.config)),
-                     after=config.scenario.duration / 4)
+                     after=plain.summary["t_end_s"] / 4)
     report["undithered"] = {k: plain.summary[k] for k in (
         "status", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
         "push_end_consistency")} | {"push_ends": ends}
@@ -380,16 +381,11 @@ def _cmd_stride_map(args: argparse.Namespace) -> int:
         print(json.dumps(report))
         return 0
     for m in report["models"]:
-        auth = (f"; authority back {m['authority_back_mps_per_rad']:.2f}, front "
-                f"{m['authority_front_mps_per_rad']:.2f} m/s per rad"
-                if m["method"] == "linear" else "")
-        print(f"{m['method']:10s} held-out residual {m['residual_std_mps']:.3f} m/s "
-              f"({100 * m['residual_share']:.1f} % of {m['speed_mean_mps']:.2f} m/s), "
-              f"r2 {m['r2']:.2f}{auth}; at best {100 * m['best_share_within_10pct']:.0f} % "
-              "of strides within 10 % of a command")
+        print(describe(m))
     u = report["undithered"]
+    consistency = u["push_end_consistency"]
     print(f"without dither: {u['status']}, {u['mean_speed_mps']:.2f} m/s, push-end "
-          f"consistency {rule_consistency(ends):.2f} ("
+          f"consistency {'-' if consistency is None else f'{consistency:.2f}'} ("
           + "; ".join(f"{leg}: " + ", ".join(f"{k} {v}" for k, v in c.items() if v and k != "stances")
                       + f" of {c['stances']}" for leg, c in ends.items()) + ")")
     return 0

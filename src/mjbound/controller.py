@@ -125,6 +125,8 @@ class OpenLoopController:
         self._hip_act, self._knee_act = layout.hip_act, layout.knee_act
         self._hip_servo, self._knee_servo = layout.hip_servo, layout.knee_servo
         self._dither = col(lambda c: c.scenario.touchdown_dither)
+        self._dithering = self._dither[:, 0] > 0
+        self._any_dither = bool(self._dithering.any())  # skips the per-tick check
         self._dither_seeds = [c.scenario.dither_seed for c in configs]
         self._rngs = None
 
@@ -144,8 +146,9 @@ class OpenLoopController:
         next angles at each back lift-off (an identification input, `stride_map`);
         speed controllers override this.
         """
-        dithered = lifted[:, 0] & (self._dither[:, 0] > 0)
-        for i in np.flatnonzero(dithered):
+        if not self._any_dither:
+            return
+        for i in np.flatnonzero(lifted[:, 0] & self._dithering):
             draw = self._rngs[i].uniform(-1.0, 1.0, 2)
             state.touchdown_angle[i] = self.touchdown_angle0[i] + self._dither[i, 0] * draw
 

@@ -38,6 +38,9 @@ from . import config as cfg
 from .model import Layout, build_model
 
 SECTION_HEIGHT = 0.01  # m, back toe (its sphere's bottom) above the ground
+#: Typical size of a position (m or rad) and of a velocity (m/s or rad/s) coordinate:
+#: the units of scaled steps, residuals and distances between states.
+POSITION_SCALE, VELOCITY_SCALE = 0.01, 0.1
 
 
 @dataclass
@@ -75,7 +78,7 @@ class Coordinates:
     def scale(self) -> np.ndarray:
         """Typical size of each coordinate (rad or m; rad/s or m/s) for steps and norms."""
         k = len(self.q_keep)
-        return np.r_[np.full(k, 0.01), np.full(len(self.v_keep), 0.1)]
+        return np.r_[np.full(k, POSITION_SCALE), np.full(len(self.v_keep), VELOCITY_SCALE)]
 
 
 def crossings(log: dict, model, *, after: float = 0.0, substeps: int | None = None

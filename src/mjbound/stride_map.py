@@ -174,6 +174,18 @@ def identify(base, *, runs: int = 16, dither: float = 0.08, nthread: int = 0,
     return report, fits, train
 
 
+def describe(model: dict) -> str:
+    """One line for one of `identify`'s models: residual, r2, authority, best share."""
+    auth = (f"; authority back {model['authority_back_mps_per_rad']:.2f}, front "
+            f"{model['authority_front_mps_per_rad']:.2f} m/s per rad"
+            if model["method"] == "linear" else "")
+    return (f"{model['method']:10s} held-out residual {model['residual_std_mps']:.3f} m/s "
+            f"({100 * model['residual_share']:.1f} % of {model['speed_mean_mps']:.2f} m/s), "
+            f"r2 {model['r2']:.2f}{auth}; at best "
+            f"{100 * model['best_share_within_10pct']:.0f} % of strides within 10 % of a "
+            "command")
+
+
 def pooled(samples: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """One sample set from several runs' `liftoff_strides`."""
     return {k: np.concatenate([s[k] for s in samples]) for k in samples[0]}
