@@ -15,10 +15,10 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from mjbound.batch import run_batch
+from mjbound.sim.batch import run_batch
 from mjbound.config import RunConfig, replace
-from mjbound.model import build_model, initial_state
-from mjbound.run import run
+from mjbound.robot.model import build_model, initial_state
+from mjbound.sim.run import run
 
 
 def configs(nsim: int, seconds: float) -> list[RunConfig]:

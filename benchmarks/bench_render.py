@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from mjbound import gl
+from mjbound.viz import gl
 
 gl.ensure()  # before mujoco is imported
 
@@ -23,9 +23,9 @@ import mediapy  # noqa: E402,F401  (imported once per process, outside the timin
 import mujoco  # noqa: E402
 
 from mjbound.config import RunConfig, replace  # noqa: E402
-from mjbound.model import build_model  # noqa: E402
-from mjbound.render import QUALITY, VideoOptions, write_video  # noqa: E402
-from mjbound.run import run  # noqa: E402
+from mjbound.robot.model import build_model  # noqa: E402
+from mjbound.viz.render import QUALITY, VideoOptions, write_video  # noqa: E402
+from mjbound.sim.run import run  # noqa: E402
 
 
 def bare_fps(config, log, n, width, height, quality: str | None) -> float:

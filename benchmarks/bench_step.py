@@ -13,8 +13,8 @@ import mujoco
 import numpy as np
 
 from mjbound.config import RunConfig, load, replace
-from mjbound.model import build_model, initial_state
-from mjbound.simulation import SingleBackend, run_loop
+from mjbound.robot.model import build_model, initial_state
+from mjbound.sim.loop import SingleBackend, run_loop
 
 
 def bare(model: mujoco.MjModel, config: RunConfig, nsteps: int) -> float:

@@ -37,8 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.gait_library import FIELDS
-from mjbound.run import run
+from mjbound.control.gait_library import FIELDS
+from mjbound.sim.run import run
 
 #: Fields of the set-up the entries are measured on, stored as the library's `base`.
 BASE_FIELDS = ("robot.spring_free_length", "gait.servo_frequency",

@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.batch import run_batch
+from mjbound.sim.batch import run_batch
 
 BOX = {
     "gait.back_touchdown_angle": (-0.15, 0.5),

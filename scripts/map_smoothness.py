@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.model import build_model
-from mjbound.periodic import Coordinates, return_map
+from mjbound.robot.model import build_model
+from mjbound.analysis.periodic import Coordinates, return_map
 
 ROOT = Path(__file__).resolve().parents[1]
 EPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)

@@ -24,8 +24,9 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound.config import RunConfig  # noqa: E402
-from mjbound.model import build_model  # noqa: E402
-from mjbound.run import read_log, run  # noqa: E402
+from mjbound.robot.model import build_model  # noqa: E402
+from mjbound.sim.output import read_log
+from mjbound.sim.run import run  # noqa: E402
 
 G = 9.81
 

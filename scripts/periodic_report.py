@@ -24,10 +24,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
-from mjbound.batch import run_batch  # noqa: E402
+from mjbound.sim.batch import run_batch  # noqa: E402
 from mjbound.cli import config_from_args  # noqa: E402
-from mjbound.model import build_model  # noqa: E402
-from mjbound.periodic import Coordinates, find_periodic, return_map  # noqa: E402
+from mjbound.robot.model import build_model  # noqa: E402
+from mjbound.analysis.periodic import Coordinates, find_periodic, return_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "analysis"

@@ -15,7 +15,7 @@ import json
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.batch import run_batch
+from mjbound.sim.batch import run_batch
 
 
 def window(rows, a: float, b: float) -> list[float]:

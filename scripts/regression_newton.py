@@ -21,8 +21,8 @@ import numpy as np
 
 from mjbound import config as cfg
 from mjbound.cli import config_from_args
-from mjbound.model import build_model
-from mjbound.periodic import Coordinates, return_map, start_point
+from mjbound.robot.model import build_model
+from mjbound.analysis.periodic import Coordinates, return_map, start_point
 
 
 def main(argv=None) -> int:

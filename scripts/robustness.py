@@ -16,7 +16,7 @@ import multiprocessing as mp
 import numpy as np
 
 from mjbound.config import RunConfig, load, replace
-from mjbound.run import run
+from mjbound.sim.run import run
 
 
 def _one(args):

@@ -16,8 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
-from mjbound.gait_library import BUILTIN  # noqa: E402
-from mjbound.run import run  # noqa: E402
+from mjbound.control.gait_library import BUILTIN  # noqa: E402
+from mjbound.sim.run import run  # noqa: E402
 
 
 def main(argv=None) -> int:

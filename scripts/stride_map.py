@@ -40,12 +40,12 @@ import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
 from mjbound import controller as ctl  # noqa: E402
-from mjbound.metrics import TRACKING_TOLERANCE  # noqa: E402
-from mjbound.model import Layout, build_model  # noqa: E402
-from mjbound.run import run  # noqa: E402
-from mjbound.periodic import POSITION_SCALE, VELOCITY_SCALE  # noqa: E402
-from mjbound.stride_map import (describe, identify, linear_model, liftoff_strides,  # noqa: E402
-                                predict, push_ends)
+from mjbound.metrics.summary import TRACKING_TOLERANCE  # noqa: E402
+from mjbound.robot.model import Layout, build_model  # noqa: E402
+from mjbound.sim.run import run  # noqa: E402
+from mjbound.analysis.periodic import POSITION_SCALE, VELOCITY_SCALE  # noqa: E402
+from mjbound.analysis.stride_map import describe, identify, linear_model, liftoff_strides, # noqa: E402                                 predict
+from mjbound.metrics.push_ends import push_ends
 
 NUMERICS = (  # (label, overrides)
     ("default (0.5 ms step, 5 ms tick)", {}),

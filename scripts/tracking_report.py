@@ -24,8 +24,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjbound import config as cfg  # noqa: E402
-from mjbound.metrics import SPEED_WINDOW_STRIDES  # noqa: E402
-from mjbound.run import run  # noqa: E402
+from mjbound.metrics.summary import SPEED_WINDOW_STRIDES  # noqa: E402
+from mjbound.sim.run import run  # noqa: E402
 
 EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
     ("paper schedule, tracking", "tracking", "2.5@0,1.6@6.2", 12.0, 0.0),

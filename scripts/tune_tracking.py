@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from mjbound import config as cfg
-from mjbound.run import run
+from mjbound.sim.run import run
 
 SPACE = {
     "tracking.angle_kv": (-0.3, 0.4),

@@ -2,7 +2,7 @@ import os
 
 import pytest
 
-from mjbound import gl
+from mjbound.viz import gl
 
 # The GL backend must be chosen before mujoco is imported (by the imports below).
 try:
@@ -11,7 +11,7 @@ except gl.GLError as exc:
     GL_BACKEND, GL_ERROR = None, str(exc)
 
 from mjbound.config import RunConfig  # noqa: E402
-from mjbound.model import build_model  # noqa: E402
+from mjbound.robot.model import build_model  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -38,5 +38,5 @@ def model(default_config):
 @pytest.fixture(scope="session")
 def flat_run():
     """The paper's open-loop experiment: flat ground, 10 s, defaults."""
-    from mjbound.run import run
+    from mjbound.sim.run import run
     return run(RunConfig())

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound import validate as val
-from mjbound.energetics import replay
-from mjbound.model import build_model
-from mjbound.run import run
+from mjbound.analysis import validate as val
+from mjbound.metrics.energetics import replay
+from mjbound.robot.model import build_model
+from mjbound.sim.run import run
 
 
 def test_validate_passes_every_row():
@@ -81,8 +81,8 @@ def test_run_writes_energetics_to_summary_and_strides(tmp_path):
 
 
 def test_section_crossings_are_interpolated_between_ticks():
-    from mjbound.model import TOE_RADIUS
-    from mjbound.periodic import SECTION_HEIGHT, crossings
+    from mjbound.robot.model import TOE_RADIUS
+    from mjbound.analysis.periodic import SECTION_HEIGHT, crossings
 
     r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 3.0}))
     model = build_model(cfg.RunConfig())
@@ -102,8 +102,8 @@ def test_exact_crossings_land_on_the_section():
     ticks in time."""
     import mujoco
 
-    from mjbound.model import TOE_RADIUS
-    from mjbound.periodic import SECTION_HEIGHT, crossings
+    from mjbound.robot.model import TOE_RADIUS
+    from mjbound.analysis.periodic import SECTION_HEIGHT, crossings
 
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0})
     r = run(c)
@@ -124,9 +124,9 @@ def test_exact_crossings_land_on_the_section():
 def test_a_start_on_the_section_continues_the_gait():
     """The return map's runs start mid-gait: no minimum flight time blocks the back
     toe's touchdown, and the leg modes given with the state are used."""
-    from mjbound.batch import BatchBackend
-    from mjbound.controller import STANCE, SWING, UNLOAD
-    from mjbound.simulation import Loop
+    from mjbound.sim.batch import BatchBackend
+    from mjbound.control.base import STANCE, SWING, UNLOAD
+    from mjbound.sim.loop import Loop
 
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 0.1})
     model = build_model(c)
@@ -143,7 +143,7 @@ def test_a_start_on_the_section_continues_the_gait():
 
 
 def test_coordinates_round_trip_and_drop_the_forward_position():
-    from mjbound.periodic import Coordinates
+    from mjbound.analysis.periodic import Coordinates
 
     model = build_model(cfg.RunConfig())
     co = Coordinates(model)
@@ -170,7 +170,7 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
 
 
 def test_smooth_columns_counts_the_columns_without_a_jump_nearby():
-    from mjbound.periodic import smooth_columns
+    from mjbound.analysis.periodic import smooth_columns
 
     a = np.array([[0.5, 0.2], [0.1, 1.5]])
     x, scale = np.array([0.3, -0.2]), np.array([0.01, 0.1])
@@ -189,7 +189,7 @@ def test_smooth_columns_counts_the_columns_without_a_jump_nearby():
 
 
 def test_jacobian_ignores_the_side_of_a_probe_that_jumps():
-    from mjbound.periodic import _jacobian
+    from mjbound.analysis.periodic import _jacobian
 
     a = np.array([[2.0, 0.0], [0.0, 0.5]])
     eps = np.array([1e-6, 1e-6])
@@ -205,7 +205,7 @@ def test_jacobian_ignores_the_side_of_a_probe_that_jumps():
 def test_newton_finds_a_known_fixed_point_and_its_multipliers():
     """On a smooth map with a known fixed point (one unstable direction, a complex
     pair), Newton converges and the multipliers are the linear part's eigenvalues."""
-    from mjbound.periodic import multipliers_of, newton
+    from mjbound.analysis.periodic import multipliers_of, newton
 
     rng = np.random.default_rng(3)
     lam = np.array([[1.8, 0, 0, 0], [0, 0.3, -0.4, 0], [0, 0.4, 0.3, 0], [0, 0, 0, -0.2]])

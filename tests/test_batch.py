@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.batch import run_batch
-from mjbound.run import run
-from mjbound.sweep import define, run_sweep
+from mjbound.sim.batch import run_batch
+from mjbound.sim.run import run
+from mjbound.scale.sweep import define, run_sweep
 
 DIVERGING = {"robot.spring_damping": 1e5}  # RK4 at 0.5 ms cannot integrate this damper
 
@@ -149,7 +149,7 @@ def test_dask_local_cluster_gives_the_local_results(tmp_path):
 
 
 def test_batched_candidate_scores_equal_the_process_pool_ones():
-    from mjbound.gait_search import _evaluate, evaluate_batch
+    from mjbound.analysis.gait_search import _evaluate, evaluate_batch
 
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0})
     candidates = [{"gait.back_touchdown_angle": 0.0}, {"gait.front_touchdown_knee": 0.7}]
@@ -175,7 +175,7 @@ def test_calibrate_writes_a_config_that_reruns_its_best(tmp_path, capsys):
 
 
 def test_a_member_that_starts_fallen_is_recorded_not_a_crash():
-    from mjbound.model import build_model, initial_state
+    from mjbound.robot.model import build_model, initial_state
 
     c = short()
     qpos, qvel = initial_state(build_model(c), c)

@@ -2,9 +2,10 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.controller import STANCE, SWING, UNLOAD, OpenLoopController, leg_offset
-from mjbound.model import Layout, build_model, servo_gains
-from mjbound.phase import PhaseDetector
+from mjbound.control.base import STANCE, SWING, UNLOAD, leg_offset
+from mjbound.control.open_loop import OpenLoopController
+from mjbound.robot.model import Layout, build_model, servo_gains
+from mjbound.control.phase import PhaseDetector
 
 
 def _controller(model, configs):

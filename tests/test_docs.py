@@ -2,8 +2,8 @@ import re
 from pathlib import Path
 
 import mjbound
-from mjbound.metrics import LOG_KEYS
-from mjbound.model import MODEL_NAME, model_path
+from mjbound.metrics.log import LOG_KEYS
+from mjbound.robot.model import MODEL_NAME, model_path
 
 ROOT = Path(__file__).resolve().parents[1]
 

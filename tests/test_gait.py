@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from mjbound.config import RunConfig, replace
-from mjbound.run import run
+from mjbound.sim.run import run
 
 PAPER_SPEED = 1.5  # m/s
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.model import LEGS, Layout, build_model, model_path, set_incline
+from mjbound.robot.model import LEGS, Layout, build_model, model_path, set_incline
 
 N = cfg.RobotParams().legs_per_lumped_leg
 
@@ -110,7 +110,7 @@ def test_incline_tilts_the_ground_at_run_time(model, incline):
 def _toe_forces(impedance: str, depths) -> list[float]:
     """Total normal force on the toes, standing still with the leg springs at rest,
     pressed `depth` m into the ground."""
-    from mjbound.model import TOE_RADIUS
+    from mjbound.robot.model import TOE_RADIUS
 
     c = cfg.replace(cfg.RunConfig(), {"solver.contact_impedance": impedance})
     m = build_model(c)

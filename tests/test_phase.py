@@ -1,6 +1,6 @@
 import numpy as np
 
-from mjbound.phase import (BACK_STANCE, DOUBLE_STANCE, FLIGHT, FRONT_STANCE, PhaseDetector,
+from mjbound.control.phase import (BACK_STANCE, DOUBLE_STANCE, FLIGHT, FRONT_STANCE, PhaseDetector,
                            contact_events, phase_code)
 
 DT = 0.002
@@ -66,7 +66,7 @@ def test_phase_codes_and_events():
 
 
 def test_backdate_moves_accepted_changes_to_the_crossing():
-    from mjbound.phase import backdate
+    from mjbound.control.phase import backdate
     f = np.zeros((40, 2))
     f[10:30, 0] = 100.0
     f[31, 0] = 2.0           # a tail below touch_off: the lift-off began at sample 30

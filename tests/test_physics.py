@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.metrics import mechanical_energy
-from mjbound.model import TOE_RADIUS, build_model
-from mjbound.run import run
+from mjbound.metrics.energy import mechanical_energy
+from mjbound.robot.model import TOE_RADIUS, build_model
+from mjbound.sim.run import run
 
 G = 9.81
 
@@ -67,7 +67,7 @@ def test_energy_is_conserved_with_damping_and_actuators_off():
     """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
     gravitational plus spring energy stays constant within 0.1 % (mjbound validate's
     row, which is void if a toe touches the ground)."""
-    from mjbound.validate import energy_conservation
+    from mjbound.analysis.validate import energy_conservation
 
     (row,) = energy_conservation()
     spring_energy = 0.5 * 3600 * 0.03 ** 2 * 2
@@ -128,7 +128,7 @@ def test_energy_bookkeeping_counts_the_push():
 
 
 def test_batch_members_get_their_own_pushes():
-    from mjbound.batch import run_batch
+    from mjbound.sim.batch import run_batch
 
     cs = [cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0, "scenario.push_time": 1.0,
                                         "scenario.push_speed": v}) for v in (0.0, 0.3)]

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mjbound import gl
+from mjbound.viz import gl
 from mjbound.config import RunConfig, replace
-from mjbound.render_options import RenderError, VideoOptions
+from mjbound.viz.render_options import RenderError, VideoOptions
 
 
 @pytest.fixture(scope="module")
 def short_run():
-    from mjbound.run import run
+    from mjbound.sim.run import run
 
     config = replace(RunConfig(), {"scenario.duration": 1.5})
     return config, run(config)
@@ -34,8 +34,8 @@ def read_video(path):
 
 
 def test_video_decodes_with_expected_frames_size_and_content(gl_backend, short_run, tmp_path):
-    from mjbound.model import build_model
-    from mjbound.render import frame_times, write_video
+    from mjbound.robot.model import build_model
+    from mjbound.viz.render import frame_times, write_video
 
     config, result = short_run
     opt = VideoOptions(width=160, height=120, fps=10, quality="fast")
@@ -51,8 +51,8 @@ def test_video_decodes_with_expected_frames_size_and_content(gl_backend, short_r
 
 
 def test_overlay_draws_on_the_frame(gl_backend, short_run):
-    from mjbound.model import build_model
-    from mjbound.render import Replayer
+    from mjbound.robot.model import build_model
+    from mjbound.viz.render import Replayer
 
     config, result = short_run
     frames = {}
@@ -66,7 +66,7 @@ def test_overlay_draws_on_the_frame(gl_backend, short_run):
 
 
 def test_slow_motion_renders_proportionally_more_frames(short_run):
-    from mjbound.render import frame_times
+    from mjbound.viz.render import frame_times
 
     _, result = short_run
     normal = frame_times(result.log, VideoOptions(fps=30))
@@ -86,8 +86,8 @@ def test_bad_video_options_are_refused(kwargs, message):
 
 
 def test_filmstrip_is_one_png_of_nonblank_tiles(gl_backend, short_run, tmp_path):
-    from mjbound.model import build_model
-    from mjbound.render import filmstrip
+    from mjbound.robot.model import build_model
+    from mjbound.viz.render import filmstrip
 
     config, result = short_run
     row = result.strides[1]
@@ -102,8 +102,8 @@ def test_filmstrip_is_one_png_of_nonblank_tiles(gl_backend, short_run, tmp_path)
 
 
 def test_every_figure_is_written_and_not_blank(tmp_path):
-    from mjbound import figures
-    from mjbound.run import run
+    from mjbound.viz import figures
+    from mjbound.sim.run import run
 
     result = run(replace(RunConfig(), {"scenario.duration": 3.0,
                                        "scenario.controller": "tracking",
@@ -117,7 +117,7 @@ def test_every_figure_is_written_and_not_blank(tmp_path):
 
 
 def test_phase_portrait_refuses_a_cycle_not_in_the_log(short_run, tmp_path):
-    from mjbound import figures
+    from mjbound.viz import figures
 
     _, result = short_run
     with pytest.raises(ValueError, match="cycle 99 is not in the log"):
@@ -187,7 +187,7 @@ def test_render_command_rerenders_a_saved_run(gl_backend, tmp_path):
 
 def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     from mjbound.cli import main
-    from mjbound.reproduce import EXPERIMENTS
+    from mjbound.experiments.reproduce import EXPERIMENTS
 
     out = tmp_path / "renders"
     assert main(["reproduce", "--out", str(out), "--fast", "--json"]) == 0

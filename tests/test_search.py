@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.gait_search import SPACE, score, search
+from mjbound.analysis.gait_search import SPACE, score, search
 
 
 def test_score_prefers_the_paper_speed_and_refuses_falls():

@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.controller import PaperPDController
-from mjbound.model import Layout, servo_gains
-from mjbound.phase import PhaseDetector
-from mjbound.speed import batch_command, batch_integral, parse, stack
+from mjbound.control.paper_pd import PaperPDController
+from mjbound.robot.model import Layout, servo_gains
+from mjbound.control.phase import PhaseDetector
+from mjbound.config.commands import batch_command, batch_integral, parse, stack
 
 
 def test_schedule_parses_and_integrates():
@@ -62,7 +62,7 @@ def test_paper_pd_lowers_the_touchdown_angle_when_too_slow(model):
 
 
 def test_paper_pd_runs_the_papers_schedule_without_crashing():
-    from mjbound.run import run
+    from mjbound.sim.run import run
 
     c = cfg.apply_overrides(cfg.RunConfig(), ["scenario.controller=paper-pd",
                                               "scenario.speed_command=2.5@0,1.6@6.2",
@@ -80,7 +80,7 @@ def _rows(speeds, t0=0.0, period=0.3):
 
 
 def test_tracking_summary_counts_strides_to_settle_per_step():
-    from mjbound.metrics import tracking_summary
+    from mjbound.metrics.summary import tracking_summary
 
     # 2.0 m/s from 0 s: settles after 3 strides; 1.0 m/s from 3 s: after 1 stride.
     rows = _rows([1.2, 1.5, 2.5, 1.95, 2.1, 2.0, 1.9, 1.95, 2.05, 2.0]) \
@@ -94,7 +94,7 @@ def test_tracking_summary_counts_strides_to_settle_per_step():
 
 
 def test_tracking_summary_reports_a_segment_that_never_settles():
-    from mjbound.metrics import tracking_summary
+    from mjbound.metrics.summary import tracking_summary
 
     s = tracking_summary(_rows([2.0, 2.0, 2.5, 2.0, 1.5]), "2.0")
     assert s["segments"][0]["settle_strides"] is None and s["settle_strides"] is None

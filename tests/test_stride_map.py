@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.batch import run_batch
-from mjbound.controller import SWING
-from mjbound.model import Layout, build_model
-from mjbound.run import run
-from mjbound.stride_map import fit, liftoff_strides, pooled, share_within
+from mjbound.sim.batch import run_batch
+from mjbound.control.base import SWING
+from mjbound.robot.model import Layout, build_model
+from mjbound.sim.run import run
+from mjbound.analysis.stride_map import fit, liftoff_strides, pooled, share_within
 
 DITHER = 0.08
 
@@ -105,34 +105,66 @@ def test_pooled_and_share_within():
     assert share_within(0.05, 0.1) == pytest.approx(0.9545, abs=1e-4)
 
 
-def test_push_ends_names_the_rule_that_ended_each_stance():
-    from mjbound.controller import STANCE, UNLOAD
-    from mjbound.stride_map import push_ends, rule_consistency
+def test_push_ends_counts_the_events_the_controller_recorded():
+    from mjbound.control.base import PUSH_END_BIT as BIT
+    from mjbound.metrics.push_ends import push_end_events, push_ends, rule_consistency
 
-    c = cfg.RunConfig()
-    layout = Layout.of(build_model(c))
-    free = c.robot.spring_free_length
-    # back: stance, then unload at the lift-off angle; stance, then straight to swing;
-    # front: swing, scuff; stance, then unload with the spring extended as the back
-    # leg touches down
-    mode = np.array([[STANCE, SWING], [UNLOAD, UNLOAD], [SWING, SWING], [STANCE, STANCE],
-                     [SWING, STANCE], [STANCE, UNLOAD]], dtype=np.int8)
-    n = len(mode)
-    log = {"time": np.arange(n) * 0.005, "leg_mode": mode, "pitch": np.zeros(n),
-           "leg_angle": np.zeros((n, 2)), "back_spring_length": np.full(n, free - 0.01),
-           "front_spring_length": np.full(n, free - 0.01),
-           "qvel": np.zeros((n, build_model(c).nv))}
-    log["leg_angle"][1, 0] = -c.gait.back_liftoff_angle - 0.01
-    log["front_spring_length"][5] = free + 0.001
-    log["qvel"][5, layout.spring_dof[1]] = 0.2
-    ends = push_ends(log, c, layout)
+    # back: a push ended at the lift-off angle, then one that left the ground;
+    # front: a scuff, then a push ended by the spring and the back touchdown at once
+    pe = np.zeros((6, 2), dtype=np.int64)
+    pe[1, 0] = BIT["liftoff_angle"]
+    pe[4, 0] = BIT["left_ground"]
+    pe[1, 1] = BIT["scuff"]
+    pe[5, 1] = BIT["spring_extended"] | BIT["other_leg_touchdown"]
+    log = {"time": np.arange(6) * 0.005, "push_end": pe}
+    ends = push_ends(log)
     assert ends["back"] == {"liftoff_angle": 1, "spring_extended": 0, "other_leg_touchdown": 0,
                             "left_ground": 1, "scuff": 0, "stances": 2}
     assert ends["front"] == {"liftoff_angle": 0, "spring_extended": 1,
                              "other_leg_touchdown": 1, "left_ground": 0, "scuff": 1,
                              "stances": 2}
+    assert push_ends(log, after=0.01)["back"]["stances"] == 1
+    assert [e[0].tolist() for e in push_end_events(log)] == [[0.005, 0.02], [0.005, 0.025]]
     assert rule_consistency(ends) == 0.5
     assert rule_consistency({"back": dict(ends["back"], left_ground=0, liftoff_angle=2)}) == 1.0
+
+
+def test_the_controller_records_why_each_push_ended(default_and_regular):
+    """Every end of a push (a stance turning to unload or swing, a swing meeting the
+    ground early) carries the rules that ended it, and each rule it names holds in the
+    logged state at that tick."""
+    from mjbound.control.base import PUSH_END_BIT as BIT
+    from mjbound.control.base import STANCE, SWING, UNLOAD
+
+    r = default_and_regular[0]
+    log, c = r.log, r.config
+    mode, pe = log["leg_mode"], log["push_end"]
+    layout = Layout.of(build_model(c))
+    liftoff = (c.gait.back_liftoff_angle, c.gait.front_liftoff_angle)
+    counted = 0
+    for leg, name in enumerate(("back", "front")):
+        prev, now = mode[:-1, leg], mode[1:, leg]
+        ends = np.flatnonzero((now != prev) & (prev != UNLOAD) & (now != STANCE)) + 1
+        assert np.array_equal(ends, np.flatnonzero(pe[:, leg])), name
+        for i in ends:
+            bits = pe[i, leg]
+            if mode[i - 1, leg] == SWING:
+                assert bits == BIT["scuff"]
+                continue
+            if mode[i, leg] == SWING:
+                assert bits == BIT["left_ground"]
+                continue
+            assert bits & (BIT["liftoff_angle"] | BIT["spring_extended"]
+                           | BIT["other_leg_touchdown"])
+            if bits & BIT["liftoff_angle"]:
+                assert log["leg_angle"][i, leg] <= -liftoff[leg] + 1e-9
+            if bits & BIT["spring_extended"]:
+                assert log[f"{name}_spring_length"][i] >= c.robot.spring_free_length - 1e-9
+                assert log["qvel"][i, layout.spring_dof[leg]] > 0
+            if bits & BIT["other_leg_touchdown"]:
+                assert mode[i, 1 - leg] == STANCE and mode[i - 1, 1 - leg] == SWING
+            counted += 1
+    assert counted > 50
 
 
 @pytest.fixture(scope="module")
@@ -145,15 +177,16 @@ def default_and_regular():
 
 
 def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
-    from mjbound.run import STRIDE_COLUMNS
-    from mjbound.stride_map import PUSH_ENDS, push_ends
+    from mjbound.sim.output import STRIDE_COLUMNS
+    from mjbound.control.base import PUSH_ENDS
+    from mjbound.metrics.push_ends import push_ends
 
     r = default_and_regular[0]
     assert {"back_push_end", "front_push_end"} <= set(STRIDE_COLUMNS)
     masks = np.array([[s["back_push_end"], s["front_push_end"]] for s in r.strides])
     assert masks.min() >= 0 and masks.max() < 2 ** len(PUSH_ENDS)
     assert np.count_nonzero(masks[:, 0]) >= 0.9 * len(r.strides)  # a push ends each stride
-    counts = push_ends(r.log, r.config, Layout.of(build_model(r.config)))
+    counts = push_ends(r.log)
     for leg, col in (("back", 0), ("front", 1)):
         per_rule = [np.count_nonzero(masks[:, col] & (1 << k)) for k in range(len(PUSH_ENDS))]
         total = [counts[leg][rule] for rule in PUSH_ENDS]
@@ -162,7 +195,7 @@ def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
 
 
 def test_regular_gait_ends_every_push_by_one_rule_and_the_default_does_not(default_and_regular):
-    """The finding of docs/analysis (session 5) as a regression test: the regular slow
+    """The finding of docs/analysis as a regression test: the regular slow
     gait's stances all end at the other leg's touchdown and its stride period is
     steady; the default chaotic bound mixes rules and its period scatters."""
     chaotic, regular = (r.summary for r in default_and_regular)
@@ -175,7 +208,7 @@ def test_regular_gait_ends_every_push_by_one_rule_and_the_default_does_not(defau
 
 
 def test_windowed_tracking_settles_where_single_strides_scatter():
-    from mjbound.metrics import SPEED_WINDOW_STRIDES, tracking_summary
+    from mjbound.metrics.summary import SPEED_WINDOW_STRIDES, tracking_summary
 
     # strides alternate 0.8 and 1.2 m/s (each 0.25 s): no single stride is within
     # 10 % of 1.0 m/s, every 4-stride mean is exactly 1.0 m/s

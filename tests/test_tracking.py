@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound import gait_library
-from mjbound.controller import STANCE, make_controller
-from mjbound.model import Layout, build_model, servo_gains
-from mjbound.phase import PhaseDetector
-from mjbound.run import run
+from mjbound.control import gait_library
+from mjbound.control.base import STANCE
+from mjbound.sim.setup import make_controller
+from mjbound.robot.model import Layout, build_model, servo_gains
+from mjbound.control.phase import PhaseDetector
+from mjbound.sim.run import run
 
 
 def tracking(command: str, duration: float, **extra) -> cfg.RunConfig:
@@ -177,7 +178,7 @@ def test_open_loop_bounds_up_the_papers_incline():
                    "in 4 strides after each step (8 from the start) - not met; see "
                    "docs/tracking/README.md")
 def test_speed_control_scenario_meets_issue_3():
-    from mjbound.cli import SCENARIOS
+    from mjbound.config.scenarios import SCENARIOS
 
     r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
     segs = r.summary["tracking_segments"]
@@ -187,7 +188,7 @@ def test_speed_control_scenario_meets_issue_3():
 
 
 def test_speed_control_scenario_follows_the_papers_step_down():
-    from mjbound.cli import SCENARIOS
+    from mjbound.config.scenarios import SCENARIOS
 
     r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
     assert r.summary["status"] == "ok" and r.summary["duration_s"] == pytest.approx(12.0)

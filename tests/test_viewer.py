@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from mjbound.viewer import _Keys, set_constant_command
+from mjbound.viz.viewer import _Keys
 
 
 def test_view_runs_for_three_seconds_under_xvfb():
@@ -53,25 +53,31 @@ def test_keys_pause_reset_and_change_the_speed_command():
 
 def test_constant_command_replaces_a_schedule():
     from mjbound.config import RunConfig, replace
-    from mjbound.model import Layout, build_model, servo_gains
-    from mjbound.controller import make_controller
-    from mjbound.speed import batch_command
+    from mjbound.robot.model import Layout, build_model, servo_gains
+    from mjbound.sim.setup import make_controller
+    from mjbound.config.commands import batch_command
 
     config = replace(RunConfig(), {"scenario.controller": "tracking",
                                    "scenario.speed_command": "2.5@0,1.6@6.2"})
     model = build_model(config)
     ctrl = make_controller([config], Layout.of(model), servo_gains(model)[0][None])
-    assert set_constant_command(ctrl, 1.2)
+    assert ctrl.uses_speed_command
+    assert ctrl.speed_command(np.array([7.0]))[0] == 1.6  # the schedule's second segment
+    ctrl.set_speed_command(1.2)
     for t in (0.0, 7.0, 100.0):
+        assert ctrl.speed_command(np.array([t]))[0] == 1.2
         assert batch_command(ctrl.command_times, ctrl.command_speeds, np.array([t]))[0] == 1.2
     open_loop = make_controller([RunConfig()], Layout.of(model), servo_gains(model)[0][None])
-    assert not set_constant_command(open_loop, 1.2)
+    assert not open_loop.uses_speed_command
+    assert np.isnan(open_loop.speed_command(np.array([0.0]))[0])
+    with pytest.raises(TypeError, match="open-loop controller follows no speed command"):
+        open_loop.set_speed_command(1.2)
 
 
 def test_macos_without_mjpython_is_told_to_use_it(monkeypatch):
     import mujoco.viewer
 
-    from mjbound import viewer
+    from mjbound.viz import viewer
 
     monkeypatch.setattr(viewer.sys, "platform", "darwin")
     monkeypatch.setattr(mujoco.viewer, "_MJPYTHON", None, raising=False)

@@ -1,0 +1,345 @@
+"""The bound as a periodic orbit: its Poincaré return map, fixed point and Floquet
+multipliers.
+
+Section: the back toe descending through `SECTION_HEIGHT` above the ground while
+the back leg swings, just before each back touchdown (once per bounding cycle),
+located within its tick by replaying the tick's physics steps. Coordinates: the state
+there without the forward position (the map is invariant to it): 17 numbers
+(`Coordinates.names`); the section fixes one combination of them, so one
+multiplier is zero.
+
+The map P(x) starts a run of the config's controller from x and the leg modes on the
+section (a start that continues the gait: no minimum stance or flight time gates its
+first events) and returns the state at the next crossing with the same modes, located
+exactly by replaying the last tick's physics steps. The fixed point x* = P(x*) is
+found by Newton's method (`newton`) with shortened and Levenberg-Marquardt-damped
+steps on P(x) - x, with central-difference Jacobians, each one batch
+(`mujoco.batch`) of 35 runs; the Floquet multipliers are the eigenvalues of the
+Jacobian at x*: the orbit is stable when all lie inside the unit circle.
+
+Caveats: the map is only piecewise smooth. An event is acted on at a control tick,
+and with MuJoCo's contact impedance a loaded toe's force vanishes within one physics
+step as it lets go, so the map jumps where an event moves across a tick or a step: on
+the default gait its smooth pieces are 1e-5 of a coordinate's scale wide
+(scripts/map_smoothness.py, docs/analysis); the finite differences here (1e-6 of the
+scale) are smaller than that, most of the time, but a Newton step is not. The control
+ticks restart at the section, and a controller with internal state (the tracking
+controller's filter and integral) restarts there too, so for it the map is that of a
+constant command with its integral reset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .. import config as cfg
+from ..robot.model import INTEGRATION_STATE, TOE_RADIUS, Layout, build_model
+from ..sim.batch import run_batch
+from ..sim.run import run
+from ..sim.setup import prepare
+
+SECTION_HEIGHT = 0.01  # m, back toe (its sphere's bottom) above the ground
+#: Typical size of a position (m or rad) and of a velocity (m/s or rad/s) coordinate:
+#: the units of scaled steps, residuals and distances between states.
+POSITION_SCALE, VELOCITY_SCALE = 0.01, 0.1
+
+
+@dataclass
+class Section:
+    t: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+    mode: np.ndarray | None = None  # (2,) the legs' controller modes there
+
+
+class Coordinates:
+    """Reduced coordinates on the section for one model layout."""
+
+    def __init__(self, model):
+        ly = Layout.of(model)
+        self.nq, self.nv = model.nq, model.nv
+        self.q_keep = np.array([i for i in range(model.nq) if i != ly.rootx])
+        self.v_keep = np.arange(model.nv)
+        jnt_of_q = {int(model.jnt_qposadr[j]): model.joint(j).name for j in range(model.njnt)}
+        jnt_of_v = {int(model.jnt_dofadr[j]): model.joint(j).name for j in range(model.njnt)}
+        self.names = [f"q:{jnt_of_q[i]}" for i in self.q_keep] + \
+                     [f"v:{jnt_of_v[i]}" for i in self.v_keep]
+
+    def reduce(self, qpos, qvel) -> np.ndarray:
+        return np.r_[qpos[self.q_keep], qvel[self.v_keep]]
+
+    def expand(self, x) -> tuple[np.ndarray, np.ndarray]:
+        qpos, qvel = np.zeros(self.nq), np.zeros(self.nv)
+        k = len(self.q_keep)
+        qpos[self.q_keep] = x[:k]
+        qvel[self.v_keep] = x[k:]
+        return qpos, qvel
+
+    @property
+    def scale(self) -> np.ndarray:
+        """Typical size of each coordinate (rad or m; rad/s or m/s) for steps and norms."""
+        k = len(self.q_keep)
+        return np.r_[np.full(k, POSITION_SCALE), np.full(len(self.v_keep), VELOCITY_SCALE)]
+
+
+def crossings(log: dict, model, *, after: float = 0.0, substeps: int | None = None
+              ) -> list[Section]:
+    """Section crossings of a log: the back toe descending through SECTION_HEIGHT
+    while the back leg swings.
+
+    With `substeps` (physics steps per logged tick) each crossing is located exactly:
+    the tick before it is replayed from its recorded integration state, step by step,
+    and the last step is shortened (secant on its length) to end on the section, so
+    the state there is a smooth function of the run's start (the return map then has
+    no kinks from interpolating between samples). Without it, linear interpolation
+    between the samples."""
+    t = log["time"]
+    h = log["toe"][:, 0, 1] - TOE_RADIUS - SECTION_HEIGHT
+    swinging = log["leg_mode"][:, 0] == 0
+    out = []
+    for i in np.flatnonzero((h[:-1] > 0) & (h[1:] <= 0)):
+        if t[i] < after or not (swinging[i] and swinging[i + 1]):
+            continue
+        mode = log["leg_mode"][i].copy()
+        if substeps is not None:
+            exact = _exact_crossing(model, log["state"][i], substeps)
+            if exact is not None:
+                out.append(Section(exact[0], exact[1], exact[2], mode))
+                continue
+        w = h[i] / (h[i] - h[i + 1])
+        q = (1 - w) * log["qpos"][i] + w * log["qpos"][i + 1]
+        v = (1 - w) * log["qvel"][i] + w * log["qvel"][i + 1]
+        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v, mode))
+    return out
+
+
+def _exact_crossing(model, state: np.ndarray, substeps: int):
+    """(t, qpos, qvel) where the back toe's height reaches the section within the
+    tick that starts at `state`, or None if it does not in the replay."""
+    data = mujoco.MjData(model)
+    slope, toe = model.body("slope").id, model.site("back_toe").id
+
+    def height() -> float:
+        mujoco.mj_kinematics(model, data)
+        rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
+        return float(((data.site_xpos[toe] - origin) @ rot)[2]) - TOE_RADIUS - SECTION_HEIGHT
+
+    def load(st):
+        mujoco.mj_setState(model, data, st, INTEGRATION_STATE)
+
+    dt = model.opt.timestep
+    load(state)
+    h0 = height()
+    before = np.empty_like(state)
+    try:
+        for _ in range(substeps):
+            mujoco.mj_getState(model, data, before, INTEGRATION_STATE)
+            mujoco.mj_step(model, data)
+            h1 = height()
+            if h0 > 0 >= h1:
+                break
+            h0 = h1
+        else:
+            return None
+        # secant on the length of the last step, from the bracket (0, h0), (dt, h1)
+        a, fa, b, fb = 0.0, h0, dt, h1
+        for _ in range(8):
+            step = b - fb * (b - a) / (fb - fa)
+            load(before)
+            model.opt.timestep = step
+            mujoco.mj_step(model, data)
+            model.opt.timestep = dt
+            fs = height()
+            if abs(fs) < 1e-12:
+                break
+            a, fa, b, fb = b, fb, step, fs
+        return float(data.time), data.qpos.copy(), data.qvel.copy()
+    finally:
+        model.opt.timestep = dt
+
+
+def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
+               nthread: int = 0, mode: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """P(x) for each row of xs, and the return times (NaN where no return).
+
+    mode: (2,) the leg modes on the section (the discrete part of the state; default:
+    guessed from contact). A return whose modes differ from it is no return."""
+    config, model = prepare(config)  # the model the runs below simulate
+    co = Coordinates(model)
+    c = cfg.replace(config, {"scenario.duration": horizon})
+    initial = []
+    for x in xs:
+        qpos, qvel = co.expand(x)
+        initial.append((qpos, qvel, mode))
+    results = run_batch([c] * len(xs), nthread=nthread, initial=initial)
+    px = np.full_like(xs, np.nan)
+    times = np.full(len(xs), np.nan)
+    for k, r in enumerate(results):
+        secs = crossings(r.log, model, after=0.05, substeps=c.substeps)
+        if (secs and r.summary["status"] in ("ok",)
+                and (mode is None or np.array_equal(secs[0].mode, mode))):
+            px[k] = co.reduce(secs[0].qpos, secs[0].qvel)
+            times[k] = secs[0].t
+    return px, times
+
+
+def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
+                duration: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+    """The section state of the config's own run (after `settle` s, over `duration` s)
+    that returns closest to itself one cycle later, with the same leg modes: Newton's
+    start (x, modes)."""
+    c = cfg.replace(config, {"scenario.duration": duration})
+    r = run(c)
+    model = build_model(r.config)
+    co = Coordinates(model)
+    secs = crossings(r.log, model, after=settle, substeps=r.config.substeps)
+    if len(secs) < 2:
+        raise cfg.ConfigError("the run crosses the section (back toe descending before "
+                              "touchdown) fewer than twice: no cycle to analyse")
+    x = np.array([co.reduce(s.qpos, s.qvel) for s in secs])
+    gaps = np.linalg.norm((x[1:] - x[:-1]) / co.scale, axis=1)
+    same = np.array([np.array_equal(a.mode, b.mode) for a, b in zip(secs[:-1], secs[1:])])
+    gaps[~same] = np.inf
+    best = int(np.argmin(gaps))
+    return x[best], secs[best].mode
+
+
+def newton(step, x0: np.ndarray, scale: np.ndarray, *, iterations: int = 12,
+           tol: float = 1e-6, rel_eps: float = 1e-6) -> dict:
+    """Newton's method on P(x) - x for any batched map.
+
+    step(xs) -> (P(xs), return times), rows NaN where there is no return. Each
+    iteration evaluates x and its central-difference probes as one batch, then tries,
+    one run each, Newton steps on the scaled residual f = (P(x) - x) / scale with
+    A = J - I scaled, (A^T A + mu I) dz = -A^T f, first undamped and shortened (1 to
+    1/32), then Levenberg-Marquardt-damped (mu = 0.1 .. 100): the first that lowers
+    the residual is taken; none does, the search stops.
+
+    Returns {x, residual_history, jacobian (at the last x evaluated), period,
+    discontinuous_columns}.
+    """
+    x = np.asarray(x0, dtype=float)
+    n = len(x)
+    eps = rel_eps * scale
+    history, jac, period, discontinuous = [], None, np.nan, 0
+    for _ in range(iterations):
+        px, times = step(np.vstack([x, x + np.diag(eps), x - np.diag(eps)]))
+        if not np.isfinite(px[0]).all():
+            break
+        f0 = (px[0] - x) / scale
+        residual = float(np.linalg.norm(f0))
+        period = float(times[0])
+        history.append(residual)
+        jac, discontinuous = _jacobian(px[0], px[1:n + 1], px[n + 1:], eps)
+        if residual < tol:
+            break
+        a_mat = (jac - np.eye(n)) * (1 / scale)[:, None] * scale[None, :]
+        full = np.linalg.lstsq(a_mat, -f0, rcond=None)[0]
+        trials = [full * 0.5 ** k for k in range(6)] + [
+            np.linalg.solve(a_mat.T @ a_mat + mu * np.eye(n), -a_mat.T @ f0)
+            for mu in (0.1, 1.0, 10.0, 100.0)]
+        for dz in trials:
+            trial = x + dz * scale
+            pt, _ = step(trial[None])
+            if np.isfinite(pt[0]).all() and np.linalg.norm((pt[0] - trial) / scale) < residual:
+                x = trial
+                break
+        else:
+            break
+    return {"x": x, "residual_history": history, "jacobian": jac, "period": period,
+            "discontinuous_columns": discontinuous}
+
+
+def smooth_columns(step, x: np.ndarray, scale: np.ndarray, jac: np.ndarray | None, *,
+                   rel_eps: float = 1e-4, rtol: float = 0.01) -> int:
+    """How many of the Jacobian's columns central differences at a 100x larger step
+    (rel_eps * scale) reproduce within rtol: all of them if the map is smooth that far
+    around x, fewer where a probe crosses a jump (the residual and multipliers then
+    describe a piece narrower than rel_eps * scale). One batch of 2n runs."""
+    if jac is None:
+        return 0
+    n = len(x)
+    eps = rel_eps * scale
+    px, _ = step(np.vstack([x + np.diag(eps), x - np.diag(eps)]))
+    agree = 0
+    for i in range(n):
+        col = (px[i] - px[n + i]) / (2 * eps[i])
+        ref = jac[:, i]
+        if np.isfinite(col).all() and (np.linalg.norm(col - ref)
+                                       <= rtol * max(np.linalg.norm(ref), 1e-12)):
+            agree += 1
+    return agree
+
+
+def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
+    """Eigenvalues of the map's Jacobian, largest modulus first."""
+    if jac is None:
+        return np.array([])
+    mult = np.linalg.eigvals(jac)
+    return mult[np.argsort(-np.abs(mult))]
+
+
+def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
+                  x0: np.ndarray | None = None, mode: np.ndarray | None = None,
+                  nthread: int = 0) -> dict:
+    """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
+    model = build_model(config)
+    co = Coordinates(model)
+    if x0 is None:
+        x0, mode = start_point(config)
+    def step(xs):
+        return return_map(config, xs, nthread=nthread, mode=mode)
+
+    sol = newton(step, np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
+    history = sol["residual_history"]
+    multipliers = multipliers_of(sol["jacobian"])
+    agreeing = smooth_columns(step, sol["x"], co.scale, sol["jacobian"])
+    return {
+        "coordinates": co.names,
+        "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},
+        "residual": history[-1] if history else None,
+        "residual_history": history,
+        "iterations": len(history),
+        "converged": bool(history and history[-1] < tol),
+        "floquet_multipliers": [[float(m.real), float(m.imag)] for m in multipliers],
+        "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
+        "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
+        "stride_period_s": sol["period"],
+        "section_modes": None if mode is None else [int(m) for m in mode],
+        "discontinuous_columns": sol["discontinuous_columns"],
+        # the Jacobian (1e-6 steps) against one from 1e-4 steps: fewer than all columns
+        # agreeing means the map jumps within 1e-4 of a scale of the iterate
+        "jacobian_check": {"relative_step": 1e-4, "columns_agreeing": agreeing,
+                           "columns": len(sol["x"])},
+    }
+
+
+def _jacobian(p0, plus, minus, eps) -> tuple[np.ndarray, int]:
+    """Finite-difference Jacobian from +- probes, robust to the map's jumps.
+
+    The controller acts at control ticks, so a probe that moves an event across a tick
+    jumps. Where the forward and backward differences agree (within 30 %) the central
+    difference is used; where they do not, the smaller one (the side without the
+    jump). Returns (J, number of columns that had a jump on one side).
+    """
+    n = len(eps)
+    jac = np.zeros((n, n))
+    jumps = 0
+    for i in range(n):
+        fwd = (plus[i] - p0) / eps[i]
+        bwd = (p0 - minus[i]) / eps[i]
+        if not (np.isfinite(fwd).all() and np.isfinite(bwd).all()):
+            jac[:, i] = fwd if np.isfinite(fwd).all() else np.nan_to_num(bwd)
+            jumps += 1
+            continue
+        nf, nb = np.linalg.norm(fwd), np.linalg.norm(bwd)
+        if abs(nf - nb) <= 0.3 * max(nf, nb, 1e-12):
+            jac[:, i] = 0.5 * (fwd + bwd)
+        else:
+            jac[:, i] = fwd if nf < nb else bwd
+            jumps += 1
+    return jac, jumps

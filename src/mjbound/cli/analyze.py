@@ -1,0 +1,98 @@
+"""`mjbound analyze periodic|stride-map` and `mjbound validate`: gait analysis and the
+simulation against analytic results. Library modules load inside the handlers, after
+the input checks."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..errors import UsageError
+from .options import add_run_options, build_config
+from .progress import Progress
+
+
+def _periodic_lines(report: dict) -> list[str]:
+    mags = sorted((abs(complex(*m)) for m in report["floquet_multipliers"]), reverse=True)
+    check = report["jacobian_check"]
+    verdict = "stable" if report["stable"] else "unstable (a multiplier outside the unit circle)"
+    return [
+        f"fixed point {'found' if report['converged'] else 'NOT found'} after "
+        f"{report['iterations']} Newton iterations, residual {report['residual']:.3g}; "
+        f"stride period {report['stride_period_s']:.3f} s",
+        "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
+        + (" ..." if len(mags) > 6 else ""),
+        verdict + ("" if report["converged"] else
+                   " at the last iterate, which is not a fixed point"),
+        f"Jacobian at 100x the step: {check['columns_agreeing']} of {check['columns']} "
+        "columns agree" + ("" if check["columns_agreeing"] == check["columns"] else
+                           " (the map jumps within 1e-4 of a scale of this point)"),
+    ]
+
+
+def _stride_map(args: argparse.Namespace) -> int:
+    if not 0 < args.dither <= 0.3:
+        raise UsageError(f"--dither {args.dither!r} must be in (0, 0.3] rad")
+    if args.runs < 2:
+        raise UsageError(f"--runs {args.runs} must be at least 2 (even runs fit, odd score)")
+    config = build_config(args)
+    from ..analysis.stride_map import describe, describe_undithered, report
+
+    with Progress(f"stride map, {args.runs} runs", enabled=not args.json) as bar:
+        out = report(config, runs=args.runs, dither=args.dither, nthread=args.threads,
+                     progress=bar.update)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    for m in out["models"]:
+        print(describe(m))
+    print(describe_undithered(out["undithered"]))
+    return 0
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    if args.what == "stride-map":
+        return _stride_map(args)
+    if args.iterations < 1:
+        raise UsageError(f"--iterations {args.iterations} must be at least 1")
+    config = build_config(args)
+    from ..analysis.periodic import find_periodic
+
+    report = find_periodic(config, iterations=args.iterations, nthread=args.threads)
+    print(json.dumps(report) if args.json else "\n".join(_periodic_lines(report)))
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from ..analysis.validate import as_dicts, table, validate
+
+    with Progress("validating", enabled=not args.json) as bar:
+        rows = validate(progress=bar.update)
+    failed = [r for r in rows if not r.passed]
+    if args.json:
+        print(json.dumps({"passed": not failed, "rows": as_dicts(rows)}))
+    else:
+        print(table(rows))
+        print(f"{len(rows) - len(failed)} of {len(rows)} rows pass")
+    return 1 if failed else 0
+
+
+def add_commands(sub) -> None:
+    p = sub.add_parser("analyze", help="gait analysis: `analyze periodic` (return map, "
+                       "fixed point, Floquet multipliers), `analyze stride-map` (how far "
+                       "a per-stride speed controller can reach; open loop)")
+    p.add_argument("what", choices=("periodic", "stride-map"))
+    add_run_options(p)
+    p.add_argument("--iterations", type=int, default=8, help="Newton iterations (periodic)")
+    p.add_argument("--runs", type=int, default=16,
+                   help="stride-map: dithered runs, even ones fit, odd ones score")
+    p.add_argument("--dither", type=float, default=0.08,
+                   help="stride-map: touchdown-angle dither, rad (scenario.touchdown_dither)")
+    p.add_argument("--threads", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("validate", help="the simulation against analytic results (exit 1 "
+                       "if a row fails)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_validate)

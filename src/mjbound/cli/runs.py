@@ -1,0 +1,177 @@
+"""`mjbound run`, `render`, `plot` and `view`: one run, and pictures of saved runs.
+
+Library modules are imported inside the handlers, after `gl.ensure()` where a command
+renders: mujoco picks its GL backend once, when it is first imported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from .. import config as cfg
+from ..errors import UsageError
+from .options import (add_output_render_flags, add_run_options, build_config,
+                      video_options)
+from .progress import Progress
+
+
+def _check_image_path(path: str | None, suffixes: tuple[str, ...], flag: str) -> None:
+    if path is not None and Path(path).suffix.lower() not in suffixes:
+        raise UsageError(f"{flag} {path!r} must end in {' or '.join(suffixes)}")
+
+
+def _prepare_render(args) -> None:
+    """Check render options and pick the GL backend before anything is simulated."""
+    _check_image_path(args.video, (".mp4", ".gif"), "--video")
+    _check_image_path(args.filmstrip, (".png",), "--filmstrip")
+    if args.video:
+        video_options(args)
+    if args.video or args.filmstrip:
+        from ..viz import gl  # gl must run before anything imports mujoco
+
+        gl.ensure()
+
+
+def _render(args, config, log, rows, *, quiet: bool) -> list[str]:
+    if not (args.video or args.filmstrip or args.figures):
+        return []
+    from ..viz.outputs import render_outputs  # imports mujoco: after _prepare_render
+
+    with Progress("rendering", enabled=not quiet and bool(args.video)) as bar:
+        return render_outputs(config, log, rows, video=args.video,
+                              options=video_options(args) if args.video else None,
+                              strip=args.filmstrip, cycle=args.cycle,
+                              figures_dir=args.figures, progress=bar.update)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    config = build_config(args)
+    _prepare_render(args)
+    from ..sim.output import write_outputs  # after _prepare_render (mujoco)
+    from ..sim.run import run
+
+    with Progress("simulating", enabled=not args.json and not args.quiet) as bar:
+        result = run(config, progress=bar.update, energetics=not args.no_energetics)
+    if args.out:
+        write_outputs(result, args.out)
+    written = _render(args, result.config, result.log, result.strides,
+                      quiet=args.json or args.quiet)
+    if args.json:
+        print(json.dumps(result.summary))
+    elif not args.quiet:
+        s = result.summary
+        print(f"{s['status']}: {s['distance_m']:.2f} m in {s['duration_s']:.2f} s "
+              f"({s['mean_speed_mps']:.2f} m/s), {s['cycles']} cycles "
+              f"({s['stride_frequency_hz']:.2f} Hz), double stance "
+              f"{100 * s['double_stance_fraction']:.1f}%"
+              + (f" - {s['reason']}" if s["reason"] else ""))
+        if args.out:
+            print(f"wrote {args.out}/summary.json, log.npz, strides.csv")
+        for item in written:
+            print(f"wrote {item}")
+    return 0
+
+
+def _load_run(folder: str):
+    """(config, log, strides) of a run folder written by `mjbound run --out`."""
+    from ..metrics.strides import strides  # numpy only, but keeps `--help` instant
+    from ..sim.output import read_log
+
+    path = Path(folder)
+    if not (path / "summary.json").is_file() or not (path / "log.npz").is_file():
+        raise UsageError(f"{folder!r} is not a run folder: it needs summary.json and log.npz "
+                         "(write one with `mjbound run --out DIR`)")
+    config = cfg.load(path / "summary.json")
+    log = read_log(path)
+    return config, log, strides(log)
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    if not (args.video or args.filmstrip or args.figures):
+        raise UsageError("nothing to render: give --video PATH, --filmstrip PNG or "
+                         "--figures DIR")
+    _prepare_render(args)
+    config, log, rows = _load_run(args.run)
+    written = _render(args, config, log, rows, quiet=args.quiet or args.json)
+    if args.json:
+        print(json.dumps({"written": written}))
+    elif not args.quiet:
+        for item in written:
+            print(f"wrote {item}")
+    return 0
+
+
+def _cycles(text: str | None) -> tuple[int, int] | None:
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        a, b = (int(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--cycles {text!r} is not two cycle numbers A,B") from None
+    return a, b
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    _, log, rows = _load_run(args.run)
+    cycles = _cycles(args.cycles)
+    if cycles is not None and not all(0 <= c < len(rows) for c in cycles):
+        raise UsageError(f"--cycles {args.cycles!r}: the run has cycles 0 to {len(rows) - 1}")
+    from ..viz import figures  # matplotlib: only once the input is known to be good
+
+    paths = figures.plot_all(log, args.out or args.run, cycles=cycles)
+    if args.json:
+        print(json.dumps({name: str(p) for name, p in paths.items()}))
+    else:
+        for path in paths.values():
+            print(f"wrote {path}")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    if args.seconds is not None and not args.seconds > 0:
+        raise UsageError(f"--seconds {args.seconds!r} must be positive")
+    config = build_config(args)
+    from ..viz.viewer import view  # mujoco with its default (windowed) GL backend
+
+    summary = view(config, seconds=args.seconds)
+    print(json.dumps(summary) if args.json else
+          f"viewer closed after {summary['wall_time_s']:.1f} s: simulated "
+          f"{summary['sim_time_s']:.2f} s ({summary['real_time_factor']:.2f}x real time), "
+          f"status {summary['status']}")
+    return 0
+
+
+def add_commands(sub) -> None:
+    p = sub.add_parser("run", help="simulate one scenario")
+    add_run_options(p)
+    p.add_argument("--out", metavar="DIR", help="write summary.json, log.npz, strides.csv")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--quiet", action="store_true", help="print nothing unless --json")
+    p.add_argument("--no-energetics", action="store_true",
+                   help="skip the energy bookkeeping (a replay of the log, ~7 %% of a run)")
+    add_output_render_flags(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("render", help="re-render a saved run (video, filmstrip, figures)")
+    p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
+    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--json", action="store_true", help="print what was written as JSON")
+    add_output_render_flags(p)
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("plot", help="the Figs. 4-6 style plots of a saved run")
+    p.add_argument("run", metavar="RUN_DIR", help="a folder written by `mjbound run --out`")
+    p.add_argument("--out", metavar="DIR", help="where to write (default: the run folder)")
+    p.add_argument("--cycles", metavar="A,B",
+                   help="the two cycles of the phase portraits (default 10,11, as the paper)")
+    p.add_argument("--json", action="store_true", help="print the figures written as JSON")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("view", help="watch a scenario live in mujoco.viewer")
+    add_run_options(p)
+    p.add_argument("--seconds", type=float, metavar="N", help="close by itself after N s")
+    p.add_argument("--json", action="store_true", help="print the session summary as JSON")
+    p.set_defaults(func=cmd_view)

@@ -1,0 +1,131 @@
+"""Energy bookkeeping of a run, by exact replay of its log.
+
+Every tick of a log holds MuJoCo's full integration state (log key `state`, controls
+included), so each tick's physics steps can be replayed bit for bit. The replay
+evaluates, at the start of every physics step, the power of each generalised force
+class on the velocities — actuators (motors and leg servos), the spring dampers
+(`qfrc_damper`), and the constraints (`qfrc_constraint`: toe impacts, sliding
+friction, soft-contact dissipation, joint limits) — and integrates it with the
+trapezoid rule over the steps. The springs and gravity are conservative: they are in
+the mechanical energy E (kinetic + gravitational + spring), so
+
+    E(end) - E(start) = W_actuators + W_dampers + W_constraints   (+ integration error)
+
+and `energy_balance_error` is that residual over the positive actuator work. The cost
+of transport is positive actuator work over weight times distance.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..robot.model import INTEGRATION_STATE, LEGS, Layout
+from .energy import energy_parts, mechanical_energy
+
+#: Per-sample cumulative energy columns (J), from the first sample.
+COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
+#: Summary keys (None when a run's energetics were not computed).
+SUMMARY_KEYS = ("cost_of_transport", "energy_balance_error", "actuator_positive_work_j",
+                "actuator_negative_work_j", "damper_loss_j", "contact_loss_j",
+                "push_work_j", "mechanical_energy_change_j")
+#: strides.csv columns (empty when not computed).
+STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact_loss_j",
+               "actuator_positive_work_j", "actuator_negative_work_j", "cost_of_transport")
+
+
+def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> dict:
+    """Cumulative works (J) at every sample, and the energies, by replaying the log.
+
+    Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,)}.
+    """
+    data = mujoco.MjData(model)
+    states, n = log["state"], len(log["time"])
+    work = np.zeros((n, len(COLUMNS)))
+    acc = np.zeros(len(COLUMNS))
+    dt = model.opt.timestep
+
+    def powers() -> np.ndarray:
+        v = data.qvel
+        pa = float(data.qfrc_actuator @ v)
+        return np.array([max(pa, 0.0), min(pa, 0.0), float(data.qfrc_damper @ v),
+                         float(data.qfrc_constraint @ v), 0.0])
+
+    for k in range(n - 1):
+        # Each tick from its recorded state, its controls held: the trapezoid's ends
+        # are both evaluated with the controls the physics used over that step.
+        mujoco.mj_setState(model, data, states[k], INTEGRATION_STATE)
+        mujoco.mj_forward(model, data)
+        p0 = powers()
+        for _ in range(substeps):
+            mujoco.mj_step(model, data)
+            mujoco.mj_forward(model, data)
+            p1 = powers()
+            acc += 0.5 * (p0 + p1) * dt
+            p0 = p1
+        if not np.array_equal(data.qvel, log["qvel"][k + 1]):
+            # A push (scenario.push_*) changed the velocity between ticks: its work is
+            # the jump in kinetic energy from the replayed state to the recorded one.
+            acc[4] += _kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1]) - \
+                _kinetic(model, data.qpos, data.qvel)
+        work[k + 1] = acc
+    energies = _energies(model, log)
+    return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies}
+
+
+def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:
+    """Mechanical energy of one state (J); differences at equal qpos are kinetic."""
+    return float(mechanical_energy(model, np.asarray(qpos)[None], np.asarray(qvel)[None])[0])
+
+
+def _energies(model: mujoco.MjModel, log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Kinetic, gravitational and spring energy (J) at every sample."""
+    layout = Layout.of(model)
+    potential, kinetic = energy_parts(model, log["qpos"], log["qvel"])
+    k_spring = np.array([model.jnt_stiffness[model.joint(f"{leg}_spring").id] for leg in LEGS])
+    ref = model.qpos_spring[layout.spring]
+    spring = 0.5 * ((log["qpos"][:, layout.spring] - ref) ** 2) @ k_spring
+    return {"kinetic": kinetic, "gravity": potential - spring, "spring": spring,
+            "energy": kinetic + potential}
+
+
+def summarize(model: mujoco.MjModel, log: dict[str, np.ndarray], rows: list[dict],
+              substeps: int) -> tuple[dict, list[dict]]:
+    """Run energetics (summary keys) and per-stride energetics (strides.csv columns)."""
+    r = replay(model, log, substeps)
+    w, e = r["work"], r["energy"]
+    total = {c: float(w[c][-1]) for c in COLUMNS}
+    d_energy = float(e[-1] - e[0])
+    residual = d_energy - sum(total.values())
+    weight = float(sum(model.body_mass)) * float(np.linalg.norm(model.opt.gravity))
+    distance = float(log["com"][-1, 0] - log["com"][0, 0])
+    positive = total["actuator_positive"]
+    summary = {
+        "cost_of_transport": positive / (weight * distance) if distance > 0 else None,
+        "energy_balance_error": abs(residual) / positive if positive > 0 else None,
+        "actuator_positive_work_j": positive,
+        "actuator_negative_work_j": total["actuator_negative"],
+        "damper_loss_j": -total["damper"],
+        "contact_loss_j": -total["constraint"],
+        "push_work_j": total["external"],
+        "mechanical_energy_change_j": d_energy,
+    }
+    t = log["time"]
+    spring = r["spring"]
+    strides = []
+    for row in rows:
+        i0, i1 = np.searchsorted(t, [row["t_start"], row["t_end"]])
+        ds = np.diff(spring[i0:i1 + 1])
+        dist = row["distance_m"]
+        pos = float(w["actuator_positive"][i1] - w["actuator_positive"][i0])
+        strides.append({
+            "spring_stored_j": float(ds[ds > 0].sum()),
+            "spring_returned_j": float(-ds[ds < 0].sum()),
+            "damper_loss_j": float(-(w["damper"][i1] - w["damper"][i0])),
+            "contact_loss_j": float(-(w["constraint"][i1] - w["constraint"][i0])),
+            "actuator_positive_work_j": pos,
+            "actuator_negative_work_j": float(w["actuator_negative"][i1]
+                                              - w["actuator_negative"][i0]),
+            "cost_of_transport": pos / (weight * dist) if dist > 0 else float("nan"),
+        })
+    return summary, strides

@@ -1,0 +1,47 @@
+"""Per-stride records: one bounding cycle from one back touchdown to the next."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..control.phase import DOUBLE_STANCE, FLIGHT, contact_events
+
+
+def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
+    """One record per bounding cycle, from one back touchdown to the next."""
+    t, contact, phase = log["time"], log["contact"], log["phase"]
+    if t.size < 2:  # a simulation that stopped at its first tick
+        return []
+    ev = contact_events(t, contact)
+    back_td, front_td = ev["touchdown"]
+    rows = []
+    dt = np.diff(t, append=t[-1])
+    for k in range(len(back_td) - 1):
+        t0, t1 = back_td[k], back_td[k + 1]
+        i0, i1 = np.searchsorted(t, [t0, t1])
+        sl = slice(i0, i1)
+        ph = phase[sl]
+        fronts = front_td[(front_td >= t0) & (front_td < t1)]
+        j_front = np.searchsorted(t, fronts[0]) if fronts.size else None
+        rows.append({
+            "cycle": k,
+            "t_start": float(t0), "t_end": float(t1), "duration_s": float(t1 - t0),
+            "distance_m": float(log["com"][i1, 0] - log["com"][i0, 0]),
+            "mean_speed_mps": float((log["com"][i1, 0] - log["com"][i0, 0]) / (t1 - t0)),
+            "back_touchdown_angle_cmd": float(log["touchdown_angle"][i0, 0]),
+            "front_touchdown_angle_cmd": float(log["touchdown_angle"][j_front, 1])
+            if j_front is not None else float("nan"),
+            "back_touchdown_angle": float(log["leg_angle"][i0, 0]),
+            "front_touchdown_angle": float(log["leg_angle"][j_front, 1])
+            if j_front is not None else float("nan"),
+            "back_stance_s": float(dt[sl][ph == 1].sum()),
+            "front_stance_s": float(dt[sl][ph == 2].sum()),
+            "double_stance_s": float(dt[sl][ph == DOUBLE_STANCE].sum()),
+            "flight_s": float(dt[sl][ph == FLIGHT].sum()),
+            "max_abs_pitch_rad": float(np.abs(log["pitch"][sl]).max()),
+        })
+        if "speed_command" in log:
+            cmd = float(np.mean(log["speed_command"][sl]))
+            rows[-1]["commanded_speed_mps"] = cmd
+            rows[-1]["speed_error_mps"] = rows[-1]["mean_speed_mps"] - cmd
+    return rows

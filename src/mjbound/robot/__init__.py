@@ -1,0 +1,2 @@
+"""The robot: the MJCF model (Table 2) with a config's parameters applied, and the
+named addresses (`Layout`) every other layer uses instead of raw indices."""

@@ -1,0 +1,280 @@
+"""Parameter sweeps: a grid or a random sample over any config fields, run in
+batches (`mjbound.batch`), locally or on a Dask cluster, resumable.
+
+A sweep folder holds `sweep.json` (the full definition: base config, varied fields,
+points; rerunning it reproduces the sweep), `results.csv` (one row per point,
+appended as chunks finish: `index`, a column per varied field under its dotted
+name, `status`, then the summary figures under their summary.json names) and a plot.
+An interrupted sweep continues where it stopped: rows already in results.csv are
+not recomputed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .. import config as cfg
+from .chunk import run_chunk
+from .distributed import run_chunks
+
+#: The summary figures written to results.csv, in order.
+FIGURES = ("status", "reason", "t_end_s", "duration_s", "distance_m", "mean_speed_mps",
+           "cycles", "stride_frequency_hz", "bound_cycle_fraction", "double_stance_fraction",
+           "flight_fraction", "max_abs_pitch_rad", "stride_period_cv", "stride_speed_cv",
+           "push_end_consistency", "incline_rad", "settle_strides",
+           "speed_rms_error_mps", "cost_of_transport", "energy_balance_error", "sim_steps")
+MAX_POINTS = 100_000
+
+
+class SweepError(cfg.ConfigError):
+    """A bad sweep definition (exit status 2)."""
+
+
+def parse_grid(item: str, *, need_count: bool = True) -> tuple[str, float, float, int | None]:
+    """`FIELD=START:STOP:N` (or `FIELD=LO:HI` for random sampling)."""
+    name, eq, spec = item.partition("=")
+    name = name.strip()
+    parts = spec.split(":")
+    if not eq or len(parts) not in (2, 3):
+        raise SweepError(f"--grid {item!r} is not FIELD=START:STOP:N")
+    section, f = cfg.field_of(name)
+    if isinstance(f.default, str):
+        raise SweepError(f"--grid {item!r}: {name} is not a number field")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else None
+    except ValueError:
+        raise SweepError(f"--grid {item!r}: START and STOP must be numbers and N a whole "
+                         "number") from None
+    if need_count and (n is None or n < 1):
+        raise SweepError(f"--grid {item!r}: N must be a whole number >= 1")
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise SweepError(f"--grid {item!r}: START and STOP must be finite")
+    return name, start, stop, n
+
+
+@dataclass
+class Sweep:
+    base: cfg.RunConfig
+    fields: list[str]
+    points: list[dict[str, float]]
+    mode: str  # "grid" or "random"
+    seed: int | None
+    shape: list[int] | None  # grid sizes per field
+
+    def configs(self) -> list[cfg.RunConfig]:
+        return [cfg.replace(self.base, p) for p in self.points]
+
+    def to_dict(self) -> dict:
+        return {"base": self.base.to_dict(), "fields": self.fields, "mode": self.mode,
+                "seed": self.seed, "shape": self.shape, "points": self.points}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Sweep":
+        return cls(cfg.from_dict(d["base"]), list(d["fields"]), [dict(p) for p in d["points"]],
+                   d["mode"], d.get("seed"), d.get("shape"))
+
+
+def _typed(name: str, value: float):
+    _, f = cfg.field_of(name)
+    kind = f.type if isinstance(f.type, type) else {"int": int}.get(str(f.type), float)
+    return int(round(value)) if kind is int else float(value)
+
+
+def define(base: cfg.RunConfig, grids: Sequence[str], *, samples: int | None = None,
+           seed: int = 0) -> Sweep:
+    """A sweep over the product of the grids, or `samples` random points in their
+    ranges; every point is validated here, before anything runs or is written."""
+    if not grids:
+        raise SweepError("nothing to sweep: give at least one --grid FIELD=START:STOP:N")
+    specs = [parse_grid(g, need_count=samples is None) for g in grids]
+    names = [s[0] for s in specs]
+    if len(set(names)) != len(names):
+        raise SweepError(f"--grid names a field twice: {', '.join(names)}")
+    if samples is None:
+        axes = [np.linspace(a, b, n) for _, a, b, n in specs]
+        total = math.prod(len(ax) for ax in axes)
+        if total > MAX_POINTS:
+            raise SweepError(f"the grid has {total} points, more than {MAX_POINTS}")
+        mesh = np.meshgrid(*axes, indexing="ij")
+        points = [{n: _typed(n, m.flat[i]) for n, m in zip(names, mesh)} for i in range(total)]
+        mode, shape = "grid", [len(ax) for ax in axes]
+    else:
+        if not 1 <= samples <= MAX_POINTS:
+            raise SweepError(f"--samples {samples} is out of range: valid is [1, {MAX_POINTS}]")
+        rng = np.random.default_rng(seed)
+        draws = rng.uniform([s[1] for s in specs], [s[2] for s in specs],
+                            size=(samples, len(specs)))
+        points = [{n: _typed(n, v) for n, v in zip(names, row)} for row in draws]
+        mode, shape = "random", None
+    sweep = Sweep(base, names, points, mode, seed if samples is not None else None, shape)
+    for i, p in enumerate(points):  # refuse a bad point now, naming it
+        try:
+            cfg.replace(base, p)
+        except cfg.ConfigError as exc:
+            raise SweepError(f"sweep point {i} ({', '.join(f'{k}={v:g}' for k, v in p.items())}): "
+                             f"{exc}") from None
+    return sweep
+
+
+def columns(sweep: Sweep) -> list[str]:
+    return ["index", *sweep.fields, *FIGURES]
+
+
+def row_of(sweep: Sweep, index: int, summary: dict) -> dict:
+    row = {"index": index, **sweep.points[index]}
+    row.update({k: summary.get(k) for k in FIGURES})
+    return row
+
+
+def read_done(path: Path) -> dict[int, dict]:
+    if not path.is_file():
+        return {}
+    with open(path, newline="") as fh:
+        return {int(r["index"]): r for r in csv.DictReader(fh)}
+
+
+def prepare(out: Path, sweep: Sweep) -> dict[int, dict]:
+    """Create out with sweep.json, or check that it holds this same sweep; the rows
+    already done."""
+    definition = sweep.to_dict()
+    spec = out / "sweep.json"
+    if spec.is_file():
+        if json.loads(spec.read_text()) != json.loads(json.dumps(definition)):
+            raise SweepError(f"{out} holds a different sweep (its sweep.json differs): choose "
+                             "another --out, or delete it to start over")
+        return read_done(out / "results.csv")
+    if out.exists() and any(out.iterdir()):
+        raise SweepError(f"--out {str(out)!r} exists and is not a sweep folder")
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = spec.with_suffix(".json.partial")
+    tmp.write_text(json.dumps(definition, indent=1) + "\n")
+    tmp.replace(spec)
+    return {}
+
+
+def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 0,
+              scheduler: str | None = None, energetics: bool = False,
+              progress: Callable[[float], None] | None = None) -> dict:
+    """Run the sweep's missing points into out; returns a summary of the sweep."""
+    out = Path(out)
+    if chunk < 1:
+        raise SweepError(f"--chunk {chunk} must be at least 1")
+    done = prepare(out, sweep)
+    todo = [i for i in range(len(sweep.points)) if i not in done]
+    chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
+    configs = sweep.configs()
+    results_path = out / "results.csv"
+    new_file = not results_path.is_file()
+    finished = len(done)
+    with open(results_path, "a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns(sweep))
+        if new_file:
+            writer.writeheader()
+            fh.flush()
+
+        def write(ix: list[int], summaries: list[dict]) -> None:
+            nonlocal finished
+            for i, s in zip(ix, summaries):
+                writer.writerow(row_of(sweep, i, s))
+            fh.flush()  # a row on disk is a row that a resumed sweep skips
+            finished += len(ix)
+            if progress is not None:
+                progress(finished / len(sweep.points))
+
+        payload = [[configs[i].to_dict() for i in ix] for ix in chunks]
+        if scheduler is None:
+            for ix, p in zip(chunks, payload):
+                write(ix, run_chunk(p, nthread, energetics))
+        else:
+            run_chunks(scheduler, chunks, payload, nthread, write, energetics)
+    rows = read_done(results_path)
+    statuses = [rows[i]["status"] for i in sorted(rows)]
+    return {"points": len(sweep.points), "computed": len(todo), "reused": len(done),
+            "ok": statuses.count("ok"), "fell": statuses.count("fell"),
+            "diverged": statuses.count("diverged"), "out": str(out)}
+
+
+def load_results(out: str | Path) -> tuple[Sweep, list[dict]]:
+    out = Path(out)
+    sweep = Sweep.from_dict(json.loads((out / "sweep.json").read_text()))
+    rows = read_done(out / "results.csv")
+    return sweep, [rows[i] for i in sorted(rows)]
+
+
+def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | None = None) -> Path:
+    """A line plot (one varied field) or heatmap (two, grid) of a summary figure; a
+    scatter for random samples. Failed runs are shown as gaps (NaN)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if figure not in FIGURES or figure in ("status", "reason"):
+        raise SweepError(f"--plot {figure!r} is not a numeric summary figure: choose one of "
+                         f"{', '.join(f for f in FIGURES if f not in ('status', 'reason'))}")
+    sweep, rows = load_results(out)
+    path = Path(path) if path else Path(out) / f"{figure}.png"
+
+    survival = figure == "t_end_s"  # how long each run lasted: failures are the point
+
+    def value(r):
+        v = r.get(figure)
+        usable = v not in (None, "", "None") and (survival or r["status"] == "ok")
+        return float(v) if usable else np.nan
+
+    by_index = {int(r["index"]): r for r in rows}
+    vals = np.array([value(by_index[i]) if i in by_index else np.nan
+                     for i in range(len(sweep.points))])
+    fig, ax = plt.subplots(figsize=(7, 5))
+    f0 = sweep.fields[0]
+    x = np.array([p[f0] for p in sweep.points])
+    if len(sweep.fields) == 1:
+        order = np.argsort(x)
+        ax.plot(x[order], vals[order], "o-")
+        ax.set_xlabel(f0)
+        ax.set_ylabel(figure)
+        bad = np.isnan(vals)
+        if bad.any():
+            ax.plot(x[bad], np.full(bad.sum(), np.nanmin(vals) if (~bad).any() else 0), "rx",
+                    label="not ok")
+            ax.legend()
+    elif sweep.mode == "grid" and len(sweep.fields) == 2:
+        f1 = sweep.fields[1]
+        grid = vals.reshape(sweep.shape)
+        xs = sorted({p[f0] for p in sweep.points})
+        ys = sorted({p[f1] for p in sweep.points})
+        im = ax.pcolormesh(*_edges(xs, ys), grid.T, shading="flat", cmap="viridis")
+        fig.colorbar(im, ax=ax, label=figure + ("" if survival else
+                                                " (blank: fell or diverged)"))
+        ax.set_xlabel(f0)
+        ax.set_ylabel(f1)
+    else:
+        f1 = sweep.fields[1]
+        y = np.array([p[f1] for p in sweep.points])
+        sc = ax.scatter(x, y, c=vals, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label=figure)
+        ax.set_xlabel(f0)
+        ax.set_ylabel(f1)
+    ax.set_title(f"{figure} over {len(sweep.points)} runs")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _edges(xs, ys):
+    def edges(v):
+        v = np.asarray(v, dtype=float)
+        if len(v) == 1:
+            return np.array([v[0] - 0.5, v[0] + 0.5])
+        mid = 0.5 * (v[1:] + v[:-1])
+        return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
+    return edges(xs), edges(ys)

@@ -1,0 +1,141 @@
+"""Many simulations at once on `mujoco.batch.Batch`: the same loop, controller and
+reductions as a single run, over an (nsim, ...) backend stepped on native threads.
+
+Each simulation runs on the model its own config builds (`Batch.set_models`), so a
+batch member is exactly the `mjbound run` of its config: same model, same initial
+state, same controller arithmetic (the controller is array code over the batch
+axis), and MuJoCo's batch is bit-identical to one MjData per simulation at any thread
+count. A simulation that MuJoCo raises on is marked diverged and stepped no more;
+the others carry on.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+from mujoco.batch import Batch, SimulationError
+
+from ..config import RunConfig
+from ..robot.model import build_model
+from .loop import DIVERGENCE_WARNINGS, Loop
+from .run import RunResult, reduce_run
+from .setup import ControllerSpec, configure
+
+#: Simulations whose clocks (duration, solver) or controller kinds differ run in
+#: separate batches.
+GroupKey = tuple
+
+
+class BatchBackend:
+    """A `mujoco.batch.Batch` seen by the loop: live (nsim, ...) state arrays."""
+
+    def __init__(self, models: Sequence[mujoco.MjModel], nthread: int = 0):
+        self.models = list(models)
+        self.nsim = len(self.models)
+        self.batch = Batch(self.models[0], self.nsim, nthread)
+        self.batch.set_models(self.models)
+        b = self.batch
+        self._time, self._qpos, self._qvel = b.bind("time"), b.bind("qpos"), b.bind("qvel")
+        self._ctrl, self._sensordata = b.bind("ctrl"), b.bind("sensordata")
+        self.raised = np.zeros(self.nsim, bool)  # MuJoCo raised: stop stepping it
+        self.messages = [""] * self.nsim
+
+    def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        self.batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._qpos[:] = qpos
+        self._qvel[:] = qvel
+        self.raised[:] = False
+        self.batch.forward()
+
+    @property
+    def time(self) -> np.ndarray:
+        return self._time
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self._qpos
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self._qvel
+
+    @property
+    def ctrl(self) -> np.ndarray:
+        return self._ctrl
+
+    @property
+    def sensordata(self) -> np.ndarray:
+        return self._sensordata
+
+    def integration_state(self) -> np.ndarray:
+        return self.batch.state  # the batch's rows are mjSTATE_INTEGRATION states
+
+    def diverged_by_warning(self) -> np.ndarray:
+        return self.batch.warning[:, DIVERGENCE_WARNINGS, 1].any(axis=1) | self.raised
+
+    def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
+        np.copyto(self._ctrl, ctrl, where=active[:, None])
+
+    def step(self, nstep: int, active: np.ndarray) -> None:
+        ids = np.flatnonzero(active & ~self.raised)
+        if ids.size == 0:
+            return
+        try:
+            self.batch.step(ids if ids.size < self.nsim else None, nstep)
+        except SimulationError as exc:
+            for i in exc.ids:
+                self.raised[i] = True
+                self.messages[i] = self.batch.error(int(i))
+
+
+def _group(config: RunConfig) -> GroupKey:
+    return (config.solver, config.scenario.duration, config.scenario.controller)
+
+
+def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
+              progress: Callable[[float], None] | None = None,
+              initial: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+              energetics: bool = False, controller: ControllerSpec = None) -> list[RunResult]:
+    """Run every config; results in input order, each equal to `run(config)` (but for
+    wall_time_s, the batch's wall time).
+
+    initial: optional (qpos, qvel), or (qpos, qvel, leg modes), per config, instead of
+    its scenario's start (`Loop`).
+    controller: as for `Loop`; default the controller each config names.
+    """
+    configs = [configure(c, controller) for c in configs]
+    groups: dict[GroupKey, list[int]] = {}
+    for i, c in enumerate(configs):
+        groups.setdefault(_group(c), []).append(i)
+    results: list[RunResult | None] = [None] * len(configs)
+    done_ticks, total_ticks = 0, sum(
+        len(ix) * int(round(configs[ix[0]].scenario.duration
+                            / configs[ix[0]].solver.control_period)) for ix in groups.values())
+    for ix in groups.values():
+        group = [configs[i] for i in ix]
+        models = [build_model(c) for c in group]
+        backend = BatchBackend(models, nthread)
+        loop = Loop(group, backend, models,
+                    initial=None if initial is None else [initial[i] for i in ix],
+                    controller=controller)
+        wall0 = _time.perf_counter()
+        nticks = loop.nticks
+        every = max(1, nticks // 100)
+        for k in range(nticks + 1):
+            if not loop.tick(step=k < nticks):
+                break
+            if progress is not None and k % every == 0:
+                progress((done_ticks + len(ix) * k) / total_ticks)
+        done_ticks += len(ix) * nticks
+        outcome = loop.outcome(_time.perf_counter() - wall0)
+        for j, i in enumerate(ix):
+            if backend.raised[j] and backend.messages[j]:
+                outcome.reason[j] = f"MuJoCo raised: {backend.messages[j]}"
+            results[i] = reduce_run(group[j], models[j], loop.rec.raw(j), outcome, j,
+                                    energetics=energetics)
+    if progress is not None:
+        progress(1.0)
+    return results  # type: ignore[return-value]

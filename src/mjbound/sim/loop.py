@@ -1,0 +1,329 @@
+"""The stepping loop: state to controller to actuators, for one or many simulations.
+
+The loop sees the engine only through a backend that exposes live (nsim, ...) state
+arrays and a `step(nstep)`; `SingleBackend` wraps one MjData. Each control tick the
+loop reads the state, updates the phase detector and the controller, writes `ctrl`,
+records a sample, and advances `substeps` physics steps. A simulation that diverges
+or falls stops there with its status; it still yields a log up to that point.
+"""
+
+from __future__ import annotations
+
+import logging
+import time as _time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from ..config import RunConfig
+from ..control.base import Controller, ControllerState
+from ..control.phase import PhaseDetector
+from ..robot.model import INTEGRATION_STATE, Layout, initial_state, servo_gains
+from .setup import ControllerSpec, make_controller, prepare
+
+log = logging.getLogger(__name__)
+
+OK, FELL, DIVERGED = "ok", "fell", "diverged"
+_MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a blow-up
+DIVERGENCE_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                 mujoco.mjtWarning.mjWARN_BADQPOS], dtype=int)
+
+
+class SingleBackend:
+    """One MjData seen as a batch of one: every array is a live (1, ...) view."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.nsim = 1
+        self._time = np.zeros(1)
+        self._state = np.zeros((1, mujoco.mj_stateSize(model, INTEGRATION_STATE)))
+        self._state_row = self._state[0]
+
+    def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos[0]
+        self.data.qvel[:] = qvel[0]
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> np.ndarray:
+        self._time[0] = self.data.time
+        return self._time
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.data.qpos[None]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.data.qvel[None]
+
+    @property
+    def ctrl(self) -> np.ndarray:
+        return self.data.ctrl[None]
+
+    @property
+    def sensordata(self) -> np.ndarray:
+        return self.data.sensordata[None]
+
+    def diverged_by_warning(self) -> np.ndarray:
+        return self.data.warning.number[None, DIVERGENCE_WARNINGS].any(axis=1)
+
+    def integration_state(self) -> np.ndarray:
+        mujoco.mj_getState(self.model, self.data, self._state_row, INTEGRATION_STATE)
+        return self._state
+
+    def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
+        self.data.ctrl[:] = ctrl[0]
+
+    def step(self, nstep: int, active: np.ndarray) -> None:
+        if active[0]:
+            mujoco.mj_step(self.model, self.data, nstep)
+
+
+@dataclass
+class Recorder:
+    """Preallocated per-tick samples of every simulation."""
+
+    nsim: int
+    nmax: int
+    nq: int
+    nv: int
+    nu: int
+    nstate: int = 0
+    n: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        shape = (self.nmax, self.nsim)
+        self.time = np.zeros(shape)
+        self.qpos = np.zeros(shape + (self.nq,))
+        self.qvel = np.zeros(shape + (self.nv,))
+        self.ctrl = np.zeros(shape + (self.nu,))
+        self.touch = np.zeros(shape + (2,))
+        self.contact = np.zeros(shape + (2,), bool)
+        self.mode = np.zeros(shape + (2,), np.int8)
+        self.touchdown_angle = np.zeros(shape + (2,))
+        self.push_end = np.zeros(shape + (2,), np.int64)
+        self.state = np.zeros(shape + (self.nstate,))
+        self.n = np.zeros(self.nsim, dtype=np.int64)
+
+    def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
+               state: ControllerState, integration_state: np.ndarray) -> None:
+        self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
+        self.state[k] = integration_state
+        self.touch[k], self.contact[k] = touch, contact
+        self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
+        self.push_end[k] = state.push_end
+        self.n[active] = k + 1
+
+    def raw(self, sim: int) -> dict[str, np.ndarray]:
+        n = self.n[sim]
+        return {name: getattr(self, name)[:n, sim] for name in
+                ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle",
+                 "push_end", "state")}
+
+
+@dataclass
+class Outcome:
+    """How each simulation ended: status, why, when, and how many physics steps ran."""
+
+    status: list[str]
+    reason: list[str]
+    t_end: np.ndarray
+    sim_steps: np.ndarray
+    wall_time_s: float
+
+
+class _Guard:
+    """Per-simulation fall and divergence limits, checked every control tick."""
+
+    def __init__(self, layout: Layout, configs: Sequence[RunConfig]):
+        self.layout = layout
+        self.max_pitch = np.array([c.scenario.max_pitch for c in configs])
+        self.min_height = np.array([c.scenario.min_height for c in configs])
+        self.min_rootz = self.min_height - layout.trunk_height0
+
+    def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> np.ndarray:
+        """(nsim,) 0 ok, 1 fell, 2 diverged."""
+        ly = self.layout
+        bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
+        fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
+                | (qpos[:, ly.rootz] < self.min_rootz))
+        return fell + bad * (2 - fell)
+
+    def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
+        """Why simulation i stopped, in words."""
+        ly = self.layout
+        if not (np.isfinite(qpos[i]).all() and np.isfinite(qvel[i]).all()):
+            return "non-finite state"
+        if warned[i]:
+            return "MuJoCo reported an unstable state"
+        if np.abs(qvel[i]).max() > _MAX_SPEED:
+            return f"velocity above {_MAX_SPEED:g}"
+        pitch = qpos[i, ly.pitch]
+        if abs(pitch) > self.max_pitch[i]:
+            return f"|pitch| {abs(pitch):.3f} rad above scenario.max_pitch {self.max_pitch[i]:g}"
+        height = qpos[i, ly.rootz] + ly.trunk_height0
+        return f"trunk height {height:.3f} m below scenario.min_height {self.min_height[i]:g}"
+
+
+class Loop:
+    """The control loop, one tick at a time: what `run_loop` runs to the end and the
+    live viewer runs at wall-clock pace.
+
+    Each `tick()` checks the guard, updates the phase detector and the controller,
+    writes ctrl, records a sample and advances `substeps` physics steps.
+    """
+
+    def __init__(self, configs: Sequence[RunConfig], backend,
+                 model: mujoco.MjModel | Sequence[mujoco.MjModel], *, record: bool = True,
+                 initial: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                 controller: ControllerSpec = None):
+        """model: the model every simulation runs, or one per simulation (same layout:
+        models compiled from the one MJCF with different parameters).
+        initial: (qpos, qvel) or (qpos, qvel, leg modes (2,)) per simulation instead of
+        each config's start (the return-map analysis starts runs on its section).
+        controller: a registered name, a `Controller` subclass, or a callable
+        (configs, layout, kp) -> Controller; default the one the configs name."""
+        first = configs[0]
+        models = [model] * len(configs) if isinstance(model, mujoco.MjModel) else list(model)
+        if len(models) != len(configs):
+            raise ValueError(f"{len(models)} models for {len(configs)} configs")
+        model = models[0]
+        clocks = {(c.solver, c.scenario.duration) for c in configs}
+        if len(clocks) != 1:
+            raise ValueError("one batch runs one clock: every config must share solver "
+                             f"options and scenario.duration, got {len(clocks)} different")
+        self.configs, self.backend, self.model = list(configs), backend, model
+        self.models = models
+        self.initial = None if initial is None else list(initial)
+        self.layout = layout = Layout.of(model)
+        self.substeps = first.substeps
+        self.nticks = int(round(first.scenario.duration / first.solver.control_period))
+        self.nsim = nsim = len(configs)
+        g = lambda name: np.array([getattr(c.gait, name) for c in configs])  # noqa: E731
+        self._gait = g
+        kp = np.array([servo_gains(m)[0] for m in models])
+        self.controller: Controller = make_controller(configs, layout, kp, controller)
+        self.guard = _Guard(layout, configs)
+        # Pushes: a velocity change of the trunk at the first tick at or after push_time.
+        self._push_time = np.array([c.scenario.push_time for c in configs])
+        self._push = np.array([[c.scenario.push_speed, c.scenario.push_vertical_speed]
+                               for c in configs])
+        self._has_push = bool(np.any(self._push != 0))
+        lo, hi = layout.touch.min(), layout.touch.max()
+        contiguous = hi - lo == 1 and layout.touch[0] == lo
+        self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
+        nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
+        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate)
+                    if record else None)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to each config's initial state, controller and detector fresh."""
+        backend, layout, g = self.backend, self.layout, self._gait
+        qpos0, qvel0 = zip(*(tuple(x[:2] for x in self.initial) if self.initial is not None else
+                             (initial_state(m, c) for m, c in zip(self.models, self.configs))))
+        backend.reset(np.array(qpos0), np.array(qvel0))
+        touch = backend.sensordata[:, layout.touch]
+        self.detector = PhaseDetector.create(
+            g("touch_on"), g("touch_off"), g("min_stance"), g("min_flight"),
+            g("touchdown_debounce"), g("liftoff_debounce"),
+            initial_contact=touch > g("touch_on")[:, None])
+        self.state = self.controller.reset(backend.time, self.detector)
+        if self.initial is not None:
+            # A start on a gait's state (the return map's section) continues that gait:
+            # the last contact events and mode changes lie far back, so no minimum
+            # stance or flight time gates the first touchdown, and a leg mode given
+            # with the state (third item) replaces the one guessed from contact.
+            self.state.t_switch[:] = -np.inf
+            for k, start in enumerate(self.initial):
+                if len(start) > 2 and start[2] is not None:
+                    self.state.mode[k] = start[2]
+        self.status = np.zeros(self.nsim, dtype=np.int64)
+        self.reasons = [""] * self.nsim
+        self.t_end = np.full(self.nsim, np.nan)
+        self.steps = np.zeros(self.nsim, dtype=np.int64)
+        self.active = np.ones(self.nsim, bool)
+        self.pushed = np.zeros(self.nsim, bool)
+        self.k = 0
+
+    def tick(self, *, step: bool = True) -> bool:
+        """One control tick; False once no simulation is active (fallen, diverged).
+
+        With step=False the commands are written and recorded but the engine is not
+        advanced (the last sample of a run).
+        """
+        backend, active = self.backend, self.active
+        t = backend.time
+        qpos, qvel = backend.qpos, backend.qvel
+        if self._has_push:
+            due = active & ~self.pushed & (t >= self._push_time - 1e-9)
+            if due.any():
+                ly = self.layout
+                qvel[due, ly.rootx_dof] += self._push[due, 0]
+                qvel[due, ly.rootz_dof] += self._push[due, 1]
+                self.pushed |= due
+        warned = backend.diverged_by_warning()
+        code = self.guard.codes(qpos, qvel, warned) * active
+        if code.any():
+            for i in np.flatnonzero(active & (code != 0)):
+                self.status[i], self.t_end[i] = code[i], t[i]
+                self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
+                log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], self.reasons[i])
+            active = self.active = self.status == 0
+            if not active.any():
+                return False
+        touch = backend.sensordata[:, self._touch_cols]
+        self.detector.update(t, touch)
+        ctrl = self.controller(t, qpos, qvel, self.detector, self.state)
+        backend.set_ctrl(ctrl, active)
+        if self.rec is not None and self.k <= self.nticks:
+            self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
+                            self.state, backend.integration_state())
+        if step:
+            backend.step(self.substeps, active)
+            self.steps += self.substeps * active
+        self.k += 1
+        return True
+
+    def outcome(self, wall_time_s: float) -> Outcome:
+        rec, nsim = self.rec, self.nsim
+        t_end = self.t_end
+        if rec is not None:
+            t_end = np.where(np.isnan(t_end), rec.time[rec.n - 1, np.arange(nsim)], t_end)
+        names = (OK, FELL, DIVERGED)
+        return Outcome([names[s] for s in self.status], list(self.reasons), t_end,
+                       self.steps.copy(), wall_time_s)
+
+
+def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
+             progress: Callable[[float], None] | None = None,
+             controller: ControllerSpec = None) -> tuple[Recorder, Outcome]:
+    """Run every simulation of the backend to its scenario's duration or its end.
+
+    All configs must share the solver options and duration (one clock for the batch).
+    """
+    loop = Loop(configs, backend, model, controller=controller)
+    nticks = loop.nticks
+    wall0 = _time.perf_counter()
+    every = max(1, nticks // 100)
+    for k in range(nticks + 1):
+        if not loop.tick(step=k < nticks):
+            break
+        if progress is not None and k % every == 0:
+            progress(k / nticks)
+    return loop.rec, loop.outcome(_time.perf_counter() - wall0)
+
+
+def simulate_one(config: RunConfig, *, progress: Callable[[float], None] | None = None,
+                 controller: ControllerSpec = None):
+    """Build the model and run one configuration (as `prepare` makes it); returns
+    (config, model, raw log, outcome)."""
+    config, model = prepare(config, controller)
+    rec, outcome = run_loop([config], SingleBackend(model), model, progress=progress,
+                            controller=controller)
+    return config, model, rec.raw(0), outcome

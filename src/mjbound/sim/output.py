@@ -1,0 +1,68 @@
+"""A run's files: summary.json, log.npz and strides.csv, written all or nothing, and
+read back."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..metrics import energetics as energy
+from .run import RunResult
+
+
+STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
+                  "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
+                  "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
+                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
+                  "commanded_speed_mps", "speed_error_mps", "back_push_end",
+                  "front_push_end", *energy.STRIDE_KEYS)
+
+
+def write_outputs(result: RunResult, out: str | Path) -> Path:
+    """Write summary.json, log.npz and strides.csv into out, all or nothing.
+
+    The files are written into a temporary sibling folder that replaces out only when
+    complete, so an interrupted write never leaves a half-written output folder.
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        (tmp / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+        save_npz(tmp / "log.npz", result.log)
+        with open(tmp / "strides.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=STRIDE_COLUMNS)
+            writer.writeheader()
+            writer.writerows(result.strides)
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def save_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
+    """np.savez_compressed with fixed zip timestamps, so equal logs are equal files."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, array in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(array), allow_pickle=False)
+
+
+def read_log(path: str | Path) -> dict[str, np.ndarray]:
+    """log.npz (or a run folder holding it) as a dict of arrays."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "log.npz"
+    with np.load(path, allow_pickle=False) as npz:
+        return {k: npz[k] for k in npz.files}

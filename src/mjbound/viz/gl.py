@@ -1,0 +1,89 @@
+"""Choose the headless OpenGL backend before `mujoco` is imported.
+
+MuJoCo picks its GL platform from the environment variable MUJOCO_GL once, when it is
+imported, and with no working GL library `import mujoco` itself fails for `egl` or
+`osmesa`. So the backend is probed in a subprocess (which may fail without harm) and
+MUJOCO_GL is set before this process imports mujoco. A user's own MUJOCO_GL is
+honoured: it is probed, never replaced.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from typing import Callable
+
+#: Backends tried in order when the user has not set MUJOCO_GL.
+ORDER = ("egl", "osmesa")
+#: What each backend needs on Debian/Ubuntu.
+PACKAGES = {"egl": "libegl1 libopengl0 libgl1-mesa-dri", "osmesa": "libosmesa6",
+            "glfw": "a display (or xvfb) and libgl1"}
+
+_PROBE = ("import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()")
+
+
+from ..errors import GLError  # noqa: E402  (re-exported)
+
+
+def probe(backend: str, timeout: float = 60.0) -> tuple[bool, str]:
+    """(works, last error line) for rendering with MUJOCO_GL=backend, in a subprocess."""
+    env = {**os.environ, "MUJOCO_GL": backend}
+    if backend == "osmesa":
+        env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    try:
+        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True,
+                              text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, f"probe timed out after {timeout:g} s"
+    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
+    return proc.returncode == 0, lines[-1] if lines else ""
+
+
+def choose(env: dict[str, str] | None = None,
+           probe_fn: Callable[[str], tuple[bool, str]] = probe) -> str:
+    """The backend to use: the user's MUJOCO_GL if set and working, else EGL, else OSMesa.
+
+    Raises:
+      GLError: naming what failed and the packages to install.
+    """
+    env = os.environ if env is None else env
+    user = env.get("MUJOCO_GL", "").strip().lower()
+    candidates = (user,) if user else ORDER
+    errors = []
+    for backend in candidates:
+        ok, why = probe_fn(backend)
+        if ok:
+            return backend
+        errors.append(f"{backend}: {why or 'failed'}")
+    if user:
+        hint = PACKAGES.get(user, "the libraries that backend needs")
+        raise GLError(f"MUJOCO_GL={user} cannot render here ({errors[0]}); install {hint}, "
+                      "or unset MUJOCO_GL to let mjbound try EGL then OSMesa")
+    raise GLError("no headless OpenGL backend works here (" + "; ".join(errors) + "). "
+                  "Install EGL (Debian/Ubuntu: apt-get install "
+                  f"{PACKAGES['egl']}) or OSMesa (apt-get install {PACKAGES['osmesa']})")
+
+
+def ensure(probe_fn: Callable[[str], tuple[bool, str]] = probe) -> str:
+    """Select the backend for this process (before mujoco is imported) and return it.
+
+    If mujoco is already imported its backend is fixed: then MUJOCO_GL must already
+    name a headless backend, or rendering would try a window.
+    """
+    if "mujoco" in sys.modules:
+        current = os.environ.get("MUJOCO_GL", "").strip().lower()
+        if current in ("egl", "osmesa", "glx", "glfw", "cgl", "wgl"):
+            return current
+        if sys.platform == "darwin":  # CGL needs no variable
+            return "cgl"
+        raise GLError("mujoco was imported before a GL backend was chosen: set MUJOCO_GL=egl "
+                      "(or osmesa) in the environment, or call mjbound.gl.ensure() before "
+                      "importing mujoco")
+    if sys.platform == "darwin":
+        return "cgl"
+    backend = choose(probe_fn=probe_fn)
+    os.environ["MUJOCO_GL"] = backend
+    if backend == "osmesa":
+        os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    return backend
