@@ -49,6 +49,22 @@ def test_batch_member_equals_single_run_even_beside_a_diverging_one(configs, bat
     assert batch_results[3].summary["t_end_s"] < 0.01
 
 
+@pytest.mark.parametrize("name", __import__("mjbound.control.registry",
+                                             fromlist=["NAMES"]).NAMES)
+def test_every_registered_controller_gives_the_same_run_in_a_batch(name):
+    """A batch member equals the single run of its config, for each controller of the
+    registry (two members with different robots, so the batch mixes models)."""
+    values = {"scenario.controller": name, "scenario.duration": 1.0}
+    from mjbound.control.registry import get
+
+    if get(name).uses_speed_command:
+        values["scenario.speed_command"] = "1.5"
+    cs = [short(**values), short(**values, **{"robot.spring_k": 3300.0})]
+    for c, r in zip(cs, run_batch(cs, nthread=2)):
+        assert r.config.scenario.controller == name
+        assert same_result(r, run(c)), name
+
+
 def test_results_do_not_depend_on_the_thread_count(configs, batch_results):
     for a, b in zip(run_batch(configs, nthread=1), batch_results):
         assert same_result(a, b)

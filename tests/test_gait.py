@@ -27,7 +27,7 @@ def test_open_loop_gait_is_mostly_a_bound(flat_run):
 
 
 def test_open_loop_flat_10s_is_a_true_bound(flat_run):
-    """Issue 2's bound: every cycle has a back-only and a front-only stance, and
+    """The paper's bound: every cycle has a back-only and a front-only stance, and
     double stance is under 10 % of the time."""
     s, rows = flat_run.summary, flat_run.strides
     assert s["double_stance_fraction"] < 0.10

@@ -141,7 +141,7 @@ def test_hop_regulation_scales_the_knee_thrust_by_the_landing_speed():
 
 
 def test_holds_one_and_two_metres_per_second_on_average():
-    """Issue 3's constant commands: the mean of the strides after 3 s is within 10 %
+    """Constant commands held on average: the mean of the strides after 3 s is within 10 %
     (each stride is not: see the xfail below)."""
     for command in (1.0, 2.0):
         r = run(tracking(str(command), 10.0))
@@ -174,10 +174,10 @@ def test_open_loop_bounds_up_the_papers_incline():
     assert late_speed(ground, 3.0) < 0.3
 
 
-@pytest.mark.xfail(strict=True, reason="issue 3: per-stride speed settles within +-10 % "
+@pytest.mark.xfail(strict=True, reason="the tracking target: per-stride speed settles within +-10 % "
                    "in 4 strides after each step (8 from the start) - not met; see "
                    "docs/tracking/README.md")
-def test_speed_control_scenario_meets_issue_3():
+def test_speed_control_scenario_settles_every_stride_within_10_percent():
     from mjbound.config.scenarios import SCENARIOS
 
     r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))

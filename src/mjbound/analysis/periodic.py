@@ -21,7 +21,7 @@ Caveats: the map is only piecewise smooth. An event is acted on at a control tic
 and with MuJoCo's contact impedance a loaded toe's force vanishes within one physics
 step as it lets go, so the map jumps where an event moves across a tick or a step: on
 the default gait its smooth pieces are 1e-5 of a coordinate's scale wide
-(scripts/map_smoothness.py, docs/analysis); the finite differences here (1e-6 of the
+(scripts/docs/map_smoothness.py, docs/analysis); the finite differences here (1e-6 of the
 scale) are smaller than that, most of the time, but a Newton step is not. The control
 ticks restart at the section, and a controller with internal state (the tracking
 controller's filter and integral) restarts there too, so for it the map is that of a

@@ -17,8 +17,8 @@ at each back lift-off, recorded in the log's `touchdown_angle`), so both figures
 read from logs any run writes. Models are scored on runs they were not fitted on.
 
 The map's branches: each stance ends by whichever of the controller's rules comes
-first (the controller records which: `metrics.push_ends`); a gait that changes rule from stride to stride hops between
-branches of the map, and only gaits that keep one rule are regular (docs/analysis).
+first (the controller records which: `metrics.push_ends`); a gait that changes rule
+from stride to stride hops between branches of the map, and only gaits that keep one rule are regular (docs/analysis).
 Every run records the rules per stride (strides.csv `*_push_end`) and their
 consistency (summary `push_end_consistency`).
 """

@@ -36,7 +36,7 @@ def _stride_map(args: argparse.Namespace) -> int:
     if args.runs < 2:
         raise UsageError(f"--runs {args.runs} must be at least 2 (even runs fit, odd score)")
     config = build_config(args)
-    from ..analysis.stride_map import describe, describe_undithered, report
+    from ..analysis.stride_map import describe, describe_undithered, report  # loads mujoco
 
     with Progress(f"stride map, {args.runs} runs", enabled=not args.json) as bar:
         out = report(config, runs=args.runs, dither=args.dither, nthread=args.threads,
@@ -56,7 +56,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.iterations < 1:
         raise UsageError(f"--iterations {args.iterations} must be at least 1")
     config = build_config(args)
-    from ..analysis.periodic import find_periodic
+    from ..analysis.periodic import find_periodic  # loads mujoco: after the checks
 
     report = find_periodic(config, iterations=args.iterations, nthread=args.threads)
     print(json.dumps(report) if args.json else "\n".join(_periodic_lines(report)))
@@ -64,7 +64,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    from ..analysis.validate import as_dicts, table, validate
+    from ..analysis.validate import as_dicts, table, validate  # loads mujoco
 
     with Progress("validating", enabled=not args.json) as bar:
         rows = validate(progress=bar.update)

@@ -38,7 +38,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_search(args: argparse.Namespace) -> int:
     config = build_config(args)
-    from ..analysis.gait_search import cma_search, search, write_best_config
+    from ..analysis.gait_search import cma_search, search, write_best_config  # mujoco
 
     with Progress("searching", enabled=not args.json) as bar:
         if args.method == "cma":
@@ -60,7 +60,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     out = Path(args.write)
     if out.suffix.lower() != ".json":
         raise UsageError(f"--write {args.write!r} must end in .json")
-    from ..analysis.gait_search import calibrate, write_calibration
+    from ..analysis.gait_search import calibrate, write_calibration  # loads mujoco
 
     with Progress("calibrating", enabled=not args.json) as bar:
         report = calibrate(config, target_speed=args.target_speed,

@@ -8,8 +8,17 @@ text; `describe_fields` is the reference table (`mjbound fields`).
 
 from ..errors import ConfigError
 from .io import apply_overrides, describe_fields, field_of, from_dict, load, parse_value, replace
-from .sections import (SECTIONS, GaitParams, RobotParams, RunConfig, Scenario, SolverOptions,
-                       SpeedGains, TrackingGains, validate)
+from .sections import (
+                       SECTIONS,
+                       GaitParams,
+                       RobotParams,
+                       RunConfig,
+                       Scenario,
+                       SolverOptions,
+                       SpeedGains,
+                       TrackingGains,
+                       validate,
+)
 
 __all__ = ["ConfigError", "RobotParams", "GaitParams", "SolverOptions", "Scenario",
            "SpeedGains", "TrackingGains", "RunConfig", "SECTIONS", "validate",

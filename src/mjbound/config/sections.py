@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..control import registry
 from ..errors import ConfigError
@@ -17,6 +18,7 @@ from .fields import DEG, check
 from .fields import spec as _f
 from .presets import value as _preset
 from .scenarios import SCENARIOS
+
 
 @dataclass(frozen=True)
 class RobotParams:
@@ -37,7 +39,8 @@ class RobotParams:
     spring_damping: float = _f(30.0, "N s/m", "Table 2 (b)", 0.0, 1e5)
     spring_k: float = _f(3600.0, "N/m", "Table 2 (k)", 0.0, 1e7, lo_open=True)
     spring_free_length: float = _f(
-        _preset('default_gait', "robot.spring_free_length"), "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
+        _preset("default_gait", "robot.spring_free_length"),
+        "m", "ours: l0, lower-link length at zero spring force (paper gives none)",
         0.1, 0.6)
     legs_per_lumped_leg: int = _f(
         2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
@@ -61,22 +64,28 @@ class GaitParams:
     front_liftoff_angle: float = _f(25 * DEG, "rad", "paper (25 deg): leg angle behind the hip "
                                     "at which stance ends", 0.0, 1.2)
     back_touchdown_angle: float = _f(
-        _preset('default_gait', "gait.back_touchdown_angle"), "rad", "ours (searched, preset default_gait): leg angle ahead of the hip "
+        _preset("default_gait", "gait.back_touchdown_angle"),
+        "rad", "ours (searched, preset default_gait): leg angle ahead of the hip "
                                      "at touchdown", -0.6, 0.8)
     front_touchdown_angle: float = _f(
-        _preset('default_gait', "gait.front_touchdown_angle"), "rad", "ours (searched, preset default_gait): leg angle ahead of the hip "
+        _preset("default_gait", "gait.front_touchdown_angle"),
+        "rad", "ours (searched, preset default_gait): leg angle ahead of the hip "
                                       "at touchdown", -0.6, 0.8)
     back_touchdown_knee: float = _f(
-        _preset('default_gait', "gait.back_touchdown_knee"), "rad", "ours (searched, preset default_gait): knee flexion at touchdown",
+        _preset("default_gait", "gait.back_touchdown_knee"),
+        "rad", "ours (searched, preset default_gait): knee flexion at touchdown",
                                     0.0, 2.2)
     front_touchdown_knee: float = _f(
-        _preset('default_gait', "gait.front_touchdown_knee"), "rad", "ours (searched, preset default_gait): knee flexion at touchdown",
+        _preset("default_gait", "gait.front_touchdown_knee"),
+        "rad", "ours (searched, preset default_gait): knee flexion at touchdown",
                                      0.0, 2.2)
     back_swing_knee: float = _f(
-        _preset('default_gait', "gait.back_swing_knee"), "rad", "ours: knee flexion early in the swing (toe "
+        _preset("default_gait", "gait.back_swing_knee"),
+        "rad", "ours: knee flexion early in the swing (toe "
                                 "clearance)", 0.0, 2.2)
     front_swing_knee: float = _f(
-        _preset('default_gait', "gait.front_swing_knee"), "rad", "ours: knee flexion early in the swing (toe "
+        _preset("default_gait", "gait.front_swing_knee"),
+        "rad", "ours: knee flexion early in the swing (toe "
                                  "clearance)", 0.0, 2.2)
     touchdown_frame: str = _f("gravity", "-", "ours: touchdown angles measured from the "
                               "vertical (gravity; on flat ground the same as ground), from "
@@ -95,7 +104,8 @@ class GaitParams:
         "front's (front), or never (off: only at the lift-off angle or spring extension)",
         choices=("off", "on", "back", "front"))
     servo_frequency: float = _f(
-        _preset('default_gait', "gait.servo_frequency"), "Hz", "ours: natural frequency of the flight-phase leg "
+        _preset("default_gait", "gait.servo_frequency"),
+        "Hz", "ours: natural frequency of the flight-phase leg "
                                 "servo (PD gains derive from it and the leg's inertia)", 0.5, 40.0)
     servo_damping_ratio: float = _f(0.9, "-", "ours: damping ratio of the flight servo",
                                     0.05, 3.0)
@@ -112,7 +122,8 @@ class GaitParams:
     liftoff_debounce: float = _f(0.010, "s", "ours: touch force must stay below touch_off "
                                  "this long to count (a sliding toe chatters)", 0.0, 0.1)
     touchdown_window: float = _f(
-        _preset('default_gait', "gait.touchdown_window"), "rad", "ours: a touchdown counts only once the leg has "
+        _preset("default_gait", "gait.touchdown_window"),
+        "rad", "ours: a touchdown counts only once the leg has "
                                  "swung within this angle of its touchdown angle", 0.0, 3.2)
 
 
@@ -120,10 +131,8 @@ class GaitParams:
 class SpeedGains:
     """Gains of the paper's foot-placement law (eqs. 8-9); the paper gives no values."""
 
-    kp: float = _f(0.0, "m/m", "ours: position-error gain KP of eq. 9 (0 as in the feasibility "
-                   "study: a position term makes eq. 9 an integrator of distance)", 0.0, 1.0)
-    kd: float = _f(0.004, "m/(m/s)", "ours: speed-error gain KD of eq. 9 (0.004 runs the "
-                   "paper's schedule for 12 s on the default gait; 0.01 falls at 4.8 s)",
+    kp: float = _f(0.0, "m/m", "ours: position-error gain KP of eq. 9 (docs/tracking)", 0.0, 1.0)
+    kd: float = _f(0.004, "m/(m/s)", "ours: speed-error gain KD of eq. 9, by trial (docs/tracking)",
                    0.0, 1.0)
     max_touchdown_angle: float = _f(0.6, "rad", "ours: eq. 9's touchdown angle is clipped to "
                                     "+-this (legs stay physical)", 0.05, 1.2)
@@ -142,21 +151,29 @@ class TrackingGains:
                    "spring free length, servo frequency and the posture its gains refer to, "
                    "lift-off rule): the library's "
                    "(library) or this config's own (config)", choices=("library", "config"))
-    command_rate: float = _f(_preset('tracking_gains', "tracking.command_rate"), "m/s^2", "ours: the library's feedforward follows the "
+    command_rate: float = _f(_preset("tracking_gains", "tracking.command_rate"),
+        "m/s^2", "ours: the library's feedforward follows the "
                              "command at most this fast (a step becomes a ramp)", 0.01, 100.0)
-    speed_filter: float = _f(_preset('tracking_gains', "tracking.speed_filter"), "s", "ours: time constant of the low-pass filter on the "
+    speed_filter: float = _f(_preset("tracking_gains", "tracking.speed_filter"),
+        "s", "ours: time constant of the low-pass filter on the "
                              "trunk's forward speed (about one stride)", 0.01, 5.0)
-    angle_kv: float = _f(_preset('tracking_gains', "tracking.angle_kv"), "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
+    angle_kv: float = _f(_preset("tracking_gains", "tracking.angle_kv"),
+        "rad/(m/s)", "ours: feedback, touchdown angle added per m/s "
                          "of speed above the command (Raibert's k_v / l)", -1.0, 1.0)
-    angle_ki: float = _f(_preset('tracking_gains', "tracking.angle_ki"), "rad/m", "ours: integral feedback, touchdown angle removed per "
+    angle_ki: float = _f(_preset("tracking_gains", "tracking.angle_ki"),
+        "rad/m", "ours: integral feedback, touchdown angle removed per "
                          "m of accumulated speed deficit", -1.0, 1.0)
-    torque_kv: float = _f(_preset('tracking_gains', "tracking.torque_kv"), "1/(m/s)", "ours: feedback, relative stance-torque change "
+    torque_kv: float = _f(_preset("tracking_gains", "tracking.torque_kv"),
+        "1/(m/s)", "ours: feedback, relative stance-torque change "
                           "per m/s of speed below the command", -10.0, 10.0)
-    torque_ki: float = _f(_preset('tracking_gains', "tracking.torque_ki"), "1/m", "ours: integral feedback, relative stance-torque "
+    torque_ki: float = _f(_preset("tracking_gains", "tracking.torque_ki"),
+        "1/m", "ours: integral feedback, relative stance-torque "
                           "change per m of accumulated speed deficit", -10.0, 10.0)
-    pitch_gain: float = _f(_preset('tracking_gains', "tracking.pitch_gain"), "N m/rad", "ours: stance hip torque per rad of trunk pitch "
+    pitch_gain: float = _f(_preset("tracking_gains", "tracking.pitch_gain"),
+        "N m/rad", "ours: stance hip torque per rad of trunk pitch "
                            "(the hips' reaction levels the trunk)", -200.0, 200.0)
-    pitch_rate_gain: float = _f(_preset('tracking_gains', "tracking.pitch_rate_gain"), "N m s/rad", "ours: stance hip torque per rad/s of "
+    pitch_rate_gain: float = _f(_preset("tracking_gains", "tracking.pitch_rate_gain"),
+        "N m s/rad", "ours: stance hip torque per rad/s of "
                                 "trunk pitch rate (reaction damps the pitch)", -50.0, 50.0)
     back_touchdown_pitch_gain: float = _f(0.0, "rad/rad", "ours: the back leg's touchdown "
                                           "angle, set through its swing, adds this per rad "
@@ -190,22 +207,18 @@ class TrackingGains:
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
-    timestep: float = _f(0.0005, "s", "ours: physics step (0.5 and 0.25 ms give the same 60 s "
-                         "gait statistics within 1 %: mjbound validate)",
+    timestep: float = _f(0.0005, "s", "ours: physics step (its convergence: mjbound validate)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
                                1e-5, 0.1)
-    integrator: str = _f("rk4", "-", "ours: MuJoCo integrator (rk4: the implicit ones damp "
-                         "the servo and springs in a way that breaks momentum conservation "
-                         "in flight by up to 3 %)",
+    integrator: str = _f("rk4", "-", "ours: MuJoCo integrator (rk4 keeps momentum in flight; "
+                         "docs/results.md)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
     contact_impedance: str = _f(
-        "mujoco", "-", "ours: the contacts' and joint limits' impedance at zero distance: "
-        "MuJoCo's default (mujoco: solimp 0.9 0.95 0.001, a constraint that holds its full "
-        "load up to the instant it opens, so a loaded toe lets go within one physics step) "
-        "or rising from zero over solver.contact_width (continuous: the force is "
-        "continuous in the distance, the return map far smoother; docs/analysis)",
+        "mujoco", "-", "ours: contact and joint-limit impedance at zero "
+        "distance: MuJoCo's default solimp (mujoco) or rising from zero over "
+        "solver.contact_width (continuous; docs/analysis)",
         choices=("mujoco", "continuous"))
     contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
                               "impedance rises to 0.95", 1e-5, 0.01)

@@ -3,7 +3,7 @@ interpolated at a commanded speed.
 
 A library file (JSON) holds entries, each the gait fields (`FIELDS`) of one open-loop
 gait and the mean speed that gait actually runs at (`speed`, measured, not its
-search target). `scripts/build_gait_library.py` makes the builtin one,
+search target). `scripts/tools/build_gait_library.py` makes the builtin one,
 `gait_library.json` beside this module, by `mjbound search-gait --space effort` for each
 target speed; its provenance is recorded in the file.
 """

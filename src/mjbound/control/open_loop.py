@@ -42,8 +42,17 @@ import numpy as np
 
 from ..config import RunConfig
 from ..robot.model import Layout
-from .base import (PUSH_END_BIT, STANCE, SWING, UNLOAD, Controller, ControllerState, column,
-                   leg_offset, per_leg)
+from .base import (
+    PUSH_END_BIT,
+    STANCE,
+    SWING,
+    UNLOAD,
+    Controller,
+    ControllerState,
+    column,
+    leg_offset,
+    per_leg,
+)
 from .phase import PhaseDetector
 
 _LIFTOFF_ANGLE, _SPRING_EXTENDED, _OTHER_TOUCHDOWN, _LEFT_GROUND, _SCUFF = (

@@ -27,6 +27,8 @@ class PaperPDController(SpeedCommanded, OpenLoopController):
     clipped to the asin domain and the angle to +-speed.max_touchdown_angle.
     """
 
+    name = "paper-pd"
+
     def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
         super().__init__(configs, layout, kp)
         col = lambda f: column(configs, f)  # noqa: E731

@@ -38,10 +38,10 @@ def get(name: str) -> type:
 
 
 def register(cls: type) -> type:
-    """Register a controller class under its `name` at run time (research code, tests);
-    it can then be handed to `Loop`, `run` and `run_batch` by name. Configs validate
-    `scenario.controller` against the built-in `NAMES` only, so a controller registered
-    here is passed as `controller=` rather than named in a config."""
+    """Register a controller class under its `name` at run time (research code, tests):
+    configs then accept the name as `scenario.controller` in this process, and `Loop`,
+    `run` and `run_batch` build it. Handing the class itself as `controller=` registers
+    it too. The built-in controllers are the table above."""
     if not getattr(cls, "name", ""):
         raise ValueError(f"{cls.__name__} has no name")
     _extra[cls.name] = cls

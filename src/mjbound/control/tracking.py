@@ -5,7 +5,7 @@ With the paper's torques the open-loop gait runs at 1.3-1.4 m/s whatever its tou
 posture (docs/tracking/README.md): forward speed is set by the stance effort, not
 by foot placement alone. So the feedforward is a library of open-loop gaits, each
 found by search for one speed with its posture and stance torques free
-(`mjbound.gait_library`), interpolated at a ramped copy of the command, v_ff (it
+(`mjbound.control.gait_library`), interpolated at a ramped copy of the command, v_ff (it
 follows the command at most `tracking.command_rate` fast).
 
 Per simulation, every control tick:

@@ -13,7 +13,6 @@ from ..config import RunConfig
 from ..config.commands import parse
 from ..control.phase import DOUBLE_STANCE, FLIGHT
 
-
 #: A stride is on its command within this relative error (+-10 %).
 TRACKING_TOLERANCE = 0.10
 #: A segment has settled only if at least this many strides follow, all on command:

@@ -1,5 +1,5 @@
 """Parameter sweeps: a grid or a random sample over any config fields, run in
-batches (`mjbound.batch`), locally or on a Dask cluster, resumable.
+batches (`mjbound.sim.batch`), locally or on a Dask cluster, resumable.
 
 A sweep folder holds `sweep.json` (the full definition: base config, varied fields,
 points; rerunning it reproduces the sweep), `results.csv` (one row per point,
@@ -212,10 +212,11 @@ def load_results(out: str | Path) -> tuple[Sweep, list[dict]]:
 def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | None = None) -> Path:
     """A line plot (one varied field) or heatmap (two, grid) of a summary figure; a
     scatter for random samples. Failed runs are shown as gaps (NaN)."""
+    # matplotlib takes half a second to load: only when a sweep is plotted
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # after the Agg backend is chosen
 
     if figure not in FIGURES or figure in ("status", "reason"):
         raise SweepError(f"--plot {figure!r} is not a numeric summary figure: choose one of "

@@ -15,7 +15,6 @@ import numpy as np
 from ..metrics import energetics as energy
 from .run import RunResult
 
-
 STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
                   "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
                   "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",

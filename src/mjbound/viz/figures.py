@@ -26,7 +26,7 @@ from ..metrics.energetics import replay  # noqa: E402
 from ..metrics.strides import strides  # noqa: E402
 from .style import LEG_HEX as LEG_COLOURS  # noqa: E402
 
-PHASE_STYLE = {1: ("back stance", "#3373cc"), 2: ("front stance", "#40b259"),
+PHASE_STYLE = {1: ("back stance", LEG_COLOURS["back"]), 2: ("front stance", LEG_COLOURS["front"]),
                DOUBLE_STANCE: ("double stance", "#9b59b6"), FLIGHT: ("flight", "#ffffff")}
 FIGURES = ("angles", "phase_portraits", "positions", "speed")
 

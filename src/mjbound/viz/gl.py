@@ -14,6 +14,8 @@ import subprocess
 import sys
 from typing import Callable
 
+from ..errors import GLError  # noqa: F401 (re-exported)
+
 #: Backends tried in order when the user has not set MUJOCO_GL.
 ORDER = ("egl", "osmesa")
 #: What each backend needs on Debian/Ubuntu.
@@ -22,8 +24,6 @@ PACKAGES = {"egl": "libegl1 libopengl0 libgl1-mesa-dri", "osmesa": "libosmesa6",
 
 _PROBE = ("import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()")
 
-
-from ..errors import GLError  # noqa: E402  (re-exported)
 
 
 def probe(backend: str, timeout: float = 60.0) -> tuple[bool, str]:
@@ -78,7 +78,7 @@ def ensure(probe_fn: Callable[[str], tuple[bool, str]] = probe) -> str:
         if sys.platform == "darwin":  # CGL needs no variable
             return "cgl"
         raise GLError("mujoco was imported before a GL backend was chosen: set MUJOCO_GL=egl "
-                      "(or osmesa) in the environment, or call mjbound.gl.ensure() before "
+                      "(or osmesa) in the environment, or call mjbound.viz.gl.ensure() before "
                       "importing mujoco")
     if sys.platform == "darwin":
         return "cgl"

@@ -15,16 +15,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
+import imageio_ffmpeg
+import mediapy
 import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-import imageio_ffmpeg
-import mediapy
-
 from ..control.phase import PHASE_NAMES as _CODES
-from .style import LEG_RGB
 from .render_options import QUALITY, RenderError, VideoOptions  # noqa: F401 (re-exported)
+from .style import LEG_RGB
 
 PHASE_NAMES = {code: name.replace("_", " ") for code, name in enumerate(_CODES)}
 LEG_COLOURS = (LEG_RGB["back"], LEG_RGB["front"])

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..errors import RenderError  # noqa: F401 (re-exported)
+
 #: Render quality presets. On software GL (llvmpipe, 640x480) shadows and 4x
 #: anti-aliasing cost most of a frame's time (benchmarks/bench_render.py).
 QUALITY = {
@@ -13,8 +15,6 @@ QUALITY = {
     "high": {"shadow": True, "reflection": True, "offsamples": 4},
 }
 
-
-from ..errors import RenderError  # noqa: E402  (re-exported)
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,6 @@ import sys
 import time
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..config import RunConfig
 from ..control.phase import PHASE_NAMES, phase_code
 from ..errors import ViewerError
