@@ -43,6 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mjbound: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader (`| head`) left: nothing more to say to it
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

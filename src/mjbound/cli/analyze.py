@@ -36,7 +36,11 @@ def _stride_map(args: argparse.Namespace) -> int:
     if args.runs < 2:
         raise UsageError(f"--runs {args.runs} must be at least 2 (even runs fit, odd score)")
     config = build_config(args)
-    from ..analysis.stride_map import describe, describe_undithered, report  # loads mujoco
+    from ..analysis.stride_map import (  # loads mujoco
+        describe,
+        describe_undithered,
+        report,
+    )
 
     with Progress(f"stride map, {args.runs} runs", enabled=not args.json) as bar:
         out = report(config, runs=args.runs, dither=args.dither, nthread=args.threads,

@@ -12,7 +12,12 @@ from pathlib import Path
 
 from .. import config as cfg
 from ..errors import UsageError
-from .options import add_output_render_flags, add_run_options, build_config, video_options
+from .options import (
+    add_output_render_flags,
+    add_run_options,
+    build_config,
+    video_options,
+)
 from .progress import Progress
 
 

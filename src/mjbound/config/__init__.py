@@ -7,7 +7,15 @@ text; `describe_fields` is the reference table (`mjbound fields`).
 """
 
 from ..errors import ConfigError
-from .io import apply_overrides, describe_fields, field_of, from_dict, load, parse_value, replace
+from .io import (
+                       apply_overrides,
+                       describe_fields,
+                       field_of,
+                       from_dict,
+                       load,
+                       parse_value,
+                       replace,
+)
 from .sections import (
                        SECTIONS,
                        GaitParams,

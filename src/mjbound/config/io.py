@@ -90,15 +90,29 @@ def from_dict(data: dict[str, Any], base: RunConfig | None = None) -> RunConfig:
     return replace(base or RunConfig(), flat)
 
 
-def load(path: str | Path, base: RunConfig | None = None) -> RunConfig:
-    """Read a config file (JSON, nested like ``summary.json``'s ``config``)."""
+def read_json(path: str | Path, what: str) -> Any:
+    """A JSON file's content; ConfigError naming `what` (e.g. "--config 'x.json'") and
+    the problem in one line if it cannot be read or parsed."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ConfigError(f"--config {str(path)!r}: no such file") from None
+        raise ConfigError(f"{what}: no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{what} is a folder, not a JSON file") from None
+    except PermissionError:
+        raise ConfigError(f"{what}: permission denied") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{what} is not a UTF-8 text file") from None
+    except OSError as exc:
+        raise ConfigError(f"{what} cannot be read: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
-        raise ConfigError(f"--config {str(path)!r} is not valid JSON: {exc}") from None
+        raise ConfigError(f"{what} is not valid JSON: {exc}") from None
+
+
+def load(path: str | Path, base: RunConfig | None = None) -> RunConfig:
+    """Read a config file (JSON, nested like ``summary.json``'s ``config``)."""
+    data = read_json(path, f"--config {str(path)!r}")
     if isinstance(data, dict) and "config" in data and isinstance(data["config"], dict):
         data = data["config"]
     return from_dict(data, base)

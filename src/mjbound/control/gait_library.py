@@ -10,7 +10,6 @@ target speed; its provenance is recorded in the file.
 
 from __future__ import annotations
 
-import json
 from functools import lru_cache
 from pathlib import Path
 from typing import Sequence
@@ -18,6 +17,7 @@ from typing import Sequence
 import numpy as np
 
 from .. import config as cfg
+from ..config.io import read_json
 from ..errors import ConfigError
 
 BUILTIN = Path(__file__).with_name("gait_library.json")
@@ -31,14 +31,7 @@ FIELDS = tuple(f"gait.{leg}_{name}" for name in PER_LEG for leg in ("back", "fro
 @lru_cache(maxsize=16)
 def _read(name: str) -> dict:
     """A library file's parsed JSON; name: "builtin" or a path."""
-    path = BUILTIN if name == "builtin" else Path(name)
-    where = _where(name)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{where}: no such file") from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{where} is not valid JSON: {exc}") from None
+    data = read_json(BUILTIN if name == "builtin" else Path(name), _where(name))
     return data if isinstance(data, dict) else {}
 
 

@@ -12,7 +12,12 @@ from ..config import RunConfig
 from ..config.commands import parse
 from ..metrics import energetics as energy
 from ..metrics.log import derive_log
-from ..metrics.push_ends import push_end_events, push_ends, rule_consistency, stride_push_ends
+from ..metrics.push_ends import (
+    push_end_events,
+    push_ends,
+    rule_consistency,
+    stride_push_ends,
+)
 from ..metrics.strides import strides
 from ..metrics.summary import summarize
 from .loop import simulate_one
