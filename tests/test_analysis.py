@@ -81,8 +81,8 @@ def test_run_writes_energetics_to_summary_and_strides(tmp_path):
 
 
 def test_section_crossings_are_interpolated_between_ticks():
-    from mjbound.robot.model import TOE_RADIUS
     from mjbound.analysis.periodic import SECTION_HEIGHT, crossings
+    from mjbound.robot.model import TOE_RADIUS
 
     r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 3.0}))
     model = build_model(cfg.RunConfig())
@@ -102,8 +102,8 @@ def test_exact_crossings_land_on_the_section():
     ticks in time."""
     import mujoco
 
-    from mjbound.robot.model import TOE_RADIUS
     from mjbound.analysis.periodic import SECTION_HEIGHT, crossings
+    from mjbound.robot.model import TOE_RADIUS
 
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 2.0})
     r = run(c)
@@ -124,8 +124,8 @@ def test_exact_crossings_land_on_the_section():
 def test_a_start_on_the_section_continues_the_gait():
     """The return map's runs start mid-gait: no minimum flight time blocks the back
     toe's touchdown, and the leg modes given with the state are used."""
-    from mjbound.sim.batch import BatchBackend
     from mjbound.control.base import STANCE, SWING, UNLOAD
+    from mjbound.sim.batch import BatchBackend
     from mjbound.sim.loop import Loop
 
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 0.1})

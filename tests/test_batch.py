@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
+from mjbound.scale.sweep import define, run_sweep
 from mjbound.sim.batch import run_batch
 from mjbound.sim.run import run
-from mjbound.scale.sweep import define, run_sweep
 
 DIVERGING = {"robot.spring_damping": 1e5}  # RK4 at 0.5 ms cannot integrate this damper
 

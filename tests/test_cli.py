@@ -7,7 +7,8 @@ import pytest
 
 from mjbound.cli import main
 from mjbound.metrics.log import LOG_KEYS
-from mjbound.sim.output import STRIDE_COLUMNS, read_log
+from mjbound.metrics.strides import STRIDE_COLUMNS
+from mjbound.sim.output import read_log
 
 SUMMARY_KEYS = {"status", "duration_s", "distance_m", "mean_speed_mps", "cycles",
                 "stride_frequency_hz", "max_abs_pitch_rad", "incline_rad", "sim_steps",
@@ -108,8 +109,8 @@ def test_search_gait_writes_a_config_that_run_accepts(tmp_path, capsys):
 
 
 def test_config_from_args_builds_what_the_options_say():
-    from mjbound.errors import UsageError
     from mjbound.cli import config_from_args
+    from mjbound.errors import UsageError
 
     c = config_from_args("--scenario speed-control --speed 1.6 --set robot.spring_k=4000")
     assert c.scenario.controller == "tracking" and c.scenario.speed_command == "1.6"

@@ -4,8 +4,8 @@ import pytest
 from mjbound import config as cfg
 from mjbound.control.base import STANCE, SWING, UNLOAD, leg_offset
 from mjbound.control.open_loop import OpenLoopController
-from mjbound.robot.model import Layout, build_model, servo_gains
 from mjbound.control.phase import PhaseDetector
+from mjbound.robot.model import Layout, build_model, servo_gains
 
 
 def _controller(model, configs):

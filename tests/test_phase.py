@@ -1,7 +1,14 @@
 import numpy as np
 
-from mjbound.control.phase import (BACK_STANCE, DOUBLE_STANCE, FLIGHT, FRONT_STANCE, PhaseDetector,
-                           contact_events, phase_code)
+from mjbound.control.phase import (
+    BACK_STANCE,
+    DOUBLE_STANCE,
+    FLIGHT,
+    FRONT_STANCE,
+    PhaseDetector,
+    contact_events,
+    phase_code,
+)
 
 DT = 0.002
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mjbound.viz import gl
 from mjbound.config import RunConfig, replace
+from mjbound.viz import gl
 from mjbound.viz.render_options import RenderError, VideoOptions
 
 
@@ -102,8 +102,8 @@ def test_filmstrip_is_one_png_of_nonblank_tiles(gl_backend, short_run, tmp_path)
 
 
 def test_every_figure_is_written_and_not_blank(tmp_path):
-    from mjbound.viz import figures
     from mjbound.sim.run import run
+    from mjbound.viz import figures
 
     result = run(replace(RunConfig(), {"scenario.duration": 3.0,
                                        "scenario.controller": "tracking",

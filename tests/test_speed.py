@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.control.paper_pd import PaperPDController
-from mjbound.robot.model import Layout, servo_gains
-from mjbound.control.phase import PhaseDetector
 from mjbound.config.commands import batch_command, batch_integral, parse, stack
+from mjbound.control.paper_pd import PaperPDController
+from mjbound.control.phase import PhaseDetector
+from mjbound.robot.model import Layout, servo_gains
 
 
 def test_schedule_parses_and_integrates():

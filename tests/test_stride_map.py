@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.sim.batch import run_batch
+from mjbound.analysis.stride_map import fit, liftoff_strides, pooled, share_within
 from mjbound.control.base import SWING
 from mjbound.robot.model import Layout, build_model
+from mjbound.sim.batch import run_batch
 from mjbound.sim.run import run
-from mjbound.analysis.stride_map import fit, liftoff_strides, pooled, share_within
 
 DITHER = 0.08
 
@@ -177,9 +177,9 @@ def default_and_regular():
 
 
 def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
-    from mjbound.sim.output import STRIDE_COLUMNS
     from mjbound.control.base import PUSH_ENDS
     from mjbound.metrics.push_ends import push_ends
+    from mjbound.metrics.strides import STRIDE_COLUMNS
 
     r = default_and_regular[0]
     assert {"back_push_end", "front_push_end"} <= set(STRIDE_COLUMNS)

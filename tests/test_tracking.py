@@ -10,10 +10,10 @@ import pytest
 from mjbound import config as cfg
 from mjbound.control import gait_library
 from mjbound.control.base import STANCE
-from mjbound.sim.setup import make_controller
-from mjbound.robot.model import Layout, build_model, servo_gains
 from mjbound.control.phase import PhaseDetector
+from mjbound.robot.model import Layout, build_model, servo_gains
 from mjbound.sim.run import run
+from mjbound.sim.setup import make_controller
 
 
 def tracking(command: str, duration: float, **extra) -> cfg.RunConfig:

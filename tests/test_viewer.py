@@ -53,9 +53,9 @@ def test_keys_pause_reset_and_change_the_speed_command():
 
 def test_constant_command_replaces_a_schedule():
     from mjbound.config import RunConfig, replace
+    from mjbound.config.commands import batch_command
     from mjbound.robot.model import Layout, build_model, servo_gains
     from mjbound.sim.setup import make_controller
-    from mjbound.config.commands import batch_command
 
     config = replace(RunConfig(), {"scenario.controller": "tracking",
                                    "scenario.speed_command": "2.5@0,1.6@6.2"})

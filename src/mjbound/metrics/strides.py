@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.phase import DOUBLE_STANCE, FLIGHT, contact_events
+from .energetics import STRIDE_KEYS as ENERGY_KEYS
 
 
 def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
@@ -45,3 +46,12 @@ def strides(log: dict[str, np.ndarray]) -> list[dict[str, float]]:
             rows[-1]["commanded_speed_mps"] = cmd
             rows[-1]["speed_error_mps"] = rows[-1]["mean_speed_mps"] - cmd
     return rows
+
+
+#: The columns of strides.csv, in order.
+STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
+                  "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
+                  "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
+                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
+                  "commanded_speed_mps", "speed_error_mps", "back_push_end",
+                  "front_push_end", *ENERGY_KEYS)

@@ -12,15 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..metrics import energetics as energy
+from ..metrics.strides import STRIDE_COLUMNS
 from .run import RunResult
-
-STRIDE_COLUMNS = ("cycle", "t_start", "t_end", "duration_s", "distance_m", "mean_speed_mps",
-                  "back_touchdown_angle_cmd", "front_touchdown_angle_cmd",
-                  "back_touchdown_angle", "front_touchdown_angle", "back_stance_s",
-                  "front_stance_s", "double_stance_s", "flight_s", "max_abs_pitch_rad",
-                  "commanded_speed_mps", "speed_error_mps", "back_push_end",
-                  "front_push_end", *energy.STRIDE_KEYS)
 
 
 def write_outputs(result: RunResult, out: str | Path) -> Path:
