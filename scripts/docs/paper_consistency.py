@@ -8,7 +8,10 @@ F = (pi / 2) (m g T / 2) / T_s, compressing the leg by F / k. The figure sets th
 compression against the stride frequency, with the frequency and the largest
 compression our simulated gait reaches, read from a run's log.
 
-    python scripts/paper_consistency.py [--log out/flat/log.npz] [--out docs/figures/...]
+    python scripts/docs/paper_consistency.py [--log out/flat/log.npz]
+                                             [--out docs/figures/paper_consistency.png]
+
+Without --log it runs the default gait for 10 s first (a few seconds).
 """
 
 from __future__ import annotations
@@ -16,23 +19,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from mjbound.config import RunConfig  # noqa: E402
-from mjbound.robot.model import build_model  # noqa: E402
-from mjbound.sim.output import read_log
-from mjbound.sim.run import run  # noqa: E402
-
-G = 9.81
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 
 
-def effective_mass(model: mujoco.MjModel) -> tuple[float, float]:
-    """(total mass, effective mass at a hip of the pitching robot), kg."""
+def effective_mass(model) -> tuple[float, float]:
+    """(total mass, effective mass at a hip of the pitching robot), kg, of a
+    mujoco.MjModel."""
+    import mujoco  # here, not at the top: --help returns before mujoco loads
+
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
@@ -48,11 +44,22 @@ def effective_mass(model: mujoco.MjModel) -> tuple[float, float]:
     return mass, mass * rho2 / (rho2 + half ** 2)
 
 
-def main() -> None:
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--log", help="a run's log.npz (default: run the default gait, 10 s)")
-    ap.add_argument("--out", default="docs/figures/paper_consistency.png")
-    args = ap.parse_args()
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "paper_consistency.png"))
+    args = ap.parse_args(argv)
+    # after the parse: --help returns before mujoco and matplotlib load
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mjbound.config import RunConfig
+    from mjbound.robot.model import GRAVITY, build_model
+    from mjbound.sim.output import read_log
+    from mjbound.sim.run import run
+
     config = RunConfig()
     model = build_model(config)
     mass, m_eff = effective_mass(model)
@@ -68,7 +75,7 @@ def main() -> None:
 
     freq = np.linspace(1.0, 5.0, 200)
     t_s = np.pi * np.sqrt(m_eff / k)
-    peak = (np.pi / 2) * (mass * G / (2 * freq)) / t_s
+    peak = (np.pi / 2) * (mass * GRAVITY / (2 * freq)) / t_s
     travel = -model.jnt_range[model.joint("back_spring").id, 0] + (l0 - config.robot.shank_length)
     print(f"mass {mass:.2f} kg, effective mass at a hip {m_eff:.2f} kg, k {k:g} N/m")
     print(f"stance time {t_s * 1e3:.0f} ms; at 1.6 Hz the peak leg force is "
@@ -93,7 +100,8 @@ def main() -> None:
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110)
     print(f"wrote {args.out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

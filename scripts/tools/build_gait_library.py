@@ -1,4 +1,4 @@
-"""Build the tracking controller's gait library (src/mjbound/gait_library.json).
+"""Build the tracking controller's gait library (src/mjbound/control/gait_library.json).
 
 Every entry is an open-loop gait; its `speed` is the mean speed it runs at, measured
 over strides 3-20 s of a 20 s open-loop run (not its search target). The entries:
@@ -6,20 +6,25 @@ over strides 3-20 s of a 20 s open-loop run (not its search target). The entries
 * `slow`: the default gait with both touchdown angles moved ahead by the largest
   offset of `OFFSETS` whose 20 s run survives (the paper's torques): placing the feet
   further ahead brakes;
-* `default`: the default gait (docs/gait_search/);
+* `default`: the default gait (docs/gait_search/true_bound_10s.json);
 * `fast`: CMA-ES in the `effort` space (posture and stance torques) aiming at 2.5 m/s,
   in two stages, the second continuing from the first (only the second's result is
   kept). These are the exact `mjbound search-gait` calls whose results are in the
   file. Neither stage nor a third in the `effort-wide` space (touchdown angles up to
   0.6 rad, seed 16, from the second) found an open-loop gait faster than 1.93 m/s.
 
-    python scripts/build_gait_library.py [--out src/mjbound/gait_library.json]
+    python scripts/tools/build_gait_library.py [--out src/mjbound/control/gait_library.json]
 
 It takes about 15 minutes on 2 cores (the two searches dominate). With
 `--fast-from LIBRARY` the searches are skipped and that library's `fast` entry is
-re-measured on this set-up instead (1 minute): how the current library was made, on
-session 3's default gait, from session 2's library (its `fast` was searched on
-session 2's set-up and runs faster on this one: 2.02 against 1.89 m/s).
+re-measured on this set-up instead (1 minute). That is how
+docs/tracking/gait_library_true_bound_base.json was made, on the default gait's set-up
+(docs/gait_search/true_bound_10s.json), from the builtin library, whose gaits were
+found on the first searched gait's set-up (docs/gait_search/first_search_gait.json);
+its `fast` gait runs faster on the default gait's set-up: 2.02 against 1.89 m/s:
+
+    python scripts/tools/build_gait_library.py --fast-from src/mjbound/control/gait_library.json \
+        --out docs/tracking/gait_library_true_bound_base.json
 
 The library's `base` is the set-up its entries were measured on: the default
 config's spring free length, servo frequency, lift-off rule and posture.
@@ -36,9 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjbound import config as cfg
-from mjbound.control.gait_library import FIELDS
-from mjbound.sim.run import run
+from mjbound import config as cfg  # the config layer loads no mujoco
+from mjbound.control.gait_library import BUILTIN, FIELDS
 
 #: Fields of the set-up the entries are measured on, stored as the library's `base`.
 BASE_FIELDS = ("robot.spring_free_length", "gait.servo_frequency",
@@ -57,6 +61,8 @@ SEARCHES = (  # (name, start, arguments, kept in the library)
 
 
 def measure(config: cfg.RunConfig) -> dict:
+    from mjbound.sim.run import run  # here, not at the top: --help loads no mujoco
+
     c = cfg.replace(config, {"scenario.duration": 20.0, "scenario.controller": "open-loop",
                              "scenario.speed_command": ""})
     r = run(c)
@@ -85,7 +91,7 @@ def search(name: str, start: Path | None, extra: list[str], workdir: Path) -> cf
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="src/mjbound/gait_library.json")
+    ap.add_argument("--out", default=str(BUILTIN))
     ap.add_argument("--fast-from", metavar="LIBRARY",
                     help="re-measure this library file's fast entry instead of searching")
     args = ap.parse_args(argv)
@@ -115,7 +121,8 @@ def main(argv=None) -> int:
         print(f"fast (re-measured): {m}", file=sys.stderr, flush=True)
         if m["status"] == "ok":
             entries.append({"name": "fast", "speed": m["speed"], "measured": m,
-                            "source": fast["source"] + " (on session 2's set-up; "
+                            "source": fast["source"] + " (found on the first searched "
+                            "gait's set-up, docs/gait_search/first_search_gait.json; "
                             "re-measured on this base)", "values": fast["values"]})
     with tempfile.TemporaryDirectory() as tmp:
         found = {}
@@ -131,7 +138,7 @@ def main(argv=None) -> int:
                                 "values": values_of(config)})
     entries.sort(key=lambda e: e["speed"])
     out = {"about": "mjbound tracking controller gait library; made by "
-                    "scripts/build_gait_library.py", "fields": list(FIELDS),
+                    "scripts/tools/build_gait_library.py", "fields": list(FIELDS),
            "base": {f: getattr(getattr(base, f.split(".")[0]), f.split(".")[1])
                     for f in BASE_FIELDS},
            "base_about": "the robot and controller set-up the entries were measured on "

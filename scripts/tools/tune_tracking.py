@@ -1,11 +1,18 @@
 """Tune the tracking controller's gains (tracking.*) by CMA-ES on speed-tracking runs.
 
-Each candidate runs the commands of issue 3 (the paper's schedule, 1.0 and 2.0 m/s
-held, a step 1.6 -> 2.0 m/s: 2.5 m/s is beyond every gait found); its cost is the sum over runs of the RMS relative
-per-stride speed error after the first `SETTLE_S` seconds following each command
-step, plus a penalty for a run that falls (larger the earlier it falls).
+Each candidate runs the speed-control targets' commands (the paper's schedule, 1.0 and
+2.0 m/s held, a step 1.6 -> 2.0 m/s: 2.5 m/s is beyond every gait found); its cost is
+the sum over runs of the RMS relative per-stride speed error after the first
+`SETTLE_S` seconds following each command step, plus a penalty for a run that falls
+(larger the earlier it falls). `--objective settle` and `--objective regularity` score
+the settling count and the stride-to-stride variation instead.
 
-    python scripts/tune_tracking.py --evals 300 --seed 3 --out docs/tracking/tune.json
+    python scripts/tools/tune_tracking.py --evals 320 --seed 23 --sigma 0.25 --workers 2 \
+        --out docs/tracking/search_tracking_gains.json
+
+Each search in docs/tracking/search_*.json holds its command. The costs are this
+script's own: `mjbound.analysis.gait_search` scores open-loop gaits against a speed
+and stride frequency, not a controller's tracking of a command.
 """
 
 from __future__ import annotations
@@ -18,8 +25,8 @@ import time
 
 import numpy as np
 
-from mjbound import config as cfg
-from mjbound.sim.run import run
+from mjbound import config as cfg  # the config layer loads no mujoco
+from mjbound.config.scenarios import PAPER_SCHEDULE
 
 SPACE = {
     "tracking.angle_kv": (-0.3, 0.4),
@@ -32,7 +39,7 @@ SPACE = {
     "tracking.command_rate": (0.3, 5.0),
 }
 #: (speed command, duration s)
-RUNS = (("2.5@0,1.6@6.2", 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.0@5", 10.0))
+RUNS = ((PAPER_SCHEDULE, 12.0), ("1.0", 10.0), ("2.0", 10.0), ("1.6@0,2.0@5", 10.0))
 SETTLE_S = 1.5
 
 
@@ -48,9 +55,10 @@ def cost_of(result, command: str) -> float:
 
 
 def settle_cost(result) -> float:
-    """Issue 3's criterion as a cost: per command segment, the share of its strides
-    before the per-stride speed is within +-10 % for good (all of them if it never
-    is), plus the RMS relative error of the strides after each segment's first four."""
+    """The settling criterion (every stride within +-10 % of the command soon after a
+    step) as a cost: per command segment, the share of its strides before the
+    per-stride speed is within +-10 % for good (all of them if it never is), plus the
+    RMS relative error of the strides after each segment's first four."""
     s = result.summary
     duration = s["config"]["scenario"]["duration"]
     if s["status"] != "ok":
@@ -118,11 +126,18 @@ def regularity_cost(result) -> float:
                  + abs(v.mean() / command - 1))
 
 
+OBJECTIVES = {  # name: (runs, cost of one run's result given its command)
+    "settle": (RUNS, lambda r, _: settle_cost(r)),
+    "regularity": (REGULARITY_RUNS, lambda r, _: regularity_cost(r)),
+    "speed": (RUNS, cost_of),
+}
+
+
 def evaluate(args):
+    from mjbound.sim.run import run  # here, not at the top: --help loads no mujoco
+
     base, values, objective = args if len(args) == 3 else (*args, "speed")
-    runs, cost = {"settle": (RUNS, lambda r, _: settle_cost(r)),
-                  "regularity": (REGULARITY_RUNS, lambda r, _: regularity_cost(r)),
-                  "speed": (RUNS, cost_of)}[objective]
+    runs, cost = OBJECTIVES[objective]
     costs = []
     for command, duration in runs:
         c = cfg.replace(base, {**values, "scenario.controller": "tracking",
@@ -142,12 +157,13 @@ def main(argv=None) -> int:
     p.add_argument("--start", metavar="JSON", help="start from this file's best_values")
     p.add_argument("--library", help="tracking.library of every run (default: builtin)")
     p.add_argument("--objective", choices=("speed", "regularity", "settle"), default="speed",
-                   help="speed: RMS per-stride error; settle: issue 3's settling "
-                        "criterion; regularity: stride-to-stride variation")
+                   help="speed: RMS per-stride error; settle: strides until every later "
+                        "one is within 10 %% of the command; regularity: "
+                        "stride-to-stride variation")
     p.add_argument("--space", choices=("default", "placement", "hop", "all"), default="default",
                    help="placement: search the attitude foot-placement gains too")
     args = p.parse_args(argv)
-    import cma
+    import cma  # after the parse: --help needs no optimiser
 
     base = cfg.RunConfig()
     if args.library:
@@ -168,6 +184,8 @@ def main(argv=None) -> int:
     best = (np.inf, None, None)
     history = []
     t0 = time.time()
+    command = "python scripts/tools/tune_tracking.py " + " ".join(
+        sys.argv[1:] if argv is None else argv)
     with mp.get_context("spawn").Pool(args.workers) as pool:
         while es.countevals < args.evals:
             xs = es.ask()
@@ -182,7 +200,8 @@ def main(argv=None) -> int:
             print(f"{es.countevals:4d} evals {time.time() - t0:6.0f} s  best {best[0]:.3f} "
                   f"{[round(c, 3) for c in best[2]]}", file=sys.stderr, flush=True)
             with open(args.out, "w") as fh:
-                json.dump({"space": space, "objective": args.objective, "runs": RUNS, "settle_s": SETTLE_S,
+                json.dump({"command": command, "space": space, "objective": args.objective,
+                           "runs": OBJECTIVES[args.objective][0], "settle_s": SETTLE_S,
                            "seed": args.seed, "evals": es.countevals, "best_cost": best[0],
                            "best_costs": best[2], "best_values": best[1],
                            "history": history}, fh, indent=1)

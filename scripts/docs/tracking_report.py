@@ -1,14 +1,23 @@
-"""Issue 3's tracking experiments in one go: per-stride speed against command for
-the tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline.
+"""The tracking experiments in one go: per-stride speed against command for the
+tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline.
 
 Prints one line per experiment (status, strides to settle per command step, singly
 and on the 4-stride mean, the share of strides from each segment's 5th on within
 +-10 % of the command, RMS error after settling, mean speed over each segment's last
-half) and draws
-docs/figures/tracking.png.
+half) and draws docs/figures/tracking.png.
 
-    python scripts/tracking_report.py [--out docs/figures/tracking.png] [--json FILE]
-                                      [--library FILE]
+    python scripts/docs/tracking_report.py [--out docs/figures/tracking.png] [--json FILE]
+                                           [--library FILE]
+
+About 10 s on 2 cores. The docs' tables (docs/tracking/README.md):
+
+    python scripts/docs/tracking_report.py --json docs/tracking/report.json \
+        > docs/tracking/report.txt
+    python scripts/docs/tracking_report.py \
+        --library docs/tracking/gait_library_true_bound_base.json \
+        --out docs/figures/tracking_true_bound_base.png \
+        --json docs/tracking/report_true_bound_base.json \
+        > docs/tracking/report_true_bound_base.txt
 """
 
 from __future__ import annotations
@@ -16,25 +25,22 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from mjbound import config as cfg  # the config layer loads no mujoco
+from mjbound.config.scenarios import PAPER_SCHEDULE
 
-from mjbound import config as cfg  # noqa: E402
-from mjbound.metrics.summary import SPEED_WINDOW_STRIDES  # noqa: E402
-from mjbound.sim.run import run  # noqa: E402
-
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
-    ("paper schedule, tracking", "tracking", "2.5@0,1.6@6.2", 12.0, 0.0),
-    ("paper schedule, paper-pd (eq. 9)", "paper-pd", "2.5@0,1.6@6.2", 12.0, 0.0),
+    ("paper schedule, tracking", "tracking", PAPER_SCHEDULE, 12.0, 0.0),
+    ("paper schedule, paper-pd (eq. 9)", "paper-pd", PAPER_SCHEDULE, 12.0, 0.0),
     ("1.0 m/s held", "tracking", "1.0", 10.0, 0.0),
     ("2.0 m/s held", "tracking", "2.0", 10.0, 0.0),
     ("step 1.6 -> 2.5 m/s", "tracking", "1.6@0,2.5@5", 10.0, 0.0),
     ("step 1.6 -> 2.0 m/s", "tracking", "1.6@0,2.0@5", 10.0, 0.0),
-    ("incline 0.1, paper schedule, tracking", "tracking", "2.5@0,1.6@6.2", 10.0, 0.1),
+    ("incline 0.1, paper schedule, tracking", "tracking", PAPER_SCHEDULE, 10.0, 0.1),
     ("incline 0.1, 1.8 m/s (fastest held), tracking", "tracking", "1.8", 10.0, 0.1),
     ("incline 0.1, 2.0 m/s, tracking", "tracking", "2.0", 10.0, 0.1),
     ("incline 0.1, open loop", "open-loop", "", 10.0, 0.1),
@@ -42,6 +48,8 @@ EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
 
 
 def one(exp):
+    from mjbound.sim.run import run  # here, not at the top: --help loads no mujoco
+
     label, controller, command, duration, incline, *library = exp
     extra = {"tracking.library": library[0]} if library and library[0] else {}
     c = cfg.replace(cfg.RunConfig(), {**extra, "scenario.controller": controller,
@@ -62,7 +70,7 @@ def one(exp):
                                          <= row["t_start"] < end] or [np.nan]))
                           for seg, end in zip(segments, ends)],
             # share of each segment's strides from its 5th on within +-10 % of the
-            # command: how far from issue 3's criterion (all of them) a run is
+            # command: how far from the per-stride target (all of them) a run is
             "on_command": [float("nan") if seg["on_command_share"] is None
                            else seg["on_command_share"] for seg in segments],
             "window_settle_strides": s["window_settle_strides"],
@@ -74,11 +82,19 @@ def one(exp):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="docs/figures/tracking.png")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "tracking.png"))
     ap.add_argument("--json", help="also write the results here")
     ap.add_argument("--library", help="tracking.library of every tracking run "
                     "(default: builtin)")
     args = ap.parse_args(argv)
+    # after the parse: --help returns before mujoco and matplotlib load
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mjbound.metrics.summary import SPEED_WINDOW_STRIDES
+
     with mp.get_context("spawn").Pool(2) as pool:
         results = pool.map(one, [(*e, args.library) for e in EXPERIMENTS])
     fig, axes = plt.subplots(4, 3, figsize=(15, 13), sharey=True)

@@ -1,7 +1,7 @@
 """Newton on the return map with least-squares Jacobians over a cloud of starts: what
 the map looks like at scales larger than its smooth pieces (docs/analysis/README.md).
 
-    python scripts/regression_newton.py "--config docs/analysis/regular_slow_gait.json" \
+    python scripts/tools/regression_newton.py "--config docs/analysis/regular_slow_gait.json" \
         --set solver.control_period=0.0005 --iterations 12 --radius 0.1
 
 Each iteration runs, as one batch, x and 2n starts x + dz * scale with dz ~ N(0, r^2)
@@ -19,10 +19,7 @@ import time
 
 import numpy as np
 
-from mjbound import config as cfg
-from mjbound.cli import config_from_args
-from mjbound.robot.model import build_model
-from mjbound.analysis.periodic import Coordinates, return_map, start_point
+from mjbound import config as cfg  # the config layer loads no mujoco
 
 
 def main(argv=None) -> int:
@@ -33,6 +30,11 @@ def main(argv=None) -> int:
     ap.add_argument("--radius", type=float, default=0.1, help="initial r (scaled units)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
+    # after the parse: --help returns before mujoco loads
+    from mjbound.analysis.periodic import Coordinates, return_map, start_point
+    from mjbound.cli import config_from_args
+    from mjbound.robot.model import build_model
+
     c = cfg.apply_overrides(config_from_args(args.run_args), args.set)
     co = Coordinates(build_model(c))
     sc, n = co.scale, len(co.scale)

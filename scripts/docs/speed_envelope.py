@@ -1,29 +1,39 @@
 """How fast can Table 2's robot bound? Per-stride speeds of every gait-library entry
 (open loop, 20 s) against the paper's commands, as a figure for the docs.
 
-    python scripts/speed_envelope.py [--out docs/figures/speed_envelope.png]
+    python scripts/docs/speed_envelope.py [--out docs/figures/speed_envelope.png]
+
+Three 20 s runs, a few seconds.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from mjbound import config as cfg  # the config layer loads no mujoco
+from mjbound.config.commands import parse
+from mjbound.config.scenarios import PAPER_SCHEDULE
+from mjbound.control.gait_library import BUILTIN
 
-from mjbound import config as cfg  # noqa: E402
-from mjbound.control.gait_library import BUILTIN  # noqa: E402
-from mjbound.sim.run import run  # noqa: E402
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="docs/figures/speed_envelope.png")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "speed_envelope.png"))
     args = ap.parse_args(argv)
+    # after the parse: --help returns before mujoco and matplotlib load
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mjbound.sim.run import run
+
     lib = json.loads(BUILTIN.read_text())
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [3, 1]})
     rows = []
@@ -39,7 +49,8 @@ def main(argv=None) -> int:
         ax.plot(t, v, ".-", lw=0.8, ms=3, color=f"C{k}", label=label)
         bx.boxplot([v[t >= 3]], positions=[k], widths=0.6)
         rows.append((e["name"], float(v[t >= 3].mean()), float(v[t >= 3].std())))
-    for speed, text in ((2.5, "paper's 2.5 m/s"), (1.6, "paper's 1.6 m/s")):
+    for speed in parse(PAPER_SCHEDULE).speeds:
+        text = f"paper's {speed:g} m/s"
         for a in (ax, bx):
             a.axhline(speed, color="C3", ls="--", lw=1)
         ax.text(0.2, speed + 0.03, text, color="C3", fontsize=8)

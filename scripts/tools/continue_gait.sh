@@ -2,8 +2,20 @@
 # Speed continuation of a regular gait: CMA-ES (`mjbound calibrate`) from the previous
 # step's result toward the next target speed, so the search follows one family of
 # regular gaits up in speed instead of jumping between basins.
-#   bash scripts/continue_gait.sh START.json OUTDIR 0.8 1.0 1.2 1.4 1.5
+#   bash scripts/tools/continue_gait.sh START.json OUTDIR 0.8 1.0 1.2 1.4 1.5
+# Writes OUTDIR/gait_<speed>.json (a config) and OUTDIR/report_<speed>.json per target;
+# each step is a 12 x 12 CMA-ES on 20 s runs.
 set -euo pipefail
+usage="usage: continue_gait.sh START.json OUTDIR SPEED [SPEED ...]"
+if [[ $# -ge 1 && ( $1 == -h || $1 == --help ) ]]; then
+  echo "$usage"
+  echo "Speed continuation of a regular gait: mjbound calibrate from each result toward the next target speed (m/s)."
+  exit 0
+fi
+if [[ $# -lt 3 ]]; then
+  echo "$usage" >&2
+  exit 2
+fi
 start=$1; out=$2; shift 2
 mkdir -p "$out"
 prev=$start

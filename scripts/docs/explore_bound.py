@@ -1,14 +1,23 @@
 """Broad random exploration of the open-loop gait's free parameters for a clean bound.
 
-Issue 2 asks for a true bound (every cycle a back-only and a front-only stance,
-double stance under 10 %) at 1.5 m/s +-15 %. The CMA-ES searches (`mjbound
-calibrate`) refine around a start; this script samples the whole box of the fields
+The target is a true bound (every cycle a back-only and a front-only stance, double
+stance under 10 %) at 1.5 m/s +-15 %. The CMA-ES searches (`mjbound calibrate`)
+refine around a start; this script samples the whole box of the fields
 the paper leaves open, plus our discrete controller choices, in batches, and
 records per candidate the statistics of the run's second half (after the start's
 transient), so that the reachable region of (speed, double stance, bound share,
-stride scatter) can be plotted (docs/gait_search/explore.png).
+stride scatter) can be plotted (scripts/docs/plot_explore.py,
+docs/figures/explore_bound.png).
 
-    python scripts/explore_bound.py --samples 2000 --out docs/gait_search/explore.csv
+    python scripts/docs/explore_bound.py --samples 3072 --seed 1 --no-frame-choices \
+        --out docs/gait_search/explore.csv
+    python scripts/docs/explore_bound.py --samples 3072 --seed 2 \
+        --out docs/gait_search/explore_frames.csv
+
+About 6 minutes per 3072 samples on 2 cores (64 in 8 s). `--fix` holds a field at a
+value but still draws it, so the other fields' draws do not change; with
+`--no-frame-choices` the lift-off and touchdown frames are not drawn at all (they keep
+the defaults), which changes every later draw.
 """
 
 from __future__ import annotations
@@ -20,8 +29,7 @@ import time
 
 import numpy as np
 
-from mjbound import config as cfg
-from mjbound.sim.batch import run_batch
+from mjbound import config as cfg  # the config layer loads no mujoco
 
 BOX = {
     "gait.back_touchdown_angle": (-0.15, 0.5),
@@ -40,6 +48,7 @@ CHOICES = {
     "gait.liftoff_frame": ("ground", "trunk"),
     "gait.touchdown_frame": ("gravity", "trunk"),
 }
+FRAME_CHOICES = ("gait.liftoff_frame", "gait.touchdown_frame")
 
 
 def late_stats(result, t_from: float) -> dict:
@@ -67,7 +76,12 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True)
     ap.add_argument("--fix", action="append", default=[], metavar="FIELD=VALUE",
                     help="hold a field (box, choice or any other) at a value")
+    ap.add_argument("--no-frame-choices", action="store_true",
+                    help="do not draw the lift-off and touchdown frames (they keep their "
+                         "defaults; how docs/gait_search/explore.csv was made)")
     args = ap.parse_args(argv)
+    from mjbound.sim.batch import run_batch  # after the parse: --help loads no mujoco
+
     rng = np.random.default_rng(args.seed)
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
     try:  # parsed and range-checked once, by each field's type
@@ -79,7 +93,9 @@ def main(argv=None) -> int:
     for item in args.fix:
         section, _, name = item.partition("=")[0].partition(".")
         fixed[f"{section}.{name}"] = getattr(getattr(held, section), name)
-    names = list(BOX) + list(CHOICES)
+    choices = {k: c for k, c in CHOICES.items()
+               if not (args.no_frame_choices and k in FRAME_CHOICES)}
+    names = list(BOX) + list(choices)
     names += [k for k in fixed if k not in names]
     stats_keys = ["status", "t_end_s", "late_cycles", "late_speed", "late_double_stance",
                   "late_bound_fraction", "late_period_cv", "late_speed_cv"]
@@ -92,7 +108,7 @@ def main(argv=None) -> int:
             cands = []
             for _ in range(n):
                 v = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in BOX.items()}
-                v.update({k: str(rng.choice(c)) for k, c in CHOICES.items()})
+                v.update({k: str(rng.choice(c)) for k, c in choices.items()})
                 v.update(fixed)
                 cands.append(v)
             results = run_batch([cfg.replace(base, v) for v in cands], nthread=args.threads)

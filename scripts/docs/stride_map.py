@@ -1,28 +1,29 @@
 """Why no per-stride controller holds every stride within +-10 %: the stride map's
 authority and predictability, and the chaos of the bound under every numerical setting.
 
-    python scripts/stride_map.py [--runs 32] [--duration 30] [--dither 0.08]
+    python scripts/docs/stride_map.py [--runs 32] [--duration 30] [--dither 0.08]
         [--json docs/analysis/stride_map.json] [--out docs/figures/stride_map.png]
 
 1. Identification (one batch): `--runs` open-loop runs of the default gait with
    `scenario.touchdown_dither` (seeds 0..runs-1); the lift-off-to-lift-off samples of
    even-numbered runs fit a linear model of each stride's mean speed from the state at
    its back lift-off and the angles chosen there, and serve as the reference set of a
-   5-nearest-neighbour predictor; odd-numbered runs score both (`mjbound.stride_map`).
+   5-nearest-neighbour predictor; odd-numbered runs score both
+   (`mjbound.analysis.stride_map`).
 2. A per-stride controller built on the linear model (local to this script, not a
-   package controller): at each back lift-off it sets both touchdown angles so that
-   the model predicts the commanded mean speed, within +-`--limit` rad of the
-   defaults; 20 s at 1.0, 1.4 and 1.8 m/s.
+   package controller; passed to `run` as `controller=`): at each back lift-off it
+   sets both touchdown angles so that the model predicts the commanded mean speed,
+   within +-`--limit` rad of the defaults; 20 s at 1.0, 1.4 and 1.8 m/s.
 3. Chaos against numerics: the default open loop for 20 s at the default setting, with
    the controller at every physics step, at 0.25 and 0.125 ms steps, each with
    MuJoCo's and the continuous contact impedance: stride speed and period scatter,
    and the rate at which pairs of starts 1e-9 apart (initial speed, pitch rate,
    height) separate (largest Lyapunov exponent, 1/s).
-4. Which rule ends each push (`stride_map.push_ends`) against the stride period's
-   scatter, over 38 gaits around the default and the regular slow gait: a gait is
-   regular only where one rule ends every stance.
+4. Which rule ends each push (`mjbound.metrics.push_ends`) against the stride
+   period's scatter, over 38 gaits around the default and the regular slow gait: a
+   gait is regular only where one rule ends every stance.
 
-Takes about 6 minutes on 2 cores.
+Takes about 4 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -30,23 +31,15 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import sys
 import time
+from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from mjbound import config as cfg  # the config layer loads no mujoco
 
-from mjbound import config as cfg  # noqa: E402
-from mjbound import controller as ctl  # noqa: E402
-from mjbound.metrics.summary import TRACKING_TOLERANCE  # noqa: E402
-from mjbound.robot.model import Layout, build_model  # noqa: E402
-from mjbound.sim.run import run  # noqa: E402
-from mjbound.analysis.periodic import POSITION_SCALE, VELOCITY_SCALE  # noqa: E402
-from mjbound.analysis.stride_map import describe, identify, linear_model, liftoff_strides, # noqa: E402                                 predict
-from mjbound.metrics.push_ends import push_ends
-
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 NUMERICS = (  # (label, overrides)
     ("default (0.5 ms step, 5 ms tick)", {}),
     ("controller every 0.5 ms step", {"solver.control_period": 0.0005}),
@@ -63,33 +56,46 @@ NUMERICS = (  # (label, overrides)
         "solver.control_period": 0.000125}),
 )
 SEPARATION = 1e-9  # m/s, rad/s or m: how far apart the two starts of a pair are
-REGULAR_SLOW = "docs/analysis/regular_slow_gait.json"
+REGULAR_SLOW = ROOT / "docs" / "analysis" / "regular_slow_gait.json"
 
 
-class _Predictive(ctl.OpenLoopController):
-    """At each back lift-off: both angles set so that the linear model predicts the
-    command (least-norm change, clipped)."""
+def predictive_controller(model: dict) -> type:
+    """An open-loop controller that at each back lift-off sets both touchdown angles
+    so that the linear stride model `model` (with its "speed" command, "limit" and
+    "rootx") predicts the command (least-norm change, clipped)."""
+    # here, not at the top: --help returns before mujoco loads
+    from mjbound.analysis.stride_map import predict
+    from mjbound.control.open_loop import OpenLoopController
 
-    model: dict = {}
+    class Predictive(OpenLoopController):
+        """The open loop with touchdown angles from the linear stride model (per-stride
+        speed control, scripts/docs/stride_map.py)."""
 
-    def place_feet(self, time, qpos, qvel, lifted, state):
-        if not lifted[0, 0]:
-            return
-        m = self.model
-        keep = np.arange(qpos.shape[1]) != m["rootx"]
-        free = predict(m, np.r_[qpos[0, keep], qvel[0]][None], self.touchdown_angle0[:1])[0]
-        du = np.clip((m["speed"] - free) * m["b"] / (m["b"] @ m["b"]), -m["limit"], m["limit"])
-        state.touchdown_angle[0] = self.touchdown_angle0[0] + du
+        name = "predictive-stride"
+
+        def place_feet(self, time, qpos, qvel, lifted, state):
+            if not lifted[0, 0]:
+                return
+            m = model
+            keep = np.arange(qpos.shape[1]) != m["rootx"]
+            free = predict(m, np.r_[qpos[0, keep], qvel[0]][None],
+                           self.touchdown_angle0[:1])[0]
+            du = np.clip((m["speed"] - free) * m["b"] / (m["b"] @ m["b"]),
+                         -m["limit"], m["limit"])
+            state.touchdown_angle[0] = self.touchdown_angle0[0] + du
+
+    return Predictive
 
 
 def _predictive_run(args):
+    from mjbound.analysis.stride_map import liftoff_strides
+    from mjbound.metrics.summary import TRACKING_TOLERANCE
+    from mjbound.sim.run import run
+
     model, speed, duration = args
-    _Predictive.model = {**model, "speed": speed}
-    ctl.CONTROLLERS["open-loop"] = lambda: _Predictive
-    try:
-        r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": duration}))
-    finally:
-        ctl.CONTROLLERS["open-loop"] = lambda: ctl.OpenLoopController
+    controller = predictive_controller({**model, "speed": speed})
+    r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": duration}),
+            controller=controller)
     s = liftoff_strides(r.log, rootx=model["rootx"])["speed"][2:]
     on = np.abs(s / speed - 1) <= TRACKING_TOLERANCE
     return {"command_mps": speed, "limit_rad": model["limit"], "status": r.summary["status"],
@@ -117,6 +123,8 @@ def _lyapunov(a: dict, b: dict) -> float | None:
     """Growth rate (1/s) of the scaled distance between two runs' states, fitted over
     its exponential phase: from 1e-6 scaled units until it first reaches 0.1 (beyond,
     the two runs are different strides of the same attractor)."""
+    from mjbound.analysis.periodic import POSITION_SCALE, VELOCITY_SCALE
+
     n = min(len(a["time"]), len(b["time"]))
     scale = np.r_[np.full(a["qpos"].shape[1], POSITION_SCALE),
                   np.full(a["qvel"].shape[1], VELOCITY_SCALE)]
@@ -132,6 +140,8 @@ def _lyapunov(a: dict, b: dict) -> float | None:
 
 
 def _numerics_run(args):
+    from mjbound.sim.run import run
+
     label, over, duration = args
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
     r = run(base)
@@ -156,7 +166,7 @@ def _rule_survey_configs() -> list[tuple[str, dict]]:
         for df in (-0.05, 0.0, 0.05):
             out.append(("default", {"gait.back_touchdown_angle": g.back_touchdown_angle + db,
                                     "gait.front_touchdown_angle": g.front_touchdown_angle + df}))
-    slow = json.loads(open(REGULAR_SLOW).read())
+    slow = json.loads(REGULAR_SLOW.read_text())
     flat = {f"{sec}.{k}": v for sec, d in slow.items() for k, v in d.items()}
     for db in (-0.1, -0.05, 0.0, 0.05, 0.1):
         for df in (-0.1, -0.05, 0.0, 0.05, 0.1):
@@ -174,10 +184,13 @@ def _rule_survey_configs() -> list[tuple[str, dict]]:
 
 
 def _rule_run(args):
+    from mjbound.metrics.push_ends import push_ends
+    from mjbound.sim.run import run
+
     family, over, duration = args
     c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
     r = run(c)
-    ends = push_ends(r.log, c, Layout.of(build_model(c)), after=r.summary["t_end_s"] / 4)
+    ends = push_ends(r.log, after=r.summary["t_end_s"] / 4)
     return {"family": family, "overrides": over, **_stride_stats(r), "push_ends": ends,
             "rule_consistency": r.summary["push_end_consistency"]}
 
@@ -188,9 +201,19 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=30.0)
     ap.add_argument("--dither", type=float, default=0.08)
     ap.add_argument("--limit", type=float, default=0.1, help="controller's angle change, rad")
-    ap.add_argument("--json", default="docs/analysis/stride_map.json")
-    ap.add_argument("--out", default="docs/figures/stride_map.png")
+    ap.add_argument("--json", default=str(ROOT / "docs" / "analysis" / "stride_map.json"))
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "stride_map.png"))
     args = ap.parse_args(argv)
+    # after the parse: --help returns before mujoco and matplotlib load
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mjbound.analysis.stride_map import describe, identify, linear_model
+    from mjbound.metrics.summary import TRACKING_TOLERANCE
+    from mjbound.robot.model import Layout, build_model
+
     t0 = time.time()
     base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
     ident, fits, train = identify(base, runs=args.runs, dither=args.dither)
@@ -224,7 +247,8 @@ def main(argv=None) -> int:
               flush=True)
     summary = {"identification": ident, "predictive_control": control, "numerics": numerics,
                "push_end_rules": rules,
-               "command": "python scripts/stride_map.py " + " ".join(argv or [])}
+               "command": "python scripts/docs/stride_map.py "
+               + " ".join(sys.argv[1:] if argv is None else argv)}
     with open(args.json, "w") as fh:
         json.dump(summary, fh, indent=1)
 

@@ -1,8 +1,8 @@
 """How smooth is the return map? The width of its smooth pieces under each engine and
 controller setting (docs/analysis/map_smoothness.json, quoted in docs/analysis/README.md).
 
-    python scripts/map_smoothness.py            # about 3 minutes on 2 cores
-    python scripts/map_smoothness.py --plot-only  # the figure from the stored JSON
+    python scripts/docs/map_smoothness.py            # about 3 minutes on 2 cores
+    python scripts/docs/map_smoothness.py --plot-only  # the figure from the stored JSON
 
 Writes the JSON and docs/figures/map_smoothness.png.
 
@@ -27,11 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mjbound import config as cfg
-from mjbound.robot.model import build_model
-from mjbound.analysis.periodic import Coordinates, return_map
+from mjbound import config as cfg  # the config layer loads no mujoco
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 EPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 GAITS = {  # name: (config file or None for the defaults, stored Newton iterate)
     "regular_slow": ("docs/analysis/regular_slow_gait.json", "periodic_regular_slow.json"),
@@ -51,6 +49,10 @@ VARIANTS = {
 def smooth_widths(config: cfg.RunConfig, x: np.ndarray, mode: np.ndarray) -> np.ndarray:
     """(n,) per coordinate, the largest eps of EPS at which its column still agrees
     (None if x itself has no return)."""
+    # here, not at the top: --help returns before mujoco loads
+    from mjbound.analysis.periodic import Coordinates, return_map
+    from mjbound.robot.model import build_model
+
     co = Coordinates(build_model(config))
     n = len(x)
     starts = [x]
@@ -87,7 +89,7 @@ def main(argv=None) -> int:
     if args.plot_only:
         plot(json.loads(Path(args.out).read_text()), args.figure)
         return 0
-    out = {"eps": list(EPS), "command": "python scripts/map_smoothness.py", "gaits": {}}
+    out = {"eps": list(EPS), "command": "python scripts/docs/map_smoothness.py", "gaits": {}}
     for gait, (config_file, iterate) in GAITS.items():
         base = cfg.load(ROOT / config_file) if config_file else cfg.RunConfig()
         rep = json.loads((ROOT / "docs" / "analysis" / iterate).read_text())

@@ -1,0 +1,79 @@
+"""The maintainer scripts (scripts/docs, scripts/tools): each answers --help at once,
+loads no simulator to do so, and every docs script is listed in scripts/README.md."""
+
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = ROOT / "scripts"
+PYTHON_SCRIPTS = sorted(SCRIPTS.rglob("*.py"))
+SHELL_SCRIPTS = sorted(SCRIPTS.rglob("*.sh"))
+
+# Runs a script's --help in this interpreter and reports which heavy modules it loaded.
+_PROBE = """
+import contextlib, io, runpy, sys
+sys.argv = [sys.argv[1], "--help"]
+code = "no exit"
+with contextlib.redirect_stdout(io.StringIO()):
+    try:
+        runpy.run_path(sys.argv[0], run_name="__main__")
+    except SystemExit as exc:
+        code = exc.code
+print(code, *[m for m in ("mujoco", "matplotlib") if m in sys.modules])
+"""
+
+
+def _name(path: Path) -> str:
+    return str(path.relative_to(SCRIPTS))
+
+
+def test_scripts_are_found():
+    assert PYTHON_SCRIPTS, f"no scripts under {SCRIPTS}"
+
+
+@pytest.mark.parametrize("script", PYTHON_SCRIPTS, ids=_name)
+def test_help_returns_at_once(script):
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, str(script), "--help"], capture_output=True,
+                         text=True, timeout=30, cwd=ROOT, check=False)
+    elapsed = time.perf_counter() - t0
+    assert out.returncode == 0, out.stderr
+    assert "usage" in out.stdout
+    assert elapsed < 10, f"--help took {elapsed:.1f} s"
+
+
+@pytest.mark.parametrize("script", PYTHON_SCRIPTS, ids=_name)
+def test_help_loads_neither_mujoco_nor_matplotlib(script):
+    out = subprocess.run([sys.executable, "-c", _PROBE, str(script)], capture_output=True,
+                         text=True, timeout=30, cwd=ROOT, check=False)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0"], f"exit code and modules loaded: {out.stdout}"
+
+
+@pytest.mark.parametrize("script", SHELL_SCRIPTS, ids=_name)
+def test_shell_script_help(script):
+    out = subprocess.run(["bash", str(script), "--help"], capture_output=True, text=True,
+                         timeout=30, cwd=ROOT, check=False)
+    assert out.returncode == 0, out.stderr
+    assert "usage" in out.stdout
+
+
+def test_every_docs_script_is_in_the_readme_table():
+    readme = (SCRIPTS / "README.md").read_text()
+    rows = [line for line in readme.splitlines() if line.startswith("|")]
+    listed = set(re.findall(r"[\w-]+\.(?:py|sh)", "\n".join(rows)))
+    for script in sorted((SCRIPTS / "docs").iterdir()):
+        if script.suffix in (".py", ".sh"):
+            assert script.name in listed, f"{_name(script)} is not in scripts/README.md's table"
+
+
+def test_every_tools_script_is_in_the_readme():
+    readme = (SCRIPTS / "README.md").read_text()
+    for script in sorted((SCRIPTS / "tools").iterdir()):
+        if script.suffix in (".py", ".sh"):
+            assert script.name in readme, f"{_name(script)} is not in scripts/README.md"
