@@ -163,7 +163,8 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
         assert key in rep
     mags = [abs(complex(*m)) for m in rep["floquet_multipliers"]]
     assert len(mags) == len(rep["fixed_point"]) == 17
-    assert rep["stable"] == (max(mags) < 1.0)
+    # stability belongs to a fixed point: null unless Newton converged
+    assert rep["stable"] == ((max(mags) < 1.0) if rep["converged"] else None)
     assert 0.1 < rep["stride_period_s"] < 1.0
     check = rep["jacobian_check"]
     assert check["columns"] == 17 and 0 <= check["columns_agreeing"] <= 17

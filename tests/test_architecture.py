@@ -15,7 +15,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "mjbound"
 
 #: Layers, lowest first: a module may import its own layer and those below it.
 LAYERS = ("errors", "config", "robot", "control", "metrics", "sim", "analysis", "scale",
-          "viz", "experiments", "cli")
+          "viz", "gym", "experiments", "cli")
 #: The controller registry is a table of names the config validates against: it sits
 #: with the config, below the controllers it names (it imports none of them).
 LAYER_OF = {"mjbound.control.registry": "config"}

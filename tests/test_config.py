@@ -47,3 +47,41 @@ def test_every_field_has_unit_source_and_range():
     assert len(rows) > 30
     for row in rows:
         assert row["unit"] and row["source"] and row["range"], row
+
+
+MASS_FIELDS = ("robot.body_mass", "robot.thigh_mass", "robot.shank_mass",
+               "robot.body_inertia", "robot.thigh_inertia", "robot.shank_inertia")
+
+
+def _ends(name: str) -> tuple[float, float]:
+    _, f = cfg.field_of(name)
+    return f.metadata["lo"], f.metadata["hi"]
+
+
+@pytest.mark.parametrize("corner", ["low", "high", "light trunk, heavy legs",
+                                    "heavy trunk, light legs", "one leg per lumped leg"])
+def test_every_mass_and_inertia_the_config_accepts_compiles(corner):
+    """The ends of the mass and inertia ranges (and mixes of them) all compile: what
+    MuJoCo refuses, the config refuses first, with the reason."""
+    from mjbound.robot.model import build_model
+
+    low = {n: _ends(n)[0] for n in MASS_FIELDS}
+    high = {n: _ends(n)[1] for n in MASS_FIELDS}
+    trunk = ("robot.body_mass", "robot.body_inertia")
+    values = {"low": low, "high": high,
+              "light trunk, heavy legs": {**high, **{n: low[n] for n in trunk}},
+              "heavy trunk, light legs": {**low, **{n: high[n] for n in trunk}},
+              "one leg per lumped leg": {**low, "robot.legs_per_lumped_leg": 1}}[corner]
+    model = build_model(cfg.replace(cfg.RunConfig(), values))
+    assert model.nbody > 1
+
+
+@pytest.mark.parametrize("name, value, reason", [
+    ("robot.body_inertia", 1e-9, "triangle inequality"),
+    ("robot.body_inertia", 0.0049, "triangle inequality"),
+    ("robot.thigh_inertia", 1e-16, "singular"),
+    ("robot.shank_mass", 1e-16, "singular"),
+])
+def test_what_mujoco_cannot_compile_is_refused_with_the_reason(name, value, reason):
+    with pytest.raises(cfg.ConfigError, match=reason):
+        cfg.replace(cfg.RunConfig(), {name: value})

@@ -35,10 +35,18 @@ def test_open_loop_flat_10s_is_a_true_bound(flat_run):
 
 
 def test_cycle_count_matches_the_back_touchdowns(flat_run):
+    """A cycle runs from one back touchdown (a physical contact the controller takes
+    for a stance) to the next; bounces and swing strikes are contacts too, but no
+    touchdowns."""
+    from mjbound.control.base import STANCE
+
     log = flat_run.log
     back = log["contact"][:, 0]
-    touchdowns = np.count_nonzero(back[1:] & ~back[:-1])
-    assert flat_run.summary["cycles"] == touchdowns - 1
+    contacts = np.count_nonzero(back[1:] & ~back[:-1])
+    mode = log["leg_mode"][:, 0]
+    stances = np.count_nonzero((mode[1:] == STANCE) & (mode[:-1] != STANCE))
+    assert flat_run.summary["cycles"] == stances - 1
+    assert contacts >= stances  # every stance begins on a contact
     period = np.array([r["duration_s"] for r in flat_run.strides])
     np.testing.assert_allclose(flat_run.summary["stride_frequency_hz"],
                                len(period) / period.sum(), rtol=1e-9)

@@ -6,7 +6,7 @@ from mjbound.control.phase import (
     FLIGHT,
     FRONT_STANCE,
     PhaseDetector,
-    contact_events,
+    episodes,
     phase_code,
 )
 
@@ -62,23 +62,28 @@ def test_cycles_count_back_touchdowns_per_simulation():
     np.testing.assert_array_equal(det.cycles, [9, 3])
 
 
-def test_phase_codes_and_events():
+def test_phase_codes_and_contact_episodes():
     contact = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0], [1, 0]], bool)
     np.testing.assert_array_equal(phase_code(contact), [FLIGHT, BACK_STANCE, DOUBLE_STANCE,
                                                         FRONT_STANCE, FLIGHT, BACK_STANCE])
-    ev = contact_events(np.arange(6.0), contact)
-    np.testing.assert_array_equal(ev["touchdown"][0], [1.0, 5.0])
-    np.testing.assert_array_equal(ev["touchdown"][1], [2.0])
-    np.testing.assert_array_equal(ev["liftoff"][0], [3.0])
+    starts, ends = episodes(contact[:, 0])
+    np.testing.assert_array_equal(starts, [1, 5])
+    np.testing.assert_array_equal(ends, [3, 6])  # the last lasts to the end
+    assert [a.tolist() for a in episodes(contact[:, 1])] == [[2], [4]]
+    assert [a.tolist() for a in episodes(np.zeros(3, bool))] == [[], []]
 
 
-def test_backdate_moves_accepted_changes_to_the_crossing():
-    from mjbound.control.phase import backdate
-    f = np.zeros((40, 2))
-    f[10:30, 0] = 100.0
-    f[31, 0] = 2.0           # a tail below touch_off: the lift-off began at sample 30
-    online = np.zeros((40, 2), bool)
-    online[12:35, 0] = True  # accepted 2 samples late, lift-off accepted 5 samples late
-    out = backdate(f, online, 20.0, 5.0)
-    np.testing.assert_array_equal(np.flatnonzero(out[:, 0]), np.arange(10, 30))
-    assert not out[:, 1].any()
+def test_physical_contact_is_the_force_against_the_thresholds_with_no_debounce():
+    from mjbound.control.phase import hysteresis
+
+    f = np.zeros((12, 2))
+    f[2:9, 0] = 100.0   # a stance
+    f[5, 0] = 10.0      # between touch_off and touch_on: still in contact
+    f[6, 0] = 2.0       # below touch_off for one sample: a bounce, off at once
+    f[10, 1] = 25.0     # one sample above touch_on: a strike, on at once
+    f[11, 1] = 10.0     # and it stays on between the thresholds
+    out = hysteresis(f, 20.0, 5.0)
+    np.testing.assert_array_equal(np.flatnonzero(out[:, 0]), [2, 3, 4, 5, 7, 8])
+    np.testing.assert_array_equal(np.flatnonzero(out[:, 1]), [10, 11])
+    start = np.full((3, 1), 10.0)  # between the thresholds from the first sample: off
+    assert not hysteresis(start, 20.0, 5.0).any()

@@ -210,7 +210,15 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     assert (out / sm["regularity_figure"]).stat().st_size > 1000
     assert f"![regularity map]({sm['regularity_figure']})" in report
     assert 0 <= sm["regular"] <= sm["ok"]
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+    # no temporary folder left; the marker says mjbound wrote the folder (and may replace it)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".mjbound-run"]
+    assert json.loads((out / ".mjbound-run").read_text())["command"] == "reproduce"
+    # the speed-control rows state the command, the measured mean and each segment's share
+    assert "| | speed command (m/s) | 2.5 from 0 s, 1.6 from 6.2 s | 2.5 from 0 s, 1.6 from " \
+           "6.2 s; measured mean" in report
+    assert "| | on command, 2.5 m/s from 0 s |" in report
+    assert "Cost of transport: the actuators' positive work" in report
+    assert "held" not in report
 
 
 def test_plot_command_takes_the_phase_portrait_cycles(tmp_path, capsys):

@@ -12,6 +12,7 @@ from __future__ import annotations
 EXIT_BAD_INPUT = 2
 EXIT_MACHINE = 3
 EXIT_INTERRUPTED = 130
+EXIT_INTERNAL = 1  # an unexpected error: a bug, reported in one line (`-v`: traceback)
 
 
 class MjboundError(Exception):
@@ -50,3 +51,11 @@ class GLError(MachineError):
 
 class ViewerError(MachineError):
     """The live viewer cannot open (no display)."""
+
+
+def ignore_interrupts() -> None:
+    """Initializer of worker processes: Ctrl-C is the parent's to handle (one line,
+    exit 130), not every worker's to print a traceback for."""
+    import signal  # only where a pool starts a worker
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)

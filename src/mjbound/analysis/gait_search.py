@@ -34,6 +34,7 @@ from typing import Callable
 import numpy as np
 
 from .. import config as cfg
+from ..errors import ignore_interrupts
 from ..sim.batch import run_batch
 from ..sim.run import run
 from .spaces import SPACE, SPACES
@@ -45,12 +46,17 @@ PERTURBATIONS = ({}, {"scenario.initial_speed": 1.2, "scenario.initial_pitch_rat
 TARGET_SPEED = 1.5  # m/s, paper: "average velocity around 1.5 m/s"
 TARGET_FREQUENCY = 1.6  # Hz, paper: 16 cycles in 10 s
 MAX_DOUBLE_STANCE = 0.08  # share of time, a margin below the target's 10 %
+MIN_CLEARANCE = 0.02  # m, the swing clearance aimed at (the worse leg's median)
 
 
 def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED,
           target_frequency: float = TARGET_FREQUENCY, *, double_stance_weight: float = 6.0,
-          bound_weight: float = 2.0) -> float:
+          bound_weight: float = 2.0, strike_weight: float = 0.0,
+          clearance_weight: float = 0.0) -> float:
     """Lower is better; inf for a run that did not last its whole duration.
+
+    strike_weight: per swing strike per cycle; clearance_weight: per share of
+    MIN_CLEARANCE that the worse leg's median swing clearance falls short by.
 
     Args:
       summary: the run's summary.
@@ -64,7 +70,10 @@ def score(summary: dict, periods: np.ndarray, target_speed: float = TARGET_SPEED
             + double_stance_weight * max(0.0, summary["double_stance_fraction"]
                                          - MAX_DOUBLE_STANCE)
             + bound_weight * (1 - summary["bound_cycle_fraction"])
-            + 0.1 * abs(summary["stride_frequency_hz"] - target_frequency) / target_frequency)
+            + 0.1 * abs(summary["stride_frequency_hz"] - target_frequency) / target_frequency
+            + strike_weight * summary["swing_strikes"] / summary["cycles"]
+            + clearance_weight * max(0.0, MIN_CLEARANCE - (summary["median_swing_clearance_m"]
+                                                           or 0.0)) / MIN_CLEARANCE)
 
 
 def _evaluate(args: tuple) -> tuple[dict[str, float], float, dict]:
@@ -110,6 +119,7 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
               target_cycles: float = 16.0, space: str = "full", samples: int = 16,
               rounds: int = 20, seed: int = 0, sigma: float = 0.15, nthread: int = 0,
               double_stance_weight: float = 6.0, bound_weight: float = 2.0,
+              strike_weight: float = 1.0, clearance_weight: float = 1.0,
               progress: Callable[[float], None] | None = None) -> dict:
     """CMA-ES (the `cma` package) over a space, each generation one batch: fits the
     paper's free parameters to a mean speed and a cycle count over base's duration."""
@@ -124,7 +134,8 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
     frequency = target_cycles / base.scenario.duration
     kw = dict(target_speed=target_speed, target_frequency=frequency, nthread=nthread,
               weights={"double_stance_weight": double_stance_weight,
-                       "bound_weight": bound_weight})
+                       "bound_weight": bound_weight, "strike_weight": strike_weight,
+                       "clearance_weight": clearance_weight})
     best = evaluate_batch(base, [to_values(x0)], **kw)[0]
     best = (best[1], best[0], best[2])
     history, evaluated, survived = [], 1, int(best[2]["status"] == "ok")
@@ -144,7 +155,8 @@ def calibrate(base: cfg.RunConfig, *, target_speed: float = TARGET_SPEED,
             progress((r + 1) / rounds)
     report = _report(base, best, evaluated, survived, history, seed, "cma-batch")
     report.update(target_speed=target_speed, target_cycles=target_cycles, space=space,
-                  double_stance_weight=double_stance_weight, bound_weight=bound_weight)
+                  double_stance_weight=double_stance_weight, bound_weight=bound_weight,
+                  strike_weight=strike_weight, clearance_weight=clearance_weight)
     return report
 
 
@@ -188,7 +200,7 @@ def search(base: cfg.RunConfig, *, samples: int = 96, rounds: int = 3, seed: int
     history, evaluated, survived = [], 0, 0
     total = samples * rounds
     ctx = mp.get_context("spawn")  # a clean interpreter: no inherited MuJoCo state
-    with ctx.Pool(workers) as pool:
+    with ctx.Pool(workers, initializer=ignore_interrupts) as pool:
         for r in range(rounds):
             centre = None if best is None else best[1]
             width = 1.0 if centre is None else 0.5 ** (r + refine)
@@ -260,7 +272,7 @@ def cma_search(base: cfg.RunConfig, *, samples: int = 16, rounds: int = 20, seed
                                    seed=seed, command="--method cma")
     history, evaluated, survived = [], 1, 0
     ctx = mp.get_context("spawn")
-    with ctx.Pool(workers or os.cpu_count() or 1) as pool:
+    with ctx.Pool(workers or os.cpu_count() or 1, initializer=ignore_interrupts) as pool:
         # The start is scored first, so the result is never worse than it.
         best = pool.apply(_evaluate, ((base, to_values(x0), target_speed),))
         best = (best[1], best[0], best[2])

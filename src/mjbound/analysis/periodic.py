@@ -298,16 +298,19 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     history = sol["residual_history"]
     multipliers = multipliers_of(sol["jacobian"])
     agreeing = smooth_columns(step, sol["x"], co.scale, sol["jacobian"])
+    converged = bool(history and history[-1] < tol)
     return {
         "coordinates": co.names,
         "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},
         "residual": history[-1] if history else None,
         "residual_history": history,
         "iterations": len(history),
-        "converged": bool(history and history[-1] < tol),
+        "converged": converged,
         "floquet_multipliers": [[float(m.real), float(m.imag)] for m in multipliers],
         "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
-        "stable": bool(multipliers.size and np.abs(multipliers).max() < 1.0),
+        # stability is a property of a fixed point: None (JSON null) when none was found
+        "stable": (bool(multipliers.size and np.abs(multipliers).max() < 1.0)
+                   if converged else None),
         "stride_period_s": sol["period"],
         "section_modes": None if mode is None else [int(m) for m in mode],
         "discontinuous_columns": sol["discontinuous_columns"],

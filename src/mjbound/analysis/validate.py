@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from .. import config as cfg
+from ..errors import ignore_interrupts
 from ..metrics.energy import mechanical_energy
 from ..robot.model import GRAVITY, TOE_RADIUS, Layout, build_model
 from ..sim.run import run
@@ -133,8 +134,16 @@ def energy_bookkeeping() -> list[Row]:
                 s["energy_balance_error"], 0.01)]
 
 
+#: How far the observed convergence order may be from RK4's 4.
+ORDER_TOLERANCE = 0.5
+
+
 def _first_flight(dt: float) -> np.ndarray:
-    c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": 0.09})
+    # the drop ends before the first touchdown: the floor's time constant (which must
+    # span two steps) plays no part
+    floor = max(cfg.RunConfig().solver.floor_timeconst, 2 * dt)
+    c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": 0.09,
+                                      "solver.floor_timeconst": floor})
     return run(c).log["com"]
 
 
@@ -147,8 +156,10 @@ def convergence_order() -> list[Row]:
     e1 = float(np.abs(com[0] - com[1]).max())
     e2 = float(np.abs(com[1] - com[2]).max())
     order = float(np.log2(e1 / e2)) if e2 > 0 else np.inf
+    # the measured order against RK4's 4: within ORDER_TOLERANCE of it (the smooth
+    # drop gives 4.0; a contact or a servo kink inside the window would show as less)
     return [Row("RK4 convergence, first flight (0.09 s)", "observed order log2(e(1)/e(0.5 ms))",
-                order, 4.0, max(0.0, 3.0 - order), 0.0),
+                order, 4.0, abs(order - 4.0), ORDER_TOLERANCE),
             Row("RK4 convergence, first flight (0.09 s)", "max CoM difference 0.5 vs 0.25 ms (m)",
                 e2, 0.0,
                 e2, 1e-6)]
@@ -166,7 +177,7 @@ CHECKS: tuple[Callable[[], list[Row]], ...] = (
 
 def validate(workers: int = 2, progress: Callable[[float], None] | None = None) -> list[Row]:
     rows: list[Row] = []
-    with mp.get_context("spawn").Pool(max(1, workers)) as pool:
+    with mp.get_context("spawn").Pool(max(1, workers), initializer=ignore_interrupts) as pool:
         pending = pool.map_async(_long, (0.0005, 0.00025))  # the slow row, in parallel
         for k, check in enumerate(CHECKS):
             rows += check()

@@ -15,15 +15,20 @@ from .progress import Progress
 def _periodic_lines(report: dict) -> list[str]:
     mags = sorted((abs(complex(*m)) for m in report["floquet_multipliers"]), reverse=True)
     check = report["jacobian_check"]
-    verdict = "stable" if report["stable"] else "unstable (a multiplier outside the unit circle)"
+    if report["stable"] is None:
+        largest = f"{mags[0]:.3g}" if mags else "none"
+        verdict = ("stability unknown: no fixed point, so no Floquet multipliers of one "
+                   f"(the last iterate's largest |lambda| is {largest})")
+    else:
+        verdict = ("stable" if report["stable"] else
+                   "unstable (a multiplier outside the unit circle)")
     return [
         f"fixed point {'found' if report['converged'] else 'NOT found'} after "
         f"{report['iterations']} Newton iterations, residual {report['residual']:.3g}; "
         f"stride period {report['stride_period_s']:.3f} s",
         "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
         + (" ..." if len(mags) > 6 else ""),
-        verdict + ("" if report["converged"] else
-                   " at the last iterate, which is not a fixed point"),
+        verdict,
         f"Jacobian at 100x the step: {check['columns_agreeing']} of {check['columns']} "
         "columns agree" + ("" if check["columns_agreeing"] == check["columns"] else
                            " (the map jumps within 1e-4 of a scale of this point)"),

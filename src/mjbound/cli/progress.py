@@ -33,8 +33,9 @@ class Progress:
                           f"{elapsed:6.1f} s")
         self.stream.flush()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, kind, *exc) -> None:
         if self.enabled:
-            self.update(1.0)
+            if kind is None:  # an error or an interrupt leaves the bar where it stopped
+                self.update(1.0)
             self.stream.write("\n")
             self.stream.flush()

@@ -6,15 +6,15 @@ import argparse
 import json
 from pathlib import Path
 
-from ..errors import UsageError
+from ..config import paths
 from .options import add_quality_option
 from .progress import Progress
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {args.out!r} exists and is not a folder")
+    # a new or empty folder, or an earlier reproduction; never a user's folder
+    replacing = paths.check_output_folder(out, paths.REPRODUCE_OUTPUTS)
     from ..viz import gl  # before anything imports mujoco
 
     gl.ensure()
@@ -35,7 +35,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         print(json.dumps(summary))
     else:
         print(f"wrote {out}/report.md, reproduce.json, videos, filmstrips and figures "
-              f"in {summary['wall_time_s']:.0f} s")
+              f"in {summary['wall_time_s']:.0f} s"
+              + (" (replacing the earlier reproduction's files there)" if replacing else ""))
     return 0
 
 

@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import zipfile
 from pathlib import Path
 
 from .. import config as cfg
+from ..config import paths
+from ..config.io import read_json
 from ..errors import UsageError
 from .options import (
     add_output_render_flags,
@@ -24,12 +27,19 @@ from .progress import Progress
 def _check_image_path(path: str | None, suffixes: tuple[str, ...], flag: str) -> None:
     if path is not None and Path(path).suffix.lower() not in suffixes:
         raise UsageError(f"{flag} {path!r} must end in {' or '.join(suffixes)}")
+    if path is not None:
+        paths.check_output_file(path, flag)
 
 
 def _prepare_render(args) -> None:
-    """Check render options and pick the GL backend before anything is simulated."""
+    """Check render options and output paths and pick the GL backend before anything
+    is simulated."""
     _check_image_path(args.video, (".mp4", ".gif"), "--video")
     _check_image_path(args.filmstrip, (".png",), "--filmstrip")
+    if args.cycle < 0:
+        raise UsageError(f"--cycle {args.cycle} must be >= 0")
+    if args.figures:
+        paths.check_figure_folder(args.figures, "--figures")
     if args.video:
         video_options(args)
     if args.video or args.filmstrip:
@@ -38,20 +48,42 @@ def _prepare_render(args) -> None:
         gl.ensure()
 
 
+def _check_cycle(args, rows) -> None:
+    """The filmstrip's cycle must be one the run has."""
+    if args.filmstrip and not args.cycle < len(rows):
+        have = (f"cycles 0 to {len(rows) - 1}" if rows else "no complete cycle")
+        raise UsageError(f"--cycle {args.cycle}: the run has {have}")
+
+
 def _render(args, config, log, rows, *, quiet: bool) -> list[str]:
     if not (args.video or args.filmstrip or args.figures):
         return []
     from ..viz.outputs import render_outputs  # imports mujoco: after _prepare_render
 
     with Progress("rendering", enabled=not quiet and bool(args.video)) as bar:
-        return render_outputs(config, log, rows, video=args.video,
-                              options=video_options(args) if args.video else None,
-                              strip=args.filmstrip, cycle=args.cycle,
-                              figures_dir=args.figures, progress=bar.update)
+        written = render_outputs(config, log, rows, video=args.video,
+                                 options=video_options(args) if args.video else None,
+                                 strip=args.filmstrip, cycle=args.cycle,
+                                 figures_dir=args.figures, progress=bar.update)
+    for item in (args.video, args.filmstrip):
+        if item:
+            paths.note_written(item)
+    if args.figures:
+        _mark_figures(args.figures)
+    return written
+
+
+def _mark_figures(folder: str) -> None:
+    """A figures folder mjbound made (or found empty) gets the marker."""
+    if paths.read_marker(Path(folder)) is None and not (Path(folder) / "log.npz").exists():
+        paths.write_marker(Path(folder), "figures",
+                           [p.name for p in Path(folder).iterdir() if p.suffix == ".png"])
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     config = build_config(args)
+    replacing = (paths.check_output_folder(args.out, paths.RUN_OUTPUTS)
+                 if args.out is not None else False)
     _prepare_render(args)
     from ..sim.output import write_outputs  # after _prepare_render (mujoco)
     from ..sim.run import run
@@ -60,6 +92,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         result = run(config, progress=bar.update, energetics=not args.no_energetics)
     if args.out:
         write_outputs(result, args.out)
+    _check_cycle(args, result.strides)
     written = _render(args, result.config, result.log, result.strides,
                       quiet=args.json or args.quiet)
     if args.json:
@@ -72,7 +105,8 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"{100 * s['double_stance_fraction']:.1f}%"
               + (f" - {s['reason']}" if s["reason"] else ""))
         if args.out:
-            print(f"wrote {args.out}/summary.json, log.npz, strides.csv")
+            print(f"wrote {args.out}/summary.json, log.npz, strides.csv"
+                  + (" (replacing the earlier run there)" if replacing else ""))
         for item in written:
             print(f"wrote {item}")
     return 0
@@ -87,9 +121,16 @@ def _load_run(folder: str):
     if not (path / "summary.json").is_file() or not (path / "log.npz").is_file():
         raise UsageError(f"{folder!r} is not a run folder: it needs summary.json and log.npz "
                          "(write one with `mjbound run --out DIR`)")
-    config = cfg.load(path / "summary.json")
-    log = read_log(path)
-    return config, log, strides(log)
+    data = read_json(path / "summary.json", f"{folder!r}: summary.json")
+    if not isinstance(data, dict) or not isinstance(data.get("config"), dict):
+        raise UsageError(f"{folder!r}: summary.json has no config (not written by mjbound run)")
+    config = cfg.from_dict(data["config"])
+    try:
+        log = read_log(path)
+        rows = strides(log)
+    except (OSError, ValueError, KeyError, IndexError, EOFError, zipfile.BadZipFile) as exc:
+        raise UsageError(f"{folder!r}: log.npz cannot be read ({exc})") from None
+    return config, log, rows
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -98,6 +139,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                          "--figures DIR")
     _prepare_render(args)
     config, log, rows = _load_run(args.run)
+    _check_cycle(args, rows)
     written = _render(args, config, log, rows, quiet=args.quiet or args.json)
     if args.json:
         print(json.dumps({"written": written}))
@@ -122,14 +164,19 @@ def cmd_plot(args: argparse.Namespace) -> int:
     _, log, rows = _load_run(args.run)
     cycles = _cycles(args.cycles)
     if cycles is not None and not all(0 <= c < len(rows) for c in cycles):
-        raise UsageError(f"--cycles {args.cycles!r}: the run has cycles 0 to {len(rows) - 1}")
+        have = f"cycles 0 to {len(rows) - 1}" if rows else "no complete cycle"
+        raise UsageError(f"--cycles {args.cycles!r}: the run has {have}")
+    if args.out is not None:
+        paths.check_figure_folder(args.out, "--out")
     from ..viz import figures  # matplotlib: only once the input is known to be good
 
-    paths = figures.plot_all(log, args.out or args.run, cycles=cycles)
+    written = figures.plot_all(log, args.out or args.run, cycles=cycles)
+    if args.out is not None:
+        _mark_figures(args.out)
     if args.json:
-        print(json.dumps({name: str(p) for name, p in paths.items()}))
+        print(json.dumps({name: str(p) for name, p in written.items()}))
     else:
-        for path in paths.values():
+        for path in written.values():
             print(f"wrote {path}")
     return 0
 

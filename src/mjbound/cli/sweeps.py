@@ -10,16 +10,46 @@ import argparse
 import json
 from pathlib import Path
 
+from .. import config as cfg
+from ..config import paths
 from ..errors import UsageError
 from .options import add_run_options, add_space_option, build_config
 from .progress import Progress
+
+
+def _check_config_file(path: str, flag: str) -> Path:
+    """A config file to write: ends in .json, in a writable folder, and if it exists
+    already, one mjbound wrote (a config or a calibration), never a user's file."""
+    out = Path(path)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"{flag} {path!r} must end in .json")
+    paths.check_output_file(out, flag)
+    if out.exists():
+        try:
+            data = json.loads(out.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            data = None
+        ours = isinstance(data, dict) and (
+            set(data) == {"config", "calibration"} or (data and set(data) <= set(cfg.SECTIONS)))
+        if not ours:
+            raise UsageError(f"{flag} {path!r} exists and is not an mjbound config or "
+                             "calibration file: mjbound overwrites only its own; choose "
+                             "another name")
+    return out
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     config = build_config(args)
     if args.threads < 0:
         raise UsageError(f"--threads {args.threads} must be >= 0 (0: one per core)")
-    from ..scale.sweep import define, plot, run_sweep  # after the input checks
+    if args.chunk < 1:
+        raise UsageError(f"--chunk {args.chunk} must be at least 1")
+    paths.check_output_folder(args.out, paths.SWEEP_OUTPUTS)  # a sweep folder resumes
+    from ..scale.sweep import FIGURES, define, plot, run_sweep  # after the input checks
+
+    if args.plot not in FIGURES or args.plot in ("status", "reason"):
+        raise UsageError(f"--plot {args.plot!r} is not a numeric summary figure: choose one "
+                         f"of {', '.join(f for f in FIGURES if f not in ('status', 'reason'))}")
 
     sweep = define(config, args.grid or [], samples=args.samples, seed=args.seed)
     with Progress(f"sweep of {len(sweep.points)}", enabled=not args.json) as bar:
@@ -38,6 +68,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_search(args: argparse.Namespace) -> int:
     config = build_config(args)
+    if args.write:
+        _check_config_file(args.write, "--write")
     from ..analysis.gait_search import cma_search, search, write_best_config  # mujoco
 
     with Progress("searching", enabled=not args.json) as bar:
@@ -57,9 +89,7 @@ def cmd_search(args: argparse.Namespace) -> int:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     config = build_config(args)
-    out = Path(args.write)
-    if out.suffix.lower() != ".json":
-        raise UsageError(f"--write {args.write!r} must end in .json")
+    out = _check_config_file(args.write, "--write")
     from ..analysis.gait_search import calibrate, write_calibration  # loads mujoco
 
     with Progress("calibrating", enabled=not args.json) as bar:
@@ -68,7 +98,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                            samples=args.samples, rounds=args.rounds, seed=args.seed,
                            sigma=args.sigma, nthread=args.threads,
                            double_stance_weight=args.double_stance_weight,
-                           bound_weight=args.bound_weight, progress=bar.update)
+                           bound_weight=args.bound_weight, strike_weight=args.strike_weight,
+                           clearance_weight=args.clearance_weight, progress=bar.update)
     write_calibration(report, out)
     s = report["best_summary"]
     print(json.dumps(report) if args.json else
@@ -138,6 +169,10 @@ def add_commands(sub) -> None:
                    help="score weight of double stance above 8 %% (default 6)")
     p.add_argument("--bound-weight", type=float, default=2.0,
                    help="score weight of cycles that are not a true bound (default 2)")
+    p.add_argument("--strike-weight", type=float, default=1.0,
+                   help="score weight of swing strikes per cycle (default 1)")
+    p.add_argument("--clearance-weight", type=float, default=1.0,
+                   help="score weight of a swing clearance below 20 mm, per 20 mm (default 1)")
     p.add_argument("--write", default="calibrated.json", metavar="FILE",
                    help="config file for `mjbound run --config` (default calibrated.json)")
     p.add_argument("--json", action="store_true")

@@ -15,11 +15,13 @@ DEG = math.pi / 180.0
 
 def spec(default: Any, unit: str, source: str, lo: float | None = None,
          hi: float | None = None, *, lo_open: bool = False, choices: tuple = (),
-         doc: str = "") -> Any:
-    """A dataclass field with unit, source and valid range in its metadata."""
+         doc: str = "", why: str = "") -> Any:
+    """A dataclass field with unit, source and valid range in its metadata; `why`, the
+    reason for the range where it is physical rather than a plausible span, is said
+    when a value is refused."""
     return field(default=default, metadata={
         "unit": unit, "source": source, "lo": lo, "hi": hi, "lo_open": lo_open,
-        "choices": choices, "doc": doc})
+        "choices": choices, "doc": doc, "why": why})
 
 
 def check(section: str, f: dataclasses.Field, value: Any) -> None:
@@ -44,8 +46,9 @@ def check(section: str, f: dataclasses.Field, value: Any) -> None:
     low_bad = lo is not None and (value <= lo if meta.get("lo_open") else value < lo)
     high_bad = hi is not None and value > hi
     if low_bad or high_bad:
-        raise ConfigError(f"{name} = {value!r} is out of range: valid is {interval(meta)} "
-                          f"{meta.get('unit', '')}".rstrip())
+        why = f" ({meta['why']})" if meta.get("why") else ""
+        raise ConfigError((f"{name} = {value!r} is out of range: valid is {interval(meta)} "
+                           f"{meta.get('unit', '')}").rstrip() + why)
 
 
 def choices(meta) -> tuple:

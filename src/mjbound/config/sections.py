@@ -19,19 +19,32 @@ from .fields import spec as _f
 from .presets import value as _preset
 from .scenarios import SCENARIOS
 
+_MASS_WHY = ("a body far lighter than the rest makes the equations of motion singular "
+             "(MuJoCo refuses masses and inertias below 1e-15) and one far heavier is no "
+             "legged robot")
+
 
 @dataclass(frozen=True)
 class RobotParams:
     """Physical parameters of the robot: Table 2 of the paper unless marked "ours"."""
 
-    body_mass: float = _f(23.0, "kg", "Table 2 (mb)", 0.0, lo_open=True)
-    thigh_mass: float = _f(0.85, "kg", "Table 2 (m1), one physical leg", 0.0, lo_open=True)
-    shank_mass: float = _f(0.82, "kg", "Table 2 (m2), one physical leg", 0.0, lo_open=True)
-    body_inertia: float = _f(1.091, "kg m^2", "Table 2 (I), pitch axis", 0.0, lo_open=True)
+    # Mass and inertia ranges: what MuJoCo compiles (robot/model.py apply_robot) and a
+    # robot of this kind can be, 1/100 to 40x Table 2 or more; tests/test_config.py
+    # builds the model at the ends.
+    body_mass: float = _f(23.0, "kg", "Table 2 (mb)", 0.1, 1000.0, why=_MASS_WHY)
+    thigh_mass: float = _f(0.85, "kg", "Table 2 (m1), one physical leg", 0.001, 100.0,
+                           why=_MASS_WHY)
+    shank_mass: float = _f(0.82, "kg", "Table 2 (m2), one physical leg", 0.001, 100.0,
+                           why=_MASS_WHY)
+    body_inertia: float = _f(
+        1.091, "kg m^2", "Table 2 (I), pitch axis", 0.005, 1000.0,
+        why="the trunk's principal inertias are 0.16 (roll), I (pitch) and I + 0.15 (yaw), "
+            "and MuJoCo compiles only inertias that satisfy the triangle inequality "
+            "roll + pitch >= yaw, i.e. I >= 0.005")
     thigh_inertia: float = _f(0.020, "kg m^2", "Table 2 (I1), one physical leg, about its CoM",
-                              0.0, lo_open=True)
+                              1e-6, 10.0, why=_MASS_WHY)
     shank_inertia: float = _f(0.019, "kg m^2", "Table 2 (I2), one physical leg, about the toe",
-                              0.0, lo_open=True)
+                              1e-6, 10.0, why=_MASS_WHY)
     hip_spacing: float = _f(0.8, "m", "Table 2 (2L), hip to hip", 0.1, 3.0)
     thigh_length: float = _f(0.325, "m", "Table 2 (l1)", 0.05, 1.0)
     shank_length: float = _f(0.325, "m", "Table 2 (l2), nominal lower-link length", 0.05, 1.0)
@@ -207,7 +220,8 @@ class TrackingGains:
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
-    timestep: float = _f(0.0005, "s", "ours: physics step (its convergence: mjbound validate)",
+    timestep: float = _f(0.0005, "s", "ours: physics step (its convergence: mjbound "
+                         "validate; a hard floor needs a finer one: docs/floor.md)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
@@ -222,6 +236,11 @@ class SolverOptions:
         choices=("mujoco", "continuous"))
     contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
                               "impedance rises to 0.95", 1e-5, 0.01)
+    floor_timeconst: float = _f(0.015, "s", "ours: time constant of the toe-ground contact "
+                                "(solref, at least two timesteps; 0.001 with a 0.00025 s step "
+                                "keeps the toes within 3 mm: docs/floor.md)", 1e-4, 0.05)
+    floor_dampratio: float = _f(1.0, "-", "ours: damping ratio of the toe-ground contact "
+                                "(solref; 1 critical, no bounce)", 0.1, 5.0)
 
 
 @dataclass(frozen=True)
@@ -302,6 +321,10 @@ def validate(config: RunConfig) -> None:
         raise ConfigError(f"scenario.touchdown_dither = {config.scenario.touchdown_dither!r} "
                           "needs scenario.controller = 'open-loop' (the speed controllers "
                           f"choose the touchdown angles), got {config.scenario.controller!r}")
+    if config.solver.floor_timeconst < 2 * config.solver.timestep - 1e-12:
+        raise ConfigError(f"solver.floor_timeconst = {config.solver.floor_timeconst!r} must be at "
+                          f"least two timesteps (2 x solver.timestep = "
+                          f"{2 * config.solver.timestep!r} s): MuJoCo would raise it to that")
     if config.gait.touch_off > config.gait.touch_on:
         raise ConfigError(f"gait.touch_off = {config.gait.touch_off!r} must not exceed "
                           f"gait.touch_on = {config.gait.touch_on!r} (hysteresis)")

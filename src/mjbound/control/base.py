@@ -19,6 +19,9 @@ Shapes: nsim simulations, nq/nv/nu the model's sizes, legs indexed 0 back, 1 fro
   `scenario.speed_command`; ``speed_command(time) -> (nsim,)`` m/s (NaN without one);
   ``set_speed_command(speeds (nsim,))`` holds a constant command from now on (the
   viewer's +/- keys, an RL environment).
+* ``reset_rows(ids, time, qpos, qvel, detector, state)``: restart the simulations ids
+  as `reset` starts them, the others untouched (an RL environment's episodes end at
+  different ticks); optional: a controller without it runs only whole batches.
 
 What a controller reports per tick, in its `ControllerState` (the recorder logs it):
 each leg's mode, the touchdown angle it aims at, and `push_end`, the rules that ended
@@ -76,6 +79,14 @@ class ControllerState:
                    touchdown_angle=np.array(touchdown_angle, dtype=float).reshape(nsim, 2),
                    push_end=np.zeros((nsim, 2), dtype=np.int64))
 
+    def restart_rows(self, ids: np.ndarray, time: np.ndarray, contact: np.ndarray,
+                     touchdown_angle: np.ndarray) -> None:
+        """Rows ids back to `initial` (time, contact, touchdown_angle: full (nsim, ...)
+        arrays, of which rows ids are read); the other rows untouched."""
+        fresh = ControllerState.initial(time[ids], contact[ids], touchdown_angle[ids])
+        self.mode[ids], self.t_switch[ids] = fresh.mode, fresh.t_switch
+        self.touchdown_angle[ids], self.push_end[ids] = fresh.touchdown_angle, fresh.push_end
+
 
 def per_leg(configs: Sequence[RunConfig], back: str, front: str,
             section: str = "gait") -> np.ndarray:
@@ -114,6 +125,15 @@ class Controller(abc.ABC):
     @abc.abstractmethod
     def reset(self, time: np.ndarray, detector) -> ControllerState:
         """Fresh controller state at a start."""
+
+    def reset_rows(self, ids: np.ndarray, time: np.ndarray, qpos: np.ndarray,
+                   qvel: np.ndarray, detector, state: ControllerState) -> None:
+        """Restart simulations ids ((k,) int) as `reset` starts them, writing their rows
+        of state and of the controller's own arrays; the other simulations carry on.
+        time, qpos, qvel and detector are the whole batch's, already at the restart for
+        rows ids (the state the next call starts from)."""
+        raise TypeError(f"the {self.name or type(self).__name__} controller cannot restart "
+                        "part of a batch (it has no reset_rows)")
 
     @abc.abstractmethod
     def __call__(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, detector,

@@ -115,6 +115,13 @@ class OpenLoopController(Controller):
         self._pushes_ended = False
         return ControllerState.initial(time, detector.contact, self.touchdown_angle0)
 
+    def reset_rows(self, ids, time, qpos, qvel, detector, state) -> None:
+        # per simulation: its dither generator and its state rows (`_pushes_ended` only
+        # says whether to clear push_end next tick, which is right for every row)
+        for i in ids:
+            self._rngs[i] = np.random.default_rng(self._dither_seeds[i])
+        state.restart_rows(ids, time, detector.contact, self.touchdown_angle0)
+
     def place_feet(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
                    lifted: np.ndarray, state: ControllerState) -> None:
         """Choose touchdown angles for the legs that just lifted off ((nsim, 2) bool).

@@ -45,6 +45,11 @@ class PaperPDController(SpeedCommanded, OpenLoopController):
         self._x0 = None
         return super().reset(time, detector)
 
+    def reset_rows(self, ids, time, qpos, qvel, detector, state) -> None:
+        super().reset_rows(ids, time, qpos, qvel, detector, state)
+        if self._x0 is not None:  # else the next call takes every start, as after reset
+            self._x0[ids] = qpos[ids, self._rootx]
+
     def place_feet(self, time, qpos, qvel, lifted, state) -> None:
         if self._x0 is None:
             self._x0 = qpos[:, self._rootx].copy()

@@ -1,11 +1,14 @@
-"""Gait phase detection from the toes' touch sensors, over a batch of simulations.
+"""Contact and gait phase from the toes' touch sensors.
 
-A raw touch force chatters at touchdown (impact bounces) and fades slowly at lift-off,
-so a leg's contact state changes only when the force crosses a hysteresis band
-(above `touch_on` to touch down, below `touch_off` to lift off), only once the
-crossing has held for its debounce time (the unsprung toe bounces and a lightly
-loaded sliding toe chatters for a few milliseconds), and only after the previous
-state has lasted its minimum dwell (`min_stance` / `min_flight`).
+Two readings of the same forces. The controller sees contact through a filter
+(`PhaseDetector`, over a batch of simulations, online): a raw touch force chatters at
+touchdown (impact bounces) and fades slowly at lift-off, so the controller's contact
+changes only when the force crosses a hysteresis band (above `touch_on` to touch
+down, below `touch_off` to lift off), only once the crossing has held for its
+debounce time, and only after the previous state has lasted its minimum dwell
+(`min_stance` / `min_flight`). The log's contact, phases and strides use physical
+contact (`hysteresis`): the same band, sample by sample, with no debounce or dwell,
+so a toe that strikes the ground in swing is seen even when the filter rejects it.
 
 Phase codes (the `phase` array of a log): 0 flight, 1 back stance (back toe only),
 2 front stance (front toe only), 3 double stance.
@@ -105,44 +108,34 @@ class PhaseDetector:
         return self.contact
 
 
-def contact_events(time: np.ndarray, contact: np.ndarray) -> dict[str, list[np.ndarray]]:
-    """Touchdown and lift-off times per leg from a logged (filtered) contact array.
+def hysteresis(touch: np.ndarray, touch_on, touch_off) -> np.ndarray:
+    """Physical contact from raw touch forces, sample by sample: a toe is on the ground
+    from a sample whose force exceeds `touch_on` until one whose force is below
+    `touch_off` (no debounce, no dwell: what the ground did, not what a filter
+    accepted). A sample between the thresholds keeps the state before it; the first
+    sample is in contact if its force exceeds `touch_on`.
 
     Args:
-      time: (n,) s.
-      contact: (n, 2) bool.
+      touch: (n, legs) N; touch_on, touch_off: N, scalars.
 
     Returns:
-      {"touchdown": [back_times, front_times], "liftoff": [...]}, each an array of s.
+      (n, legs) bool.
     """
-    rising = contact[1:] & ~contact[:-1]
-    falling = ~contact[1:] & contact[:-1]
-    return {"touchdown": [time[1:][rising[:, i]] for i in range(2)],
-            "liftoff": [time[1:][falling[:, i]] for i in range(2)]}
-
-
-def backdate(touch: np.ndarray, contact: np.ndarray, touch_on: float,
-             touch_off: float) -> np.ndarray:
-    """Contact with each accepted change moved back to where its crossing began.
-
-    The online filter accepts a change only once the crossing has held for its
-    debounce time, so its contact lags the force; an accepted lift-off really began at
-    the first of the samples below `touch_off` that led to it (likewise touchdowns
-    above `touch_on`). Gait timing (stance, double stance, flight) uses this.
-
-    Args:
-      touch: (n, 2) N, raw forces; contact: (n, 2) bool, the online filter's output.
-
-    Returns:
-      (n, 2) bool.
-    """
-    out = contact.copy()
-    for leg in range(contact.shape[1]):
-        c, f = contact[:, leg], touch[:, leg]
-        for i in np.flatnonzero(c[1:] != c[:-1]) + 1:
-            crossing = (f < touch_off) if c[i - 1] else (f > touch_on)
-            j = i
-            while j > 1 and crossing[j - 1] and out[j - 1, leg] == c[i - 1]:
-                j -= 1
-            out[j:i, leg] = c[i]
+    touch = np.asarray(touch, dtype=float)
+    n = touch.shape[0]
+    decided = (touch > touch_on) | (touch < touch_off)
+    # each sample takes the state of the last decided sample at or before it
+    index = np.where(decided, np.arange(n)[:, None], -1)
+    np.maximum.accumulate(index, axis=0, out=index)
+    on = touch > touch_on
+    out = np.take_along_axis(on, np.maximum(index, 0), axis=0)
+    out[index < 0] = False
     return out
+
+
+def episodes(flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(starts, ends) sample indices of each run of True in a (n,) bool array; a run
+    lasts from starts[k] up to but not including ends[k]."""
+    f = np.r_[False, np.asarray(flags, bool), False]
+    edges = np.flatnonzero(f[1:] != f[:-1])
+    return edges[0::2], edges[1::2]

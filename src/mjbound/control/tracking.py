@@ -100,6 +100,7 @@ class TrackingController(SpeedCommanded, OpenLoopController):
         self._rootz_dof = layout.rootz_dof
         self.placed = np.zeros((self.nsim, 2))  # touchdown angles chosen at lift-off
         self._placement_fb = np.zeros((self.nsim, 2))
+        self._restarted = None  # rows reset_rows restarted, started afresh at the next call
         self._apply_library(np.full(self.nsim, np.nan))
 
     def _apply_library(self, v_ff: np.ndarray) -> None:
@@ -117,9 +118,18 @@ class TrackingController(SpeedCommanded, OpenLoopController):
 
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
         self._started = False
+        self._restarted = None
         self.deficit[:] = 0.0
         self.thrust[:] = 1.0
         return super().reset(time, detector)
+
+    def reset_rows(self, ids, time, qpos, qvel, detector, state) -> None:
+        super().reset_rows(ids, time, qpos, qvel, detector, state)
+        self.deficit[ids] = 0.0
+        self.thrust[ids] = 1.0
+        if self._started:  # else the next call starts every row, as after reset
+            self._restarted = (ids if self._restarted is None
+                               else np.union1d(self._restarted, ids))
 
     def _update(self, time: np.ndarray, qvel: np.ndarray) -> np.ndarray:
         v = qvel[:, self._rootx_dof][:, None]
@@ -131,6 +141,10 @@ class TrackingController(SpeedCommanded, OpenLoopController):
             self._started = True
         else:
             self.v_f += (self.dt / self.tau) * (v - self.v_f)
+            if self._restarted is not None:  # restarted rows start as at the first call
+                rows = self._restarted
+                self.v_f[rows] = v[rows]
+                self.v_ff[rows] = v[rows, 0]
         step = self.rate * self.dt[:, 0]
         self.v_ff += np.clip(v_d - self.v_ff, -step, step)
         self.deficit += self.dt * (v_d[:, None] - self.v_f)
@@ -152,10 +166,13 @@ class TrackingController(SpeedCommanded, OpenLoopController):
                 out=state.touchdown_angle)
 
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
-        first = not self._started
+        first, restarted = not self._started, self._restarted
         v_d = self._v_d = self._update(time, qvel)
         if first:  # the first flight aims at the start's library gait
             self.placed[:] = self.lib_touchdown_angle
+        elif restarted is not None:
+            self.placed[restarted] = self.lib_touchdown_angle[restarted]
+            self._restarted = None
         pitch = qpos[:, self._pitch][:, None]
         pitch_rate = qvel[:, self._pitch_dof][:, None]
         # Continuous foot placement on the trunk's attitude: through the swing the

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,9 +22,11 @@ from typing import Callable
 import numpy as np
 
 from .. import config as cfg
+from ..config import paths
 from ..config.commands import parse
 from ..config.scenarios import PAPER_SCHEDULE
-from ..metrics.summary import tracking_summary
+from ..metrics.strides import cycle_with_flight
+from ..metrics.summary import TRACKING_TOLERANCE, tracking_summary
 from ..robot.model import build_model
 from ..scale.sweep import define, load_results, plot, run_sweep
 from ..sim.output import read_log, write_outputs
@@ -55,10 +56,11 @@ EXPERIMENTS = (
     Experiment("incline_open_loop", "Open loop, 0.1 rad incline",
                {"scenario.controller": "open-loop", "scenario.duration": 10.0,
                 "scenario.incline": 0.1}, True, True),
-    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): the fastest constant
-    # command the tracking controller holds for 10 s on 0.1 rad is 1.8 m/s.
-    Experiment("incline_speed_control", "Speed control (tracking) at 1.8 m/s, the fastest "
-               "command held uphill, 0.1 rad incline",
+    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): 1.8 m/s is the fastest
+    # constant command the tracking controller bounds at for 10 s on 0.1 rad without
+    # falling; its mean speed stays below it (the report gives both).
+    Experiment("incline_speed_control", "Speed control (tracking), 1.8 m/s command, "
+               "0.1 rad incline",
                {"scenario.controller": "tracking", "scenario.speed_command": "1.8",
                 "scenario.duration": 10.0, "scenario.incline": 0.1}, False, False),
 )
@@ -66,8 +68,10 @@ EXPERIMENTS = (
 #: The paper's reported results (its section 5 and Figs. 4-9).
 PAPER = {
     "flat_open_loop": {"distance_m": "≈ 16", "mean_speed_mps": "≈ 1.5", "cycles": "16"},
-    "flat_speed_control": {"tracking": "settles \"in a few running cycles\""},
-    "flat_paper_pd": {"tracking": "settles \"in a few running cycles\""},
+    "flat_speed_control": {"tracking": "settles \"in a few running cycles\"",
+                           "command": "2.5 from 0 s, 1.6 from 6.2 s"},
+    "flat_paper_pd": {"tracking": "settles \"in a few running cycles\"",
+                      "command": "2.5 from 0 s, 1.6 from 6.2 s"},
     "incline_open_loop": {"note": "bounds uphill (snapshots only)"},
     "incline_speed_control": {"note": "not reported"},
 }
@@ -87,8 +91,13 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
     """
     base = base or cfg.RunConfig()
     out = Path(out)
+    # only a new or empty folder or an earlier reproduction is written (never a user's)
+    paths.check_output_folder(out, paths.REPRODUCE_OUTPUTS)
     out.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".reproduce.", dir=out))
+    for leftover in out.glob(".reproduce.*"):  # of a killed reproduction
+        if leftover.is_dir() and not leftover.is_symlink():
+            shutil.rmtree(leftover, ignore_errors=True)
+    tmp = paths.make_temp_folder(out, ".reproduce.")
     video = (VideoOptions(width=320, height=240, fps=15, quality="fast") if fast
              else VideoOptions(quality=quality))
     t0 = time.perf_counter()
@@ -108,6 +117,7 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
                      "summary": {k2: v for k2, v in result.summary.items() if k2 != "config"},
                      "files": {}}
             if parse(config.scenario.speed_command) is not None:
+                entry["command"] = config.scenario.speed_command
                 entry["tracking"] = tracking_summary(result.strides,
                                                      config.scenario.speed_command)
             model = build_model(result.config)
@@ -118,7 +128,9 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
                                    if progress else None)
                 entry["files"]["video"] = Path(info["path"]).name
             if exp.strip and result.strides:
-                row = result.strides[min(len(result.strides) - 1, 10)]
+                # the paper's cycle 10, or the next one with a flight phase
+                k = cycle_with_flight(result.strides, 10)
+                row = result.strides[min(len(result.strides) - 1, 10) if k is None else k]
                 info = filmstrip(model, log, tmp / f"{exp.name}_filmstrip.png",
                                  t_start=row["t_start"], t_end=row["t_end"],
                                  width=200 if fast else 320, height=200 if fast else 320)
@@ -135,11 +147,13 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
                    "experiments": results, "survival_map": survival}
         (tmp / "report.md").write_text(report_markdown(summary))
         (tmp / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
+        names = [item.name for item in tmp.iterdir()]
         for item in tmp.iterdir():  # move everything in, replacing older outputs
             target = out / item.name
-            if target.is_dir():
+            if target.is_dir():  # an earlier reproduction's (checked above)
                 shutil.rmtree(target)
             item.replace(target)
+        paths.write_marker(out, "reproduce", names)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return summary
@@ -181,6 +195,17 @@ def _fmt(x, digits=2) -> str:
     return "—" if x is None else str(x)
 
 
+def _command_text(command: str) -> str:
+    """A speed command in words: '1.8' -> '1.8', '2.5@0,1.6@6.2' -> '2.5 from 0 s, 1.6
+    from 6.2 s'."""
+    schedule = parse(command) if command else None
+    if schedule is None:
+        return "—"
+    if len(schedule.times) == 1:
+        return f"{schedule.speeds[0]:g}"
+    return ", ".join(f"{v:g} from {t:g} s" for t, v in zip(schedule.times, schedule.speeds))
+
+
 def report_markdown(summary: dict) -> str:
     ex = summary["experiments"]
     lines = ["# mjbound reproduction of Ganesh Kumar & Pathak (2013)", "",
@@ -202,16 +227,32 @@ def report_markdown(summary: dict) -> str:
                      f"{100 * s['double_stance_fraction']:.1f} % / "
                      f"{100 * s['bound_cycle_fraction']:.0f} % |")
         if s.get("cost_of_transport") is not None:
-            lines.append(f"| | cost of transport (energy balance error) | — | "
+            lines.append(f"| | cost of transport¹ (energy balance error) | — | "
                          f"{s['cost_of_transport']:.2f} ({100 * s['energy_balance_error']:.2f} %) |")
         if "tracking" in entry:
             tr = entry["tracking"]
-            settle = ("never settles within ±10 %" if tr["settle_strides"] is None else
+            tol = f"±{100 * TRACKING_TOLERANCE:.0f} %"
+            lines.append(f"| | speed command (m/s) | {paper.get('command', '—')} | "
+                         f"{_command_text(entry.get('command', ''))}; measured mean "
+                         f"{_fmt(s['mean_speed_mps'])} |")
+            settle = (f"never settles within {tol}" if tr["settle_strides"] is None else
                       f"settles in {tr['settle_strides']} strides, RMS error after settling "
                       f"{_fmt(tr['speed_rms_error_mps'])} m/s")
             lines.append(f"| | tracking | {paper.get('tracking', '—')} | {settle} |")
+            for seg in tr["segments"]:
+                share = seg["on_command_share"]
+                ours = ("— (fewer than 5 strides)" if share is None else
+                        f"{100 * share:.0f} % of strides from the 5th within {tol} "
+                        f"({seg['strides']} strides)")
+                lines.append(f"| | on command, {seg['speed_mps']:g} m/s from "
+                             f"{seg['t_start']:g} s | — | {ours} |")
         if "note" in paper:
             lines.append(f"| | note | {paper['note']} | |")
+    lines += ["", "¹ Cost of transport: the actuators' positive work W+ (motors and leg "
+              "servos, J) over m g d, with m the robot's total mass (kg), g = 9.81 m/s² and "
+              "d the distance the centre of mass moved along the ground (m); dimensionless. "
+              "The energy balance error is the residual of E(end) - E(start) = W_actuators + "
+              "W_dampers + W_contact over W+ (`metrics/energetics.py`)."]
     sm = summary.get("survival_map")
     if sm:
         lines += ["", "## Survival over the touchdown angles", "",

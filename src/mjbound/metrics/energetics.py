@@ -13,6 +13,10 @@ the mechanical energy E (kinetic + gravitational + spring), so
 
 and `energy_balance_error` is that residual over the positive actuator work. The cost
 of transport is positive actuator work over weight times distance.
+
+The same replay measures the toes' deepest penetration into the ground at every
+physics step (`max_toe_penetration_m`): a landing's peak lasts about a millisecond,
+between two logged samples.
 """
 
 from __future__ import annotations
@@ -20,15 +24,18 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from ..robot.model import INTEGRATION_STATE, LEGS, Layout
+from ..robot.model import INTEGRATION_STATE, LEGS, TOE_RADIUS, Layout
 from .energy import energy_parts, mechanical_energy
 
+#: m/s or rad/s: a replayed tick that ends this far from the recorded velocity was
+#: pushed (scenario.push_*); the replay's own RK4 stays within rounding of mj_step's.
+PUSH_THRESHOLD = 1e-6
 #: Per-sample cumulative energy columns (J), from the first sample.
 COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
 #: Summary keys (None when a run's energetics were not computed).
 SUMMARY_KEYS = ("cost_of_transport", "energy_balance_error", "actuator_positive_work_j",
                 "actuator_negative_work_j", "damper_loss_j", "contact_loss_j",
-                "push_work_j", "mechanical_energy_change_j")
+                "push_work_j", "mechanical_energy_change_j", "max_toe_penetration_m")
 #: strides.csv columns (empty when not computed).
 STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact_loss_j",
                "actuator_positive_work_j", "actuator_negative_work_j", "cost_of_transport")
@@ -37,13 +44,23 @@ STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact
 def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> dict:
     """Cumulative works (J) at every sample, and the energies, by replaying the log.
 
-    Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,)}.
+    Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,),
+    "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
+    from the sample before (0 when above the ground)}.
     """
     data = mujoco.MjData(model)
     states, n = log["state"], len(log["time"])
     work = np.zeros((n, len(COLUMNS)))
     acc = np.zeros(len(COLUMNS))
     dt = model.opt.timestep
+    toes = [model.site(f"{leg}_toe").id for leg in LEGS]
+    slope = model.body("slope").id
+    penetration = np.zeros((n, 2))
+
+    def depth() -> np.ndarray:
+        # the slope body is static: its frame is fixed after the first forward pass
+        normal, origin = data.xmat[slope].reshape(3, 3)[:, 2], data.xpos[slope]
+        return np.maximum(TOE_RADIUS - (data.site_xpos[toes] - origin) @ normal, 0.0)
 
     def powers() -> np.ndarray:
         v = data.qvel
@@ -51,26 +68,62 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         return np.array([max(pa, 0.0), min(pa, 0.0), float(data.qfrc_damper @ v),
                          float(data.qfrc_constraint @ v), 0.0])
 
+    rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    q0, v0 = np.zeros(model.nq), np.zeros(model.nv)
+    vel_sum, acc_sum = np.zeros(model.nv), np.zeros(model.nv)
+
+    def rk4_step() -> np.ndarray:
+        """Work over one physics step by RK4's own quadrature, and the step: the powers
+        at its four stage states weighted 1, 2, 2, 1 (sixths), and the state advanced
+        by the same stages, as mj_step's RK4 does. A contact whose force rises and
+        falls within a few steps (a landing on a hard floor) is then integrated as the
+        integrator integrated it; a trapezoid on the step's ends would miss a part.
+        The stage-1 forward pass is the caller's (at the step's start)."""
+        q0[:], v0[:], t0 = data.qpos, data.qvel, data.time
+        total = powers() / 6
+        vel_sum[:], acc_sum[:] = data.qvel, data.qacc
+        for h, weight in ((0.5, 2 / 6), (0.5, 2 / 6), (1.0, 1 / 6)):
+            vel, qacc = data.qvel.copy(), data.qacc.copy()
+            data.qpos[:] = q0
+            mujoco.mj_integratePos(model, data.qpos, vel, h * dt)
+            data.qvel[:] = v0 + h * dt * qacc
+            data.time = t0 + h * dt
+            mujoco.mj_forward(model, data)
+            total += weight * powers()
+            vel_sum[:] += 6 * weight * data.qvel
+            acc_sum[:] += 6 * weight * data.qacc
+        data.qpos[:] = q0
+        mujoco.mj_integratePos(model, data.qpos, vel_sum / 6, dt)
+        data.qvel[:] = v0 + dt / 6 * acc_sum
+        data.time = t0 + dt
+        return total * dt
+
     for k in range(n - 1):
-        # Each tick from its recorded state, its controls held: the trapezoid's ends
-        # are both evaluated with the controls the physics used over that step.
+        # Each tick from its recorded state, its controls held over its steps.
         mujoco.mj_setState(model, data, states[k], INTEGRATION_STATE)
         mujoco.mj_forward(model, data)
         p0 = powers()
         for _ in range(substeps):
-            mujoco.mj_step(model, data)
+            if rk4:
+                acc += rk4_step()
+            else:  # the other integrators: the trapezoid on each step's ends
+                mujoco.mj_step(model, data)
+                p1 = None
             mujoco.mj_forward(model, data)
-            p1 = powers()
-            acc += 0.5 * (p0 + p1) * dt
-            p0 = p1
-        if not np.array_equal(data.qvel, log["qvel"][k + 1]):
+            if not rk4:
+                p1 = powers()
+                acc += 0.5 * (p0 + p1) * dt
+                p0 = p1
+            np.maximum(penetration[k + 1], depth(), out=penetration[k + 1])
+        if np.abs(data.qvel - log["qvel"][k + 1]).max() > PUSH_THRESHOLD:
             # A push (scenario.push_*) changed the velocity between ticks: its work is
             # the jump in kinetic energy from the replayed state to the recorded one.
             acc[4] += _kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1]) - \
                 _kinetic(model, data.qpos, data.qvel)
         work[k + 1] = acc
     energies = _energies(model, log)
-    return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies}
+    return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,
+            "penetration": penetration}
 
 
 def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:
@@ -109,6 +162,7 @@ def summarize(model: mujoco.MjModel, log: dict[str, np.ndarray], rows: list[dict
         "contact_loss_j": -total["constraint"],
         "push_work_j": total["external"],
         "mechanical_energy_change_j": d_energy,
+        "max_toe_penetration_m": float(r["penetration"].max()),
     }
     t = log["time"]
     spring = r["spring"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from ..control.phase import backdate, phase_code
+from ..control.phase import hysteresis, phase_code
 from ..robot.model import LEGS, Layout
 
 #: The keys of log.npz, with their shapes and units (n samples, one per control tick).
@@ -24,9 +24,10 @@ LOG_KEYS = {
     "leg_angle": "(n, 2) rad, hip-to-toe line from the ground normal, toe ahead positive",
     "toe": "(n, 2, 2) m, toe positions (back, front) along and normal to the ground",
     "touch": "(n, 2) N, raw touch-sensor forces (back, front)",
-    "contact": "(n, 2) bool, contact (back, front): the online filter's accepted changes, "
-               "each back-dated to where its force crossing began",
-    "contact_online": "(n, 2) bool, the online filter's contact, as the controller saw it",
+    "contact": "(n, 2) bool, physical contact (back, front): the touch force above "
+               "gait.touch_on, until it falls below gait.touch_off (no debounce)",
+    "contact_online": "(n, 2) bool, the controller's filtered contact (debounce, dwell), "
+                      "as the controller saw it",
     "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
     "leg_mode": "(n, 2) int8, controller's leg mode: 0 swing, 1 stance (torques on), 2 unload",
     "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
@@ -72,7 +73,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
     to_ground = lambda p: ((p - origin) @ rot)[..., [0, 2]]  # noqa: E731
     qpos = raw["qpos"]
-    contact = backdate(raw["touch"], raw["contact"], touch_on, touch_off)
+    contact = hysteresis(raw["touch"], touch_on, touch_off)
     lower0 = -model.site("back_toe").pos[2]  # nominal l2: the toe's offset at zero slide
     out = {
         "time": raw["time"],

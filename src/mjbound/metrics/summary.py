@@ -12,6 +12,7 @@ import numpy as np
 from ..config import RunConfig
 from ..config.commands import parse
 from ..control.phase import DOUBLE_STANCE, FLIGHT
+from .contact import strikes, swings
 
 #: A stride is on its command within this relative error (+-10 %).
 TRACKING_TOLERANCE = 0.10
@@ -101,11 +102,19 @@ def _cv(values: list[float]) -> float | None:
 
 def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
               status: str, reason: str, t_end: float, sim_steps: int,
-              wall_time_s: float, push_end_consistency: float | None = None) -> dict:
+              wall_time_s: float, push_end_consistency: float | None = None,
+              strike_list: list[dict] | None = None,
+              swing_list: list[dict] | None = None) -> dict:
     """The machine-readable summary of one run (summary.json, `--json`).
 
     The regularity figures (stride period and speed CV, and `push_end_consistency`,
-    from `stride_map.rule_consistency`) use the strides after the first quarter."""
+    from `metrics.push_ends.rule_consistency`) use the strides after the first
+    quarter. strike_list, swing_list: `contact.strikes(log)`, `contact.swings(log)`."""
+    strike_list = strikes(log) if strike_list is None else strike_list
+    swing_list = swings(log) if swing_list is None else swing_list
+    # the worse leg's median swing clearance: the leg whose toe comes closest
+    per_leg = [[s["clearance_m"] for s in swing_list if s["leg"] == leg] for leg in range(2)]
+    clearance = min((float(np.median(c)) for c in per_leg if c), default=None)
     t = log["time"]
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     distance = float(log["com"][-1, 0] - log["com"][0, 0]) if t.size else 0.0
@@ -129,6 +138,9 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "double_stance_fraction": float(dt[log["phase"] == DOUBLE_STANCE].sum() / covered),
         "flight_fraction": float(dt[log["phase"] == FLIGHT].sum() / covered),
         "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
+        "swing_strikes": len(strike_list),
+        "swing_strike_impulse_ns": float(sum(s["impulse_ns"] for s in strike_list)),
+        "median_swing_clearance_m": clearance,
         "stride_period_cv": _cv([r["duration_s"] for r in late]),
         "stride_speed_cv": _cv([r["mean_speed_mps"] for r in late]),
         "push_end_consistency": push_end_consistency,

@@ -76,9 +76,17 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     spec.geom("ground").friction = [robot.friction, 0.005, 0.0001]
 
 
+#: The geoms of the toe-ground contact (the floor's solref applies to each).
+FLOOR_GEOMS = ("ground", "back_toe", "front_toe")
+
+
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
+    # MuJoCo mixes the two geoms' solref of a contact (solmix-weighted mean): the
+    # ground and the toes carry the same, so the contact has exactly this one.
+    for name in FLOOR_GEOMS:
+        model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
     if solver.contact_impedance == "continuous":
         # solimp = (d at zero distance, d at full width, width, midpoint, power):
         # starting at MuJoCo's smallest impedance, a constraint's force grows from zero

@@ -12,6 +12,7 @@ not recomputed.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass
@@ -21,8 +22,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .. import config as cfg
+from ..config import paths
+from ..config.io import read_json
+from ..sim.setup import configure
 from .chunk import run_chunk
-from .distributed import run_chunks
+from .distributed import client, run_chunks
 
 #: The summary figures written to results.csv, in order.
 FIGURES = ("status", "reason", "t_end_s", "duration_s", "distance_m", "mean_speed_mps",
@@ -31,6 +35,18 @@ FIGURES = ("status", "reason", "t_end_s", "duration_s", "distance_m", "mean_spee
            "push_end_consistency", "incline_rad", "settle_strides",
            "speed_rms_error_mps", "cost_of_transport", "energy_balance_error", "sim_steps")
 MAX_POINTS = 100_000
+#: The statuses a run ends with (sim.loop).
+STATUSES = ("ok", "fell", "diverged")
+#: Figures that are shares (0 to 1), whole counts, and never negative: what a row of
+#: results.csv is checked against on resume.
+_SHARES = ("bound_cycle_fraction", "double_stance_fraction", "flight_fraction")
+_COUNTS = ("cycles", "settle_strides", "sim_steps")
+_NON_NEGATIVE = ("t_end_s", "duration_s", "stride_frequency_hz", "max_abs_pitch_rad",
+                 "stride_period_cv", "stride_speed_cv", "speed_rms_error_mps")
+#: Units of the summary figures, for plot axes.
+FIGURE_UNITS = {"t_end_s": "s", "duration_s": "s", "distance_m": "m", "mean_speed_mps": "m/s",
+                "stride_frequency_hz": "Hz", "max_abs_pitch_rad": "rad",
+                "incline_rad": "rad", "speed_rms_error_mps": "m/s"}
 
 
 class SweepError(cfg.ConfigError):
@@ -82,10 +98,25 @@ class Sweep:
                    d["mode"], d.get("seed"), d.get("shape"))
 
 
-def _typed(name: str, value: float):
+def _is_int(name: str) -> bool:
     _, f = cfg.field_of(name)
     kind = f.type if isinstance(f.type, type) else {"int": int}.get(str(f.type), float)
-    return int(round(value)) if kind is int else float(value)
+    return kind is int
+
+
+def _typed(name: str, value: float):
+    return int(round(value)) if _is_int(name) else float(value)
+
+
+def _check_whole(item: str, name: str, values) -> None:
+    """A whole-number field swept only over whole numbers (no silent rounding)."""
+    if not _is_int(name):
+        return
+    bad = [v for v in values if abs(v - round(v)) > 1e-9]
+    if bad:
+        raise SweepError(f"--grid {item!r}: {name} takes whole numbers, and this grid has "
+                         f"{', '.join(f'{v:g}' for v in bad[:3])}: choose START, STOP and N "
+                         "so that every value is whole")
 
 
 def define(base: cfg.RunConfig, grids: Sequence[str], *, samples: int | None = None,
@@ -100,6 +131,8 @@ def define(base: cfg.RunConfig, grids: Sequence[str], *, samples: int | None = N
         raise SweepError(f"--grid names a field twice: {', '.join(names)}")
     if samples is None:
         axes = [np.linspace(a, b, n) for _, a, b, n in specs]
+        for item, (name, *_), axis in zip(grids, specs, axes):
+            _check_whole(item, name, axis)
         total = math.prod(len(ax) for ax in axes)
         if total > MAX_POINTS:
             raise SweepError(f"the grid has {total} points, more than {MAX_POINTS}")
@@ -109,6 +142,11 @@ def define(base: cfg.RunConfig, grids: Sequence[str], *, samples: int | None = N
     else:
         if not 1 <= samples <= MAX_POINTS:
             raise SweepError(f"--samples {samples} is out of range: valid is [1, {MAX_POINTS}]")
+        ints = [g for g, (name, *_) in zip(grids, specs) if _is_int(name)]
+        if ints:
+            raise SweepError(f"--grid {ints[0]!r}: a whole-number field cannot be sampled at "
+                             "random (draws would be rounded): sweep it as a grid "
+                             "without --samples")
         rng = np.random.default_rng(seed)
         draws = rng.uniform([s[1] for s in specs], [s[2] for s in specs],
                             size=(samples, len(specs)))
@@ -121,6 +159,7 @@ def define(base: cfg.RunConfig, grids: Sequence[str], *, samples: int | None = N
         except cfg.ConfigError as exc:
             raise SweepError(f"sweep point {i} ({', '.join(f'{k}={v:g}' for k, v in p.items())}): "
                              f"{exc}") from None
+    configure(base)  # the controller and its command (no grid field can change them)
     return sweep
 
 
@@ -134,26 +173,99 @@ def row_of(sweep: Sweep, index: int, summary: dict) -> dict:
     return row
 
 
-def read_done(path: Path) -> dict[int, dict]:
+def _number(text: str, *, count: bool = False) -> float | None:
+    if text in ("", "None"):
+        return None
+    value = float(text)  # ValueError: not a number
+    if count and value != int(value):
+        raise ValueError(text)
+    return value
+
+
+def _row_ok(sweep: Sweep, row: dict) -> bool:
+    """Whether a results.csv row is whole and consistent with its sweep point (a torn
+    or garbled row is not)."""
+    if None in row or any(v is None for v in row.values()):  # too many or too few fields
+        return False
+    try:
+        index = int(row["index"])
+        if not 0 <= index < len(sweep.points) or row["status"] not in STATUSES:
+            return False
+        for name, value in sweep.points[index].items():
+            if float(row[name]) != float(value):
+                return False
+        numbers = {k: _number(row[k], count=k in _COUNTS) for k in FIGURES
+                   if k not in ("status", "reason")}
+    except (ValueError, KeyError, TypeError, OverflowError):
+        return False
+    if any(v is not None and not math.isfinite(v) for k, v in numbers.items()
+           if k not in ("cost_of_transport", "energy_balance_error")):
+        return False
+    if any(numbers[k] is not None and not 0.0 <= numbers[k] <= 1.0 for k in _SHARES):
+        return False
+    return not any(numbers[k] is not None and numbers[k] < 0
+                   for k in (*_COUNTS, *_NON_NEGATIVE))
+
+
+def read_done(path: Path, sweep: Sweep | None = None) -> dict[int, dict]:
+    """The rows of results.csv by index. With the sweep, every row is checked
+    (`_row_ok`) and a torn or corrupt one dropped (its point is computed again); if
+    any is dropped the file is rewritten, atomically, without it."""
     if not path.is_file():
         return {}
-    with open(path, newline="") as fh:
-        return {int(r["index"]): r for r in csv.DictReader(fh)}
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            text = fh.read()
+    except UnicodeDecodeError:
+        text = ""
+    except OSError as exc:
+        raise SweepError(f"{str(path)!r} cannot be read ({exc.strerror or exc})") from None
+    rows = list(csv.DictReader(io.StringIO(text)))
+    if sweep is None:
+        return {int(r["index"]): r for r in rows}
+    header = next(csv.reader(io.StringIO(text)), [])
+    torn_end = bool(text) and not text.endswith("\n")  # a write stopped mid-row
+    if torn_end and rows:
+        rows = rows[:-1]
+    good: dict[int, dict] = {}
+    if header == columns(sweep):
+        for r in rows:
+            if _row_ok(sweep, r) and int(r["index"]) not in good:
+                good[int(r["index"])] = r
+    if header != columns(sweep) or torn_end or len(good) != len(rows):
+        tmp = path.with_name(path.name + ".partial")
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            writer = csv.DictWriter(fh, fieldnames=columns(sweep))
+            writer.writeheader()
+            writer.writerows(good.values())
+        tmp.replace(path)
+    return good
+
+
+def _read_definition(spec: Path, out: Path) -> dict:
+    data = read_json(spec, f"--out {str(out)!r}: sweep.json")
+    if not isinstance(data, dict) or not {"base", "fields", "points", "mode"} <= set(data):
+        raise SweepError(f"--out {str(out)!r}: sweep.json is not a sweep definition (delete "
+                         "the folder to start over)")
+    return data
 
 
 def prepare(out: Path, sweep: Sweep) -> dict[int, dict]:
     """Create out with sweep.json, or check that it holds this same sweep; the rows
-    already done."""
+    already done (torn or corrupt ones dropped). Only a new or empty folder, or
+    mjbound's own sweep folder, is accepted (`paths.check_output_folder`)."""
     definition = sweep.to_dict()
+    resuming = paths.check_output_folder(out, paths.SWEEP_OUTPUTS)
     spec = out / "sweep.json"
-    if spec.is_file():
-        if json.loads(spec.read_text()) != json.loads(json.dumps(definition)):
+    if resuming:
+        if _read_definition(spec, out) != json.loads(json.dumps(definition)):
             raise SweepError(f"{out} holds a different sweep (its sweep.json differs): choose "
                              "another --out, or delete it to start over")
-        return read_done(out / "results.csv")
-    if out.exists() and any(out.iterdir()):
-        raise SweepError(f"--out {str(out)!r} exists and is not a sweep folder")
+        if paths.read_marker(out) is None:  # written before the marker existed
+            paths.write_marker(out, "sweep")
+        return read_done(out / "results.csv", sweep)
     out.mkdir(parents=True, exist_ok=True)
+    paths.write_marker(out, "sweep")
     tmp = spec.with_suffix(".json.partial")
     tmp.write_text(json.dumps(definition, indent=1) + "\n")
     tmp.replace(spec)
@@ -167,6 +279,17 @@ def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 
     out = Path(out)
     if chunk < 1:
         raise SweepError(f"--chunk {chunk} must be at least 1")
+    # connect first: a sweep that cannot start leaves no folder behind
+    dask = client(scheduler) if scheduler is not None else None
+    try:
+        return _run(sweep, out, chunk, nthread, dask, energetics, progress)
+    finally:
+        if dask is not None:
+            dask.close()
+
+
+def _run(sweep: Sweep, out: Path, chunk: int, nthread: int, dask, energetics: bool,
+         progress: Callable[[float], None] | None) -> dict:
     done = prepare(out, sweep)
     todo = [i for i in range(len(sweep.points)) if i not in done]
     chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
@@ -190,11 +313,11 @@ def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 
                 progress(finished / len(sweep.points))
 
         payload = [[configs[i].to_dict() for i in ix] for ix in chunks]
-        if scheduler is None:
+        if dask is None:
             for ix, p in zip(chunks, payload):
                 write(ix, run_chunk(p, nthread, energetics))
         else:
-            run_chunks(scheduler, chunks, payload, nthread, write, energetics)
+            run_chunks(dask, chunks, payload, nthread, write, energetics)
     rows = read_done(results_path)
     statuses = [rows[i]["status"] for i in sorted(rows)]
     return {"points": len(sweep.points), "computed": len(todo), "reused": len(done),
@@ -204,7 +327,7 @@ def run_sweep(sweep: Sweep, out: str | Path, *, chunk: int = 32, nthread: int = 
 
 def load_results(out: str | Path) -> tuple[Sweep, list[dict]]:
     out = Path(out)
-    sweep = Sweep.from_dict(json.loads((out / "sweep.json").read_text()))
+    sweep = Sweep.from_dict(_read_definition(out / "sweep.json", out))
     rows = read_done(out / "results.csv")
     return sweep, [rows[i] for i in sorted(rows)]
 
@@ -231,6 +354,13 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         usable = v not in (None, "", "None") and (survival or r["status"] == "ok")
         return float(v) if usable else np.nan
 
+    def label(name: str) -> str:  # a field or figure with its unit
+        if name in FIGURES:
+            unit = FIGURE_UNITS.get(name, "")
+        else:
+            unit = cfg.field_of(name)[1].metadata.get("unit", "")
+        return f"{name} ({unit})" if unit and unit != "-" else name
+
     by_index = {int(r["index"]): r for r in rows}
     vals = np.array([value(by_index[i]) if i in by_index else np.nan
                      for i in range(len(sweep.points))])
@@ -240,8 +370,8 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
     if len(sweep.fields) == 1:
         order = np.argsort(x)
         ax.plot(x[order], vals[order], "o-")
-        ax.set_xlabel(f0)
-        ax.set_ylabel(figure)
+        ax.set_xlabel(label(f0))
+        ax.set_ylabel(label(figure))
         bad = np.isnan(vals)
         if bad.any():
             ax.plot(x[bad], np.full(bad.sum(), np.nanmin(vals) if (~bad).any() else 0), "rx",
@@ -253,17 +383,17 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         xs = sorted({p[f0] for p in sweep.points})
         ys = sorted({p[f1] for p in sweep.points})
         im = ax.pcolormesh(*_edges(xs, ys), grid.T, shading="flat", cmap="viridis")
-        fig.colorbar(im, ax=ax, label=figure + ("" if survival else
+        fig.colorbar(im, ax=ax, label=label(figure) + ("" if survival else
                                                 " (blank: fell or diverged)"))
-        ax.set_xlabel(f0)
-        ax.set_ylabel(f1)
+        ax.set_xlabel(label(f0))
+        ax.set_ylabel(label(f1))
     else:
         f1 = sweep.fields[1]
         y = np.array([p[f1] for p in sweep.points])
         sc = ax.scatter(x, y, c=vals, cmap="viridis")
-        fig.colorbar(sc, ax=ax, label=figure)
-        ax.set_xlabel(f0)
-        ax.set_ylabel(f1)
+        fig.colorbar(sc, ax=ax, label=label(figure))
+        ax.set_xlabel(label(f0))
+        ax.set_ylabel(label(f1))
     ax.set_title(f"{figure} over {len(sweep.points)} runs")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -50,6 +50,18 @@ class BatchBackend:
         self.raised[:] = False
         self.batch.forward()
 
+    def reset_some(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Reset the simulations ids to (len(ids), nq) qpos, qvel; the others untouched."""
+        if len(ids) == 0:
+            return
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._qpos[ids] = qpos
+        self._qvel[ids] = qvel
+        self.raised[ids] = False
+        for i in ids:
+            self.messages[i] = ""
+        self.batch.forward(ids)
+
     @property
     def time(self) -> np.ndarray:
         return self._time

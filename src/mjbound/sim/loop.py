@@ -9,6 +9,7 @@ or falls stops there with its status; it still yields a log up to that point.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time as _time
 from dataclasses import dataclass, field
@@ -47,6 +48,11 @@ class SingleBackend:
         self.data.qpos[:] = qpos[0]
         self.data.qvel[:] = qvel[0]
         mujoco.mj_forward(self.model, self.data)
+
+    def reset_some(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Reset the simulations ids (here [0]) to (len(ids), nq) qpos, qvel."""
+        if len(ids):
+            self.reset(qpos, qvel)
 
     @property
     def time(self) -> np.ndarray:
@@ -250,6 +256,38 @@ class Loop:
         self.active = np.ones(self.nsim, bool)
         self.pushed = np.zeros(self.nsim, bool)
         self.k = 0
+
+    def reset_some(self, ids, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Restart the simulations ids from (len(ids), nq) qpos and (len(ids), nv) qvel,
+        each with a fresh phase detector and controller state, as `reset` starts a
+        simulation; the others carry on untouched (an RL environment's episodes end at
+        different ticks). The controller must implement `reset_rows` unless ids is
+        every simulation."""
+        ids = np.asarray(ids, dtype=np.int64)
+        if ids.size == 0:
+            return
+        backend, layout, g = self.backend, self.layout, self._gait
+        backend.reset_some(ids, qpos, qvel)
+        touch = backend.sensordata[ids][:, layout.touch]
+        on = g("touch_on")[ids]
+        fresh = PhaseDetector.create(
+            on, g("touch_off")[ids], g("min_stance")[ids], g("min_flight")[ids],
+            g("touchdown_debounce")[ids], g("liftoff_debounce")[ids],
+            initial_contact=touch > on[:, None])
+        for f in dataclasses.fields(fresh):
+            getattr(self.detector, f.name)[ids] = getattr(fresh, f.name)
+        if ids.size == self.nsim:
+            self.state = self.controller.reset(backend.time, self.detector)
+        else:
+            self.controller.reset_rows(ids, backend.time, backend.qpos, backend.qvel,
+                                       self.detector, self.state)
+        self.status[ids] = 0
+        for i in ids:
+            self.reasons[i] = ""
+        self.t_end[ids] = np.nan
+        self.steps[ids] = 0
+        self.active[ids] = True
+        self.pushed[ids] = False
 
     def tick(self, *, step: bool = True) -> bool:
         """One control tick; False once no simulation is active (fallen, diverged).

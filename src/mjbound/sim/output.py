@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import tempfile
 import zipfile
@@ -12,19 +13,33 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import paths
 from ..metrics.strides import STRIDE_COLUMNS
 from .run import RunResult
 
+RUN_OUTPUTS = paths.RUN_OUTPUTS
 
-def write_outputs(result: RunResult, out: str | Path) -> Path:
+
+def check_out(out: str | Path, flag: str = "--out") -> bool:
+    """Check, before any work, that a run may be written to out: True when it will
+    replace an earlier run folder there (`paths.check_output_folder`)."""
+    return paths.check_output_folder(out, RUN_OUTPUTS, flag)
+
+
+def write_outputs(result: RunResult, out: str | Path, *, command: str = "run") -> Path:
     """Write summary.json, log.npz and strides.csv into out, all or nothing.
 
-    The files are written into a temporary sibling folder that replaces out only when
-    complete, so an interrupted write never leaves a half-written output folder.
+    out must be new, empty or an earlier run folder (`check_out`; a user's folder is
+    refused, never deleted). The files are written into a temporary sibling folder
+    that replaces out only when complete, so an interrupted write never leaves a
+    half-written output folder; hidden leftovers of a killed write are removed first.
     """
     out = Path(out)
+    check_out(out)
+    paths.clean_leftovers(out, RUN_OUTPUTS)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = paths.make_temp_folder(out.parent, f".{out.name}.")
+    old = None
     try:
         (tmp / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
         save_npz(tmp / "log.npz", result.log)
@@ -32,12 +47,21 @@ def write_outputs(result: RunResult, out: str | Path) -> Path:
             writer = csv.DictWriter(fh, fieldnames=STRIDE_COLUMNS)
             writer.writeheader()
             writer.writerows(result.strides)
-        if out.exists():
-            shutil.rmtree(out)
+        paths.write_marker(tmp, command, ("summary.json", "log.npz", "strides.csv"))
+        if out.exists():  # checked above: an earlier run folder, or empty
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+            os.rmdir(old)
+            out.rename(old)
         tmp.rename(out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and old.exists() and not out.exists():
+            old.rename(out)
+            old = None
         raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
     return out
 
 

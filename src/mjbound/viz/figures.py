@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..control.phase import DOUBLE_STANCE, FLIGHT  # noqa: E402
+from ..metrics.contact import strikes  # noqa: E402
 from ..metrics.energetics import replay  # noqa: E402
 from ..metrics.strides import strides  # noqa: E402
 from .style import LEG_HEX as LEG_COLOURS  # noqa: E402
@@ -40,6 +41,20 @@ def shade_phases(ax, log: dict[str, np.ndarray], alpha: float = 0.18) -> None:
             continue
         ax.fill_between(t, 0, 1, where=phase == code, transform=trans, color=colour,
                         alpha=alpha, linewidth=0, step="post", label=label)
+
+
+def _mark_strikes(ax, log: dict[str, np.ndarray]) -> None:
+    """A cross at the toe's height where each swing strike begins (a ground contact
+    the controller did not take for a touchdown, `metrics.contact.strikes`)."""
+    found = strikes(log)
+    t = log["time"]
+    for leg, name in enumerate(("back", "front")):
+        times = [s["t_start"] for s in found if s["leg"] == leg]
+        if not times:
+            continue
+        i = np.searchsorted(t, times).clip(0, t.size - 1)
+        ax.plot(t[i], log["toe"][i, leg, 1], "x", color=LEG_COLOURS[name], ms=7, mew=1.5,
+                label=f"{name} swing strike ({len(times)})")
 
 
 def _save(fig, path: str | Path) -> Path:
@@ -132,6 +147,8 @@ def positions(log: dict[str, np.ndarray], path: str | Path, *, t_range=None) -> 
             ax_p.plot(t, toe[:, j, k], color=LEG_COLOURS[leg], lw=0.9, label=f"{leg} toe")
             ax_v.plot(t, toe_vel[:, j, k], color=LEG_COLOURS[leg], lw=0.6, alpha=0.7,
                       label=f"{leg} toe")
+        if k == 1:
+            _mark_strikes(ax_p, log)
         ax_p.set_ylabel(f"{axis_name} position ({unit})")
         ax_v.set_ylabel(f"{axis_name} velocity ({unit}/s)")
         ax_v.set_xlabel("time (s)")

@@ -22,7 +22,10 @@ ORDER = ("egl", "osmesa")
 PACKAGES = {"egl": "libegl1 libopengl0 libgl1-mesa-dri", "osmesa": "libosmesa6",
             "glfw": "a display (or xvfb) and libgl1"}
 
-_PROBE = ("import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()")
+# A real (tiny) render, not only a context: with MUJOCO_GL=glx and no display a
+# GLContext can be made while mjr_makeContext then fails.
+_PROBE = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
+          "r = mujoco.Renderer(m, 16, 16); r.render(); r.close()")
 
 
 

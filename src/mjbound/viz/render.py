@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from ..control.phase import FLIGHT, episodes
 from ..control.phase import PHASE_NAMES as _CODES
 from .render_options import QUALITY, RenderError, VideoOptions  # noqa: F401 (re-exported)
 from .style import LEG_RGB
@@ -142,6 +143,7 @@ class Replayer:
         x0, y0 = opt.width - w - pad, opt.height - h - pad
         draw.rectangle([x0, y0, x0 + w, y0 + h], fill=(0, 0, 0, 140))
         lo = self.index(t[i] - 3.0)
+        label_h = self._font.size + 4  # the label's band: no curve is drawn through it
         if i - lo < 2:
             return
         ts = t[lo:i + 1]
@@ -149,7 +151,7 @@ class Replayer:
         cmd = self.log.get("speed_command", np.full(len(t), np.nan))[lo:i + 1]
         top = max(3.0, float(np.nanmax(np.r_[v, cmd, 0.0])) * 1.1)
         px = lambda a: x0 + (a - (t[i] - 3.0)) / 3.0 * w  # noqa: E731
-        py = lambda a: y0 + h - np.clip(a / top, 0, 1) * h  # noqa: E731
+        py = lambda a: y0 + h - np.clip(a / top, 0, 1) * (h - label_h)  # noqa: E731
         if np.isfinite(cmd).any():
             draw.line(list(zip(px(ts), py(np.nan_to_num(cmd)))), fill=(255, 210, 60), width=2)
         draw.line(list(zip(px(ts), py(v))), fill=(255, 255, 255), width=2)
@@ -189,35 +191,88 @@ def write_video(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | P
         raise RenderError(f"video path {str(path)!r} must end in .mp4 or .gif")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
+    tmp.unlink(missing_ok=True)  # a killed render's leftover
     mediapy.set_ffmpeg(ffmpeg_path())
+    writer = mediapy.VideoWriter(tmp, (options.height, options.width), fps=options.fps,
+                                 codec="gif" if path.suffix.lower() == ".gif" else "h264",
+                                 crf=23, ffmpeg_args=["-preset", "veryfast"])
     try:
-        with Replayer(model, log, options=options, camera=camera) as rep, \
-                mediapy.VideoWriter(tmp, (options.height, options.width), fps=options.fps,
-                                    codec="gif" if path.suffix.lower() == ".gif" else "h264",
-                                    crf=23, ffmpeg_args=["-preset", "veryfast"]) as writer:
+        with Replayer(model, log, options=options, camera=camera) as rep:
+            writer.__enter__()
             for k, t in enumerate(times):
                 writer.add_image(rep.frame(float(t)))
                 if progress is not None:
                     progress((k + 1) / len(times))
+        writer.close()
         tmp.replace(path)
-    except BaseException:
+    except BaseException as exc:
+        # An interrupt (Ctrl-C reaches ffmpeg too) must end as one interrupt, not as
+        # ffmpeg's broken pipe on top of it: stop the encoder without reading its errors.
+        interrupted = isinstance(exc, KeyboardInterrupt)
+        try:
+            _abandon(writer)
+        except KeyboardInterrupt:
+            interrupted = True
         tmp.unlink(missing_ok=True)
+        if interrupted:
+            raise KeyboardInterrupt from None
         raise
     return {"path": str(path), "frames": int(len(times)), "width": options.width,
             "height": options.height, "fps": options.fps,
             "seconds": float(len(times) / options.fps)}
 
 
+def _abandon(writer) -> None:
+    """Stop a mediapy VideoWriter's ffmpeg at once, raising nothing of its own."""
+    proc = getattr(writer, "_proc", None)
+    if proc is not None:
+        for stream in (proc.stdin, proc.stderr):
+            try:
+                if stream is not None:
+                    stream.close()
+            except OSError:
+                pass
+        proc.kill()
+        proc.wait()
+        writer._proc = None
+    for name in ("_popen", "_write_via_local_file"):
+        context = getattr(writer, name, None)
+        if context is not None:
+            try:
+                context.__exit__(None, None, None)
+            except Exception:  # the encoder is gone: its errors say nothing new
+                pass
+
+
+def _strip_times(log: dict[str, np.ndarray], t_start: float, t_end: float,
+                 count: int) -> np.ndarray:
+    """`count` times evenly spaced over [t_start, t_end]; if none falls in a flight
+    phase and the span has one, the time nearest the middle of its longest flight
+    takes that middle, so that the strip shows the flight."""
+    times = np.linspace(t_start, t_end, count)
+    t, phase = log["time"], log["phase"]
+    inside = (t >= t_start) & (t <= t_end)
+    flying = inside & (phase == FLIGHT)
+    if not flying.any() or flying[np.searchsorted(t, times).clip(0, t.size - 1)].any():
+        return times
+    starts, ends = episodes(flying)
+    longest = int(np.argmax(ends - starts))
+    middle = 0.5 * (t[starts[longest]] + t[ends[longest] - 1])
+    times[np.argmin(np.abs(times[1:-1] - middle)) + 1] = middle
+    return np.sort(times)
+
+
 def filmstrip(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | Path, *,
               t_start: float, t_end: float, count: int = 6, width: int = 320,
               height: int = 320, quality: str = "standard") -> dict:
-    """One PNG of `count` snapshots evenly spaced over [t_start, t_end] (one cycle),
-    each labelled with its time and phase, like the paper's Figs. 8-9."""
+    """One PNG of `count` snapshots over [t_start, t_end] (one cycle), evenly spaced
+    but for one moved into a flight phase if none falls there, each labelled with its
+    time and phase, like the paper's Figs. 8-9."""
     if count < 2 or count > 24:
         raise RenderError(f"filmstrip count {count!r} is out of range: valid is [2, 24]")
     opt = VideoOptions(width=width, height=height, quality=quality, overlay=False,
                        distance=2.0)
-    times = np.linspace(t_start, t_end, count)
+    times = _strip_times(log, t_start, t_end, count)
     tiles = []
     with Replayer(model, log, options=opt) as rep:
         font = ImageFont.load_default(size=max(10, height // 16))

@@ -93,7 +93,6 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
         handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         handle.cam.fixedcamid = model.camera("track").id
         sim0, wall_sync, last_sync = backend.data.time, time.perf_counter(), -1.0
-        live0 = wall_sync  # the window is up: real-time pacing starts here
         while handle.is_running():
             now = time.perf_counter()
             if seconds is not None and now - wall0 >= seconds:
@@ -135,11 +134,13 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
                 handle.sync()
                 last_sync = now
             time.sleep(0.002)
+    wall = time.perf_counter() - wall0
     # Exiting right after the viewer closes can crash or hang GLFW (seen under Xvfb):
     # give its thread a moment to finish.
     time.sleep(0.5)
-    live = time.perf_counter() - live0 - 0.5
     sim_time = ticks * period
-    return {"sim_time_s": sim_time, "wall_time_s": time.perf_counter() - wall0,
+    # simulated time over the wall time of the same span (the one reported): pauses,
+    # the window opening and a machine too slow for real time all lower it
+    return {"sim_time_s": sim_time, "wall_time_s": wall,
             "ticks": ticks, "resets": resets, "status": status, "reason": reason,
-            "real_time_factor": sim_time / live if live > 0 else 0.0}
+            "real_time_factor": sim_time / wall if wall > 0 else 0.0}
