@@ -112,6 +112,9 @@ class Controller(abc.ABC):
     name: ClassVar[str] = ""
     #: Whether the controller follows `scenario.speed_command`.
     uses_speed_command: ClassVar[bool] = False
+    #: Whether the controller reads the phase detector's contact (else an unrecorded
+    #: loop need not run the filter).
+    uses_contact: ClassVar[bool] = True
 
     def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
         self.layout = layout

@@ -11,6 +11,7 @@ class PassiveController(OpenLoopController):
     """Zero torque on every motor: for validation (energy, drops), not a gait."""
 
     name = "passive"
+    uses_contact = False  # its modes stay as they start: nothing reads the filter
 
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
         return np.zeros_like(self._ctrl)

@@ -78,6 +78,9 @@ class Actuated(Controller):
         self.base, self.layout, self.nsim = base, layout, base.nsim
         self.name = base.name
         self.uses_speed_command = base.uses_speed_command
+        self.uses_contact = base.uses_contact
+        # the passive controller commands zero on every actuator, whatever the state
+        self._passive = type(base) is registry.get("passive")
         self.torque = np.zeros((self.nsim, len(ACTIONS)))
         self._ctrl = np.zeros((self.nsim, layout.nu))
         motors = np.array([layout.hip_act[0], layout.knee_act[0], layout.hip_act[1],
@@ -93,6 +96,9 @@ class Actuated(Controller):
 
     def __call__(self, time, qpos, qvel, detector, state) -> np.ndarray:
         ctrl = self._ctrl
+        if self._passive:  # zero commands, servos off: the torques are the commands
+            ctrl[:, self._motors] = self.torque
+            return ctrl
         np.copyto(ctrl, self.base(time, qpos, qvel, detector, state))
         ctrl[:, self._motors] += self.torque
         return ctrl
@@ -210,6 +216,7 @@ class BoundCore:
         self.speed_command = np.zeros(n)
         self.terminated = np.zeros(n, bool)
         self._x = np.zeros(n)
+        self._e, self._a2 = np.zeros(n), np.zeros((n, len(ACTIONS)))
 
     # -- episodes ---------------------------------------------------------------------
 
@@ -243,7 +250,8 @@ class BoundCore:
         action = self.action
         np.clip(actions, -1.0, 1.0, out=action)
         np.multiply(action, self._limits, out=self.controller.torque)
-        self.loop.tick()
+        # the guard runs once, after the step (below), not again at the next tick
+        self.loop.tick(guard=False)
         backend = self.backend
         qpos, qvel = backend.qpos, backend.qvel
         # Speed: the trunk's displacement along the ground over the tick.
@@ -252,14 +260,21 @@ class BoundCore:
         np.subtract(x, self._x, out=v)
         v /= self.dt
         self._x[:] = x
-        e = (v - self.speed_command) / self.sigma
+        e = self._e
+        np.subtract(v, self.speed_command, out=e)
+        e /= self.sigma
         # a Cauchy kernel, w / (1 + e^2): 1 at the command, half at one sigma off
-        np.divide(self.w_track, 1.0 + e * e, out=self.reward_tracking)
-        np.einsum("ij,ij->i", action, action, out=self.reward_ctrl)
+        np.multiply(e, e, out=e)
+        e += 1.0
+        np.divide(self.w_track, e, out=self.reward_tracking)
+        np.multiply(action, action, out=self._a2)
+        self._a2.sum(axis=1, out=self.reward_ctrl)
         self.reward_ctrl *= -self.w_ctrl
         np.add(self.reward_tracking, self.reward_ctrl, out=self.reward)
         codes = self.loop.guard.codes(qpos, qvel, backend.diverged_by_warning())
         np.not_equal(codes, 0, out=self.terminated)
+        # an ended episode is stepped no more until it restarts (Loop.reset_some)
+        np.logical_and(self.loop.active, ~self.terminated, out=self.loop.active)
         if (codes == 2).any():  # a diverged state: keep the observation finite
             self._observe(finite=True)
         else:

@@ -215,6 +215,9 @@ class Loop:
         kp = np.array([servo_gains(m)[0] for m in models])
         self.controller: Controller = make_controller(configs, layout, kp, controller)
         self.guard = _Guard(layout, configs)
+        # The contact filter runs for a controller that reads it and for the log (its
+        # `contact_online`); an unrecorded loop of one that does not skips it.
+        self._detect = record or getattr(self.controller, "uses_contact", True)
         # Pushes: a velocity change of the trunk at the first tick at or after push_time.
         self._push_time = np.array([c.scenario.push_time for c in configs])
         self._push = np.array([[c.scenario.push_speed, c.scenario.push_vertical_speed]
@@ -289,11 +292,13 @@ class Loop:
         self.active[ids] = True
         self.pushed[ids] = False
 
-    def tick(self, *, step: bool = True) -> bool:
+    def tick(self, *, step: bool = True, guard: bool = True) -> bool:
         """One control tick; False once no simulation is active (fallen, diverged).
 
         With step=False the commands are written and recorded but the engine is not
-        advanced (the last sample of a run).
+        advanced (the last sample of a run). With guard=False the fall and divergence
+        check at the tick's start is the caller's (an RL environment checks right
+        after each step and sets `active` itself).
         """
         backend, active = self.backend, self.active
         t = backend.time
@@ -305,9 +310,9 @@ class Loop:
                 qvel[due, ly.rootx_dof] += self._push[due, 0]
                 qvel[due, ly.rootz_dof] += self._push[due, 1]
                 self.pushed |= due
-        warned = backend.diverged_by_warning()
-        code = self.guard.codes(qpos, qvel, warned) * active
-        if code.any():
+        warned = backend.diverged_by_warning() if guard else None
+        code = self.guard.codes(qpos, qvel, warned) * active if guard else None
+        if guard and code.any():
             for i in np.flatnonzero(active & (code != 0)):
                 self.status[i], self.t_end[i] = code[i], t[i]
                 self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
@@ -316,7 +321,8 @@ class Loop:
             if not active.any():
                 return False
         touch = backend.sensordata[:, self._touch_cols]
-        self.detector.update(t, touch)
+        if self._detect:
+            self.detector.update(t, touch)
         ctrl = self.controller(t, qpos, qvel, self.detector, self.state)
         backend.set_ctrl(ctrl, active)
         if self.rec is not None and self.k <= self.nticks:
