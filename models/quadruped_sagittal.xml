@@ -82,7 +82,7 @@
     <light name="sun" pos="0 -4 6" dir="0 0.55 -0.8" directional="true"/>
     <body name="slope">
       <geom name="ground" type="plane" size="0 0 0.05" material="grid" friction="0.35 0.005 0.0001"
-            contype="1" conaffinity="2" condim="3" solref="0.015 1"/>
+            contype="1" conaffinity="2" condim="3" solmix="0"/>
       <camera name="side" pos="2 -4.5 0.6" xyaxes="1 0 0 0 0.1 1" fovy="45"/>
 
       <body name="trunk" pos="0 0 0.665" childclass="robot">

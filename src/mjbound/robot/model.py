@@ -76,15 +76,16 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     spec.geom("ground").friction = [robot.friction, 0.005, 0.0001]
 
 
-#: The geoms of the toe-ground contact (the floor's solref applies to each).
-FLOOR_GEOMS = ("ground", "back_toe", "front_toe")
+#: The geoms that carry the floor's solref: the ground's solmix is 0 in the MJCF, so
+#: a contact with the ground takes the other geom's solref and solimp unmixed (a
+#: toe's: the floor; the trunk's: MuJoCo's default, as it always had).
+FLOOR_GEOMS = ("back_toe", "front_toe")
 
 
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
-    # MuJoCo mixes the two geoms' solref of a contact (solmix-weighted mean): the
-    # ground and the toes carry the same, so the contact has exactly this one.
+    # the toe-ground contact takes the toes' solref whole (the ground's solmix is 0)
     for name in FLOOR_GEOMS:
         model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
     if solver.contact_impedance == "continuous":
