@@ -386,19 +386,27 @@ def _interrupt(argv: list[str], cwd: Path, ready) -> subprocess.CompletedProcess
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
+#: A run that never ends by itself: a fallen robot keeps being simulated, so the
+#: interrupt always lands in the simulation, however fast the machine.
+ENDLESS = [*LONG, "--set", "scenario.max_pitch=3.2", "--set", "scenario.min_height=0"]
+
+
 def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
     start = time.monotonic()  # past the imports: the simulation is running
-    proc = _interrupt(["run", *LONG, "--out", "r"], tmp_path,
+    proc = _interrupt(["run", *ENDLESS, "--out", "r"], tmp_path,
                       lambda: time.monotonic() - start > 2.5)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().splitlines() == ["mjbound: interrupted"], proc.stderr
     assert list(tmp_path.iterdir()) == []
 
 
-def test_an_interrupted_video_exits_130_and_leaves_no_partial(tmp_path, run_folder,
-                                                              gl_backend):
+def test_an_interrupted_video_exits_130_and_leaves_no_partial(tmp_path, gl_backend):
+    # 3 s at a hundredth of real time: 9000 frames, far more than the interrupt waits
+    long_run = tmp_path.parent / f"{tmp_path.name}_run"
+    assert main(["run", "--duration", "3", "--out", str(long_run), "--quiet",
+                 "--no-energetics"]) == 0
     partial = tmp_path / ".v.partial.mp4"
-    proc = _interrupt(["render", str(run_folder), "--video", "v.mp4", "--slowdown", "100",
+    proc = _interrupt(["render", str(long_run), "--video", "v.mp4", "--slowdown", "100",
                        "--size", "160x120", "--quality", "fast"], tmp_path, partial.exists)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().splitlines() == ["mjbound: interrupted"], proc.stderr
