@@ -371,12 +371,19 @@ def test_a_sweep_that_cannot_start_leaves_no_folder(tmp_path, monkeypatch, capsy
 
 # -- interrupts ---------------------------------------------------------------------------
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C acts as at a terminal even if this test run was started in
+    the background, where a shell hands its jobs SIGINT ignored (and Python then keeps
+    it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupt(argv: list[str], cwd: Path, ready) -> subprocess.CompletedProcess:
     """Start mjbound, wait until ready(), then Ctrl-C its whole process group (ffmpeg
     and workers too, as a terminal does)."""
     proc = subprocess.Popen([sys.executable, "-m", "mjbound", *argv], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_default_sigint)
     deadline = time.monotonic() + 60
     while not ready() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -386,9 +393,11 @@ def _interrupt(argv: list[str], cwd: Path, ready) -> subprocess.CompletedProcess
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
-#: A run that never ends by itself: a fallen robot keeps being simulated, so the
-#: interrupt always lands in the simulation, however fast the machine.
-ENDLESS = [*LONG, "--set", "scenario.max_pitch=3.2", "--set", "scenario.min_height=0"]
+#: A run that never ends by itself: the passive robot settles on the ground and, with
+#: no fall rule, keeps being simulated, so the interrupt lands in the simulation,
+#: however fast the machine.
+ENDLESS = [*LONG, "--controller", "passive", "--set", "scenario.max_pitch=3.2",
+           "--set", "scenario.min_height=0"]
 
 
 def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
