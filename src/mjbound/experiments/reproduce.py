@@ -226,6 +226,13 @@ def report_markdown(summary: dict) -> str:
         lines.append(f"| | double stance / true-bound cycles | — | "
                      f"{100 * s['double_stance_fraction']:.1f} % / "
                      f"{100 * s['bound_cycle_fraction']:.0f} % |")
+        clearance = s.get("median_swing_clearance_m")
+        lines.append(f"| | swing strikes (impulse) / swing clearance² | — | "
+                     f"{s['swing_strikes']} ({s['swing_strike_impulse_ns']:.0f} N s) / "
+                     + ("—" if clearance is None else f"{1000 * clearance:.0f} mm") + " |")
+        if s.get("max_toe_penetration_m") is not None:
+            lines.append(f"| | peak toe penetration² | — | "
+                         f"{1000 * s['max_toe_penetration_m']:.1f} mm |")
         if s.get("cost_of_transport") is not None:
             lines.append(f"| | cost of transport¹ (energy balance error) | — | "
                          f"{s['cost_of_transport']:.2f} ({100 * s['energy_balance_error']:.2f} %) |")
@@ -252,7 +259,13 @@ def report_markdown(summary: dict) -> str:
               "servos, J) over m g d, with m the robot's total mass (kg), g = 9.81 m/s² and "
               "d the distance the centre of mass moved along the ground (m); dimensionless. "
               "The energy balance error is the residual of E(end) - E(start) = W_actuators + "
-              "W_dampers + W_contact over W+ (`metrics/energetics.py`)."]
+              "W_dampers + W_contact over W+ (`metrics/energetics.py`).", "",
+              "² A swing strike is a ground contact the controller did not take for a "
+              "touchdown (a toe stub after lift-off, a scuff); the swing clearance is the "
+              "worse leg's median over its swings of the toe's highest point above the "
+              "ground; the peak penetration is the deepest any toe went into the ground at "
+              "any physics step. On this floor (the 15 ms pad) the toes sink; the hard "
+              "floor and why strikes remain: docs/floor.md."]
     sm = summary.get("survival_map")
     if sm:
         lines += ["", "## Survival over the touchdown angles", "",
