@@ -26,6 +26,11 @@ def test_view_runs_for_three_seconds_under_xvfb():
     assert summary["status"] == "ok"
     assert summary["ticks"] > 20  # the controller ran in the loop
     assert 2.5 < summary["wall_time_s"] < 20
+    # the real-time factor is what the summary's own times say, and pacing to the wall
+    # clock never runs ahead of real time
+    assert summary["real_time_factor"] == pytest.approx(
+        summary["sim_time_s"] / summary["wall_time_s"])
+    assert 0 < summary["real_time_factor"] <= 1.05
 
 
 def test_view_without_a_display_says_how_to_get_one():
