@@ -26,11 +26,14 @@ def late_stats(res, v):
     within5 = float(np.mean(np.abs(sp - v) <= 0.05 * v)) if late else 0.0
     return within5
 
-def evaluate(params, speeds, dur=20.0, energetics=False, incline=0.0, tag=None):
+def evaluate(params, speeds, dur=20.0, energetics=False, incline=0.0, tag=None, init=None):
+    """Run each (params, speed) pair in one batch; init: per-run (qpos, qvel) or None
+    for each config's own start."""
     clocked.Clocked.PARAMS = params
     cfgs = [cfg(v, dur, incline) for v in speeds]
     t0 = _t.time()
-    res = run_batch(cfgs, controller=clocked.Clocked, energetics=energetics, nthread=2)
+    res = run_batch(cfgs, controller=clocked.Clocked, energetics=energetics, nthread=2,
+                    initial=init)
     rows = []
     for p, v, r in zip(params, speeds, res):
         s = r.summary
@@ -66,18 +69,8 @@ def initial_state(v, knee=0.6, drop=0.05, pitch_rate=1.0, pitch=0.0, vz=0.0):
     return q, qd
 
 def evaluate2(params, speeds, dur=20.0, energetics=False, incline=0.0, init=None):
-    clocked.Clocked.PARAMS = params
-    cfgs = [cfg(v, dur, incline) for v in speeds]
+    """`evaluate` from `initial_state` (knees at the touchdown flexion) by default."""
     if init is None:
-        init = [initial_state(v, knee=clocked.DEFAULTS["td_knee"] if "td_knee" not in p else p["td_knee"]) for p, v in zip(params, speeds)]
-    t0 = _t.time()
-    res = run_batch(cfgs, controller=clocked.Clocked, energetics=energetics, nthread=2, initial=init)
-    rows = []
-    for p, v, r in zip(params, speeds, res):
-        s = r.summary
-        row = {k: s.get(k) for k in KEYS}
-        row["v_cmd"] = v
-        row["within5_after8"] = late_stats(r, v)
-        rows.append(row)
-    print(f"# {len(cfgs)} runs x {dur}s in {_t.time()-t0:.0f}s")
-    return rows, res
+        init = [initial_state(v, knee=p.get("td_knee", clocked.DEFAULTS["td_knee"]))
+                for p, v in zip(params, speeds)]
+    return evaluate(params, speeds, dur, energetics, incline, init=init)
