@@ -202,7 +202,8 @@ def add_commands(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="print nothing unless --json")
     p.add_argument("--no-energetics", action="store_true",
-                   help="skip the energy bookkeeping (a replay of the log, ~7 %% of a run)")
+                   help="skip the energy bookkeeping (a replay of the log, about twice the "
+                        "simulation's time)")
     add_output_render_flags(p)
     p.set_defaults(func=cmd_run)
 

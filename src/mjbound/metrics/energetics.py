@@ -2,12 +2,14 @@
 
 Every tick of a log holds MuJoCo's full integration state (log key `state`, controls
 included), so each tick's physics steps can be replayed bit for bit. The replay
-evaluates, at the start of every physics step, the power of each generalised force
+evaluates, over every physics step, the power of each generalised force
 class on the velocities — actuators (motors and leg servos), the spring dampers
 (`qfrc_damper`), and the constraints (`qfrc_constraint`: toe impacts, sliding
-friction, soft-contact dissipation, joint limits) — and integrates it with the
-trapezoid rule over the steps. The springs and gravity are conservative: they are in
-the mechanical energy E (kinetic + gravitational + spring), so
+friction, soft-contact dissipation, joint limits) — and integrates it over each step
+with the integrator's own quadrature (RK4: the powers at its four stage states,
+weighted 1, 2, 2, 1; the others: the trapezoid on the step's ends). The springs
+and gravity are conservative: they are in the mechanical energy E (kinetic +
+gravitational + spring), so
 
     E(end) - E(start) = W_actuators + W_dampers + W_constraints   (+ integration error)
 
@@ -57,19 +59,25 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
     slope = model.body("slope").id
     penetration = np.zeros((n, 2))
 
+    # MjData's arrays as views made once: the per-step code reads them some 40 times
+    qpos, qvel, qacc = data.qpos, data.qvel, data.qacc
+    f_act, f_damp, f_con = data.qfrc_actuator, data.qfrc_damper, data.qfrc_constraint
+    site_xpos = data.site_xpos
+    mujoco.mj_forward(model, data)
+    # the slope body is static: its frame is the same at every step
+    normal, origin = data.xmat[slope].reshape(3, 3)[:, 2].copy(), data.xpos[slope].copy()
+
     def depth() -> np.ndarray:
-        # the slope body is static: its frame is fixed after the first forward pass
-        normal, origin = data.xmat[slope].reshape(3, 3)[:, 2], data.xpos[slope]
-        return np.maximum(TOE_RADIUS - (data.site_xpos[toes] - origin) @ normal, 0.0)
+        return np.maximum(TOE_RADIUS - (site_xpos[toes] - origin) @ normal, 0.0)
 
     def powers() -> np.ndarray:
-        v = data.qvel
-        pa = float(data.qfrc_actuator @ v)
-        return np.array([max(pa, 0.0), min(pa, 0.0), float(data.qfrc_damper @ v),
-                         float(data.qfrc_constraint @ v), 0.0])
+        pa = float(f_act @ qvel)
+        return np.array([max(pa, 0.0), min(pa, 0.0), float(f_damp @ qvel),
+                         float(f_con @ qvel), 0.0])
 
     rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     q0, v0 = np.zeros(model.nq), np.zeros(model.nv)
+    vel, qacc_k = np.zeros(model.nv), np.zeros(model.nv)
     vel_sum, acc_sum = np.zeros(model.nv), np.zeros(model.nv)
 
     def rk4_step() -> np.ndarray:
@@ -79,22 +87,22 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         falls within a few steps (a landing on a hard floor) is then integrated as the
         integrator integrated it; a trapezoid on the step's ends would miss a part.
         The stage-1 forward pass is the caller's (at the step's start)."""
-        q0[:], v0[:], t0 = data.qpos, data.qvel, data.time
+        q0[:], v0[:], t0 = qpos, qvel, data.time
         total = powers() / 6
-        vel_sum[:], acc_sum[:] = data.qvel, data.qacc
+        vel_sum[:], acc_sum[:] = qvel, qacc
         for h, weight in ((0.5, 2 / 6), (0.5, 2 / 6), (1.0, 1 / 6)):
-            vel, qacc = data.qvel.copy(), data.qacc.copy()
-            data.qpos[:] = q0
-            mujoco.mj_integratePos(model, data.qpos, vel, h * dt)
-            data.qvel[:] = v0 + h * dt * qacc
+            vel[:], qacc_k[:] = qvel, qacc
+            qpos[:] = q0
+            mujoco.mj_integratePos(model, qpos, vel, h * dt)
+            qvel[:] = v0 + h * dt * qacc_k
             data.time = t0 + h * dt
             mujoco.mj_forward(model, data)
             total += weight * powers()
-            vel_sum[:] += 6 * weight * data.qvel
-            acc_sum[:] += 6 * weight * data.qacc
-        data.qpos[:] = q0
-        mujoco.mj_integratePos(model, data.qpos, vel_sum / 6, dt)
-        data.qvel[:] = v0 + dt / 6 * acc_sum
+            vel_sum[:] += 6 * weight * qvel
+            acc_sum[:] += 6 * weight * qacc
+        qpos[:] = q0
+        mujoco.mj_integratePos(model, qpos, vel_sum / 6, dt)
+        qvel[:] = v0 + dt / 6 * acc_sum
         data.time = t0 + dt
         return total * dt
 
@@ -102,24 +110,23 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         # Each tick from its recorded state, its controls held over its steps.
         mujoco.mj_setState(model, data, states[k], INTEGRATION_STATE)
         mujoco.mj_forward(model, data)
-        p0 = powers()
+        p0 = None if rk4 else powers()
         for _ in range(substeps):
             if rk4:
                 acc += rk4_step()
+                mujoco.mj_forward(model, data)  # the next step's first stage
             else:  # the other integrators: the trapezoid on each step's ends
                 mujoco.mj_step(model, data)
-                p1 = None
-            mujoco.mj_forward(model, data)
-            if not rk4:
+                mujoco.mj_forward(model, data)
                 p1 = powers()
                 acc += 0.5 * (p0 + p1) * dt
                 p0 = p1
             np.maximum(penetration[k + 1], depth(), out=penetration[k + 1])
-        if np.abs(data.qvel - log["qvel"][k + 1]).max() > PUSH_THRESHOLD:
+        if np.abs(qvel - log["qvel"][k + 1]).max() > PUSH_THRESHOLD:
             # A push (scenario.push_*) changed the velocity between ticks: its work is
             # the jump in kinetic energy from the replayed state to the recorded one.
             acc[4] += _kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1]) - \
-                _kinetic(model, data.qpos, data.qvel)
+                _kinetic(model, qpos, qvel)
         work[k + 1] = acc
     energies = _energies(model, log)
     return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,

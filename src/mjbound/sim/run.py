@@ -38,7 +38,8 @@ def run(config: RunConfig, *, progress: Callable[[float], None] | None = None,
     """Simulate one configuration and reduce it to log, strides and summary.
 
     energetics: also replay the log for the energy bookkeeping (metrics.energetics;
-    about 0.07 s per simulated second), filling its summary keys and stride columns.
+    about 0.13 s per simulated second, twice the simulation's own time), filling its
+    summary keys and stride columns.
     controller: as for `Loop`; default the controller the config names.
     """
     config, model, raw, outcome = simulate_one(config, progress=progress,
