@@ -17,7 +17,7 @@
 <mujoco model="quadruped_sagittal">
   <compiler angle="radian" autolimits="true"/>
 
-  <option timestep="0.0005" integrator="RK4" cone="elliptic"/>
+  <option timestep="0.00025" integrator="RK4" cone="elliptic"/>
 
   <visual>
     <global offwidth="1280" offheight="720" azimuth="90" elevation="-10"/>
@@ -51,7 +51,7 @@
         <geom contype="2" conaffinity="1" group="3" density="0"/>
         <default class="foot">
           <geom type="sphere" size="0.015" friction="0.35 0.005 0.0001" condim="3"
-                solref="0.015 1" rgba="0.2 0.2 0.2 1" group="1"/>
+                solref="0.0007 1" rgba="0.2 0.2 0.2 1" group="1"/>
         </default>
       </default>
       <default class="motor">

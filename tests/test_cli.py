@@ -5,6 +5,7 @@ import sys
 import numpy as np
 import pytest
 
+from mjbound import config as cfg
 from mjbound.cli import main
 from mjbound.metrics.log import LOG_KEYS
 from mjbound.metrics.strides import STRIDE_COLUMNS
@@ -22,7 +23,7 @@ def test_run_json_prints_one_object_with_every_key(capsys):
     s = json.loads(out[0])
     assert SUMMARY_KEYS <= set(s)
     assert s["duration_s"] == pytest.approx(1.0)
-    assert s["sim_steps"] == 2000
+    assert s["sim_steps"] == round(1.0 / cfg.RunConfig().solver.timestep)
     assert s["config"]["robot"]["spring_k"] == 3600.0
 
 
@@ -81,7 +82,8 @@ def test_a_fall_still_ends_with_status_and_outputs(tmp_path, capsys):
 
 def test_a_diverging_run_is_recorded_not_crashed(capsys):
     argv = ["run", "--duration", "2", "--json", "--set", "robot.spring_k=9000000",
-            "--set", "solver.timestep=0.005", "--set", "solver.integrator=euler"]
+            "--set", "solver.timestep=0.005", "--set", "solver.floor_timeconst=0.015",
+            "--set", "solver.integrator=euler"]
     assert main(argv) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["status"] == "diverged", s["reason"]

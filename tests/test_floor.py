@@ -15,18 +15,15 @@ from mjbound.sim.run import run
 GRAVITY = 9.81
 
 
-HARD_FLOOR = {"solver.floor_timeconst": 0.001, "solver.timestep": 0.00025}
-
-
 @pytest.fixture(scope="module")
 def gait():
     return run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 6.0}), energetics=True)
 
 
 @pytest.fixture(scope="module")
-def hard():
-    """The default gait on the hard floor of docs/floor.md (docs/analysis/hard_floor.json)."""
-    return run(cfg.replace(cfg.load("docs/analysis/hard_floor.json"),
+def pad():
+    """The default gait on the soft pad the floor replaced (docs/analysis/pad_floor.json)."""
+    return run(cfg.replace(cfg.load("docs/analysis/pad_floor.json"),
                            {"scenario.duration": 4.0}), energetics=True)
 
 
@@ -40,19 +37,19 @@ def drop():
     return run(c)
 
 
-def test_on_the_hard_floor_toes_do_not_sink_more_than_three_millimetres(hard, gait):
-    s = hard.summary
+def test_on_the_default_floor_toes_do_not_sink_more_than_three_millimetres(gait, pad):
+    s = gait.summary
     assert s["status"] == "ok"
     # at every physics step (the energetics replay), landings included
     assert 0 < s["max_toe_penetration_m"] <= 0.003
-    assert -toe_height(hard.log).min() <= s["max_toe_penetration_m"] + 1e-12
+    assert -toe_height(gait.log).min() <= s["max_toe_penetration_m"] + 1e-12
     # and the energy bookkeeping still closes there (a floor this stiff needs the step)
     assert s["energy_balance_error"] < 0.01
-    # the default pad lets them sink: the figure says so
-    assert gait.summary["max_toe_penetration_m"] > 0.01
+    # the soft pad lets them sink: the figure says so
+    assert pad.summary["max_toe_penetration_m"] > 0.01
 
 
-@pytest.mark.parametrize("which", ["gait", "hard"])
+@pytest.mark.parametrize("which", ["gait", "pad"])
 def test_a_real_contact_has_the_table_2_friction_and_the_floor_solref(which, request):
     run_ = request.getfixturevalue(which)
     c, log = run_.config, run_.log

@@ -5,9 +5,10 @@ open-loop gait; writes docs/analysis/floor_choice.json and docs/figures/floor_ch
 
     python scripts/docs/floor_choice.py            # about 3 minutes on 2 cores
 
-The hard floor (solver.floor_timeconst 1 ms, critically damped, at a 0.25 ms step)
-is the softest that keeps the peak penetration within 3 mm and the bookkeeping's
-residual within 1 % (docs/floor.md).
+The default floor (solver.floor_timeconst 0.7 ms, critically damped, at a 0.25 ms
+step) keeps the peak penetration within 3 mm over every experiment and the
+bookkeeping's residual within 1 % (docs/floor.md); the 15 ms row is the soft pad it
+replaced.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import json
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TIMECONSTS = (0.015, 0.004, 0.002, 0.001)  # s (0.015: the default pad)
+TIMECONSTS = (0.015, 0.004, 0.002, 0.001, 0.0007, 0.0005)  # s (0.015: the old pad)
 STEPS = (0.0005, 0.00025, 0.000125)  # s
 
 

@@ -1,9 +1,9 @@
-"""The paper's experiments on the hard floor: how the start's drop height decides
+"""The paper's experiments on hard floors: how the start's drop height decides
 whether the open loop survives its first second, and each reproduce experiment's
-outcome and peak toe penetration on two hard floors; writes
-docs/analysis/hard_floor_survey.json.
+outcome and peak toe penetration on the default floor (0.7 ms at a 0.25 ms step) and
+two others; writes docs/analysis/hard_floor_survey.json.
 
-    python scripts/docs/hard_floor_survey.py       # about 8 minutes on 2 cores
+    python scripts/docs/hard_floor_survey.py       # about 12 minutes on 2 cores
 
 Starts: 16 random ones (forward speed 1-2 m/s, pitch rate -1 to 2 rad/s, seeded) and
 the default, flat and up the 0.1 rad incline, from a 5 cm drop (the default start) and
@@ -18,7 +18,8 @@ import json
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-FLOORS = {"1 ms at 0.25 ms": {"solver.floor_timeconst": 0.001, "solver.timestep": 0.00025},
+FLOORS = {"0.7 ms at 0.25 ms (default)": {},
+          "1 ms at 0.25 ms": {"solver.floor_timeconst": 0.001, "solver.timestep": 0.00025},
           "0.5 ms at 0.125 ms": {"solver.floor_timeconst": 0.0005,
                                  "solver.timestep": 0.000125}}
 HEIGHTS = (0.05, 0.0)  # m: the default drop, and Table 1's toes on the ground
@@ -76,8 +77,7 @@ def main() -> None:
     out = {"command": "python scripts/docs/hard_floor_survey.py", "floors": {}}
     for label, values in FLOORS.items():
         out["floors"][label] = {"values": values,
-                                "starts": starts_survey(values) if label == "1 ms at 0.25 ms"
-                                else None,
+                                "starts": starts_survey(values) if not values else None,
                                 "experiments": experiments(values)}
     args.out.write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {args.out}")

@@ -37,12 +37,12 @@ GAITS = {  # name: (config file or None for the defaults, stored Newton iterate)
 }
 VARIANTS = {
     "default (rk4, MuJoCo contact, 5 ms tick)": {},
-    "controller every physics step": {"solver.control_period": 0.0005},
+    "controller every physics step": {"solver.control_period": 0.00025},
     "integrator implicitfast": {"solver.integrator": "implicitfast"},
     "integrator euler": {"solver.integrator": "euler"},
     "continuous contact": {"solver.contact_impedance": "continuous"},
     "continuous contact, controller every step": {"solver.contact_impedance": "continuous",
-                                                  "solver.control_period": 0.0005},
+                                                  "solver.control_period": 0.00025},
 }
 
 

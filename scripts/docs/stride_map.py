@@ -15,15 +15,16 @@ authority and predictability, and the chaos of the bound under every numerical s
    sets both touchdown angles so that the model predicts the commanded mean speed,
    within +-`--limit` rad of the defaults; 20 s at 1.0, 1.4 and 1.8 m/s.
 3. Chaos against numerics: the default open loop for 20 s at the default setting, with
-   the controller at every physics step, at 0.25 and 0.125 ms steps, each with
-   MuJoCo's and the continuous contact impedance: stride speed and period scatter,
+   the controller at every physics step, at 0.125 and 0.0625 ms steps, with MuJoCo's
+   and the continuous contact impedance, and on the soft pad the floor replaced:
+   stride speed and period scatter,
    and the rate at which pairs of starts 1e-9 apart (initial speed, pitch rate,
    height) separate (largest Lyapunov exponent, 1/s).
 4. Which rule ends each push (`mjbound.metrics.push_ends`) against the stride
    period's scatter, over 38 gaits around the default and the regular slow gait: a
    gait is regular only where one rule ends every stance.
 
-Takes about 4 minutes on 2 cores.
+Takes about 8 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -41,19 +42,20 @@ from mjbound import config as cfg  # the config layer loads no mujoco
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 NUMERICS = (  # (label, overrides)
-    ("default (0.5 ms step, 5 ms tick)", {}),
-    ("controller every 0.5 ms step", {"solver.control_period": 0.0005}),
-    ("0.25 ms, every step", {"solver.timestep": 0.00025, "solver.control_period": 0.00025}),
+    ("default (0.25 ms step, 5 ms tick)", {}),
+    ("controller every 0.25 ms step", {"solver.control_period": 0.00025}),
     ("0.125 ms, every step", {"solver.timestep": 0.000125,
                               "solver.control_period": 0.000125}),
-    ("continuous contact, 0.5 ms every step", {"solver.contact_impedance": "continuous",
-                                               "solver.control_period": 0.0005}),
-    ("continuous contact, 0.25 ms every step", {
-        "solver.contact_impedance": "continuous", "solver.timestep": 0.00025,
-        "solver.control_period": 0.00025}),
+    ("0.0625 ms, every step", {"solver.timestep": 0.0000625,
+                               "solver.control_period": 0.0000625}),
+    ("continuous contact, 0.25 ms every step", {"solver.contact_impedance": "continuous",
+                                                "solver.control_period": 0.00025}),
     ("continuous contact, 0.125 ms every step", {
         "solver.contact_impedance": "continuous", "solver.timestep": 0.000125,
         "solver.control_period": 0.000125}),
+    ("the old soft pad (15 ms floor, 0.5 ms step, 5 ms tick)", {
+        "solver.floor_timeconst": 0.015, "solver.timestep": 0.0005,
+        "scenario.initial_height": 0.05}),
 )
 SEPARATION = 1e-9  # m/s, rad/s or m: how far apart the two starts of a pair are
 REGULAR_SLOW = ROOT / "docs" / "analysis" / "regular_slow_gait.json"

@@ -41,7 +41,7 @@ EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
     ("step 1.6 -> 2.5 m/s", "tracking", "1.6@0,2.5@5", 10.0, 0.0),
     ("step 1.6 -> 2.0 m/s", "tracking", "1.6@0,2.0@5", 10.0, 0.0),
     ("incline 0.1, paper schedule, tracking", "tracking", PAPER_SCHEDULE, 10.0, 0.1),
-    ("incline 0.1, 1.8 m/s (fastest held), tracking", "tracking", "1.8", 10.0, 0.1),
+    ("incline 0.1, 1.8 m/s, tracking", "tracking", "1.8", 10.0, 0.1),
     ("incline 0.1, 2.0 m/s, tracking", "tracking", "2.0", 10.0, 0.1),
     ("incline 0.1, open loop", "open-loop", "", 10.0, 0.1),
 )

@@ -11,7 +11,9 @@ KEYS = ["status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed
         "max_toe_penetration_m", "double_stance_fraction", "flight_fraction", "max_abs_pitch_rad", "cycles"]
 
 def cfg(v, dur=20.0, incline=0.0, tick=0.0005, **extra):
-    c = io.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "hard_floor.json")
+    # measured on a 1 ms floor at a 0.25 ms step, before the default floor became 0.7 ms
+    c = replace(io.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "pad_floor.json"),
+                {"solver.floor_timeconst": 0.001, "solver.timestep": 0.00025})
     vals = {"scenario.speed_command": f"{v}", "scenario.duration": dur,
             "scenario.initial_speed": float(v), "scenario.incline": incline,
             "solver.control_period": tick}

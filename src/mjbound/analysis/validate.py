@@ -78,7 +78,9 @@ def stance_frequency() -> list[Row]:
     d.ctrl[layout.hip_servo] = 1.0
     d.ctrl[layout.knee_servo] = 1.0
     mujoco.mj_kinematics(m, d)
-    d.qpos[layout.rootz] -= d.site_xpos[m.site("back_toe").id][2] - TOE_RADIUS + 0.0005
+    # toes just touching: any start inside the floor is pushed out at the floor's own
+    # time constant, which on a hard floor throws the robot off its toes
+    d.qpos[layout.rootz] -= d.site_xpos[m.site("back_toe").id][2] - TOE_RADIUS
     mujoco.mj_forward(m, d)
     n = int(2.0 / m.opt.timestep)
     t, z, touch = np.zeros(n), np.zeros(n), np.zeros((n, 2))
@@ -138,12 +140,17 @@ def energy_bookkeeping() -> list[Row]:
 ORDER_TOLERANCE = 0.5
 
 
+#: Drop height of the convergence check's start (m): its 0.09 s window is a flight.
+FIRST_FLIGHT_DROP = 0.05
+
+
 def _first_flight(dt: float) -> np.ndarray:
     # the drop ends before the first touchdown: the floor's time constant (which must
     # span two steps) plays no part
     floor = max(cfg.RunConfig().solver.floor_timeconst, 2 * dt)
     c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": 0.09,
-                                      "solver.floor_timeconst": floor})
+                                      "solver.floor_timeconst": floor,
+                                      "scenario.initial_height": FIRST_FLIGHT_DROP})
     return run(c).log["com"]
 
 
@@ -165,8 +172,18 @@ def convergence_order() -> list[Row]:
                 e2, 1e-6)]
 
 
-def _long(dt: float) -> dict:
-    s = run(cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": 60.0})).summary
+#: Forward speeds at t = 0 of the gait-statistics ensemble (m/s). A single run of the
+#: chaotic bound is a sample: its 60 s stride frequency moves by 3-4 % from start to
+#: start at one timestep, so one run per step would measure the start, not the step.
+STATISTICS_STARTS = (1.2, 1.4, 1.5, 1.6, 1.8, 2.0)
+STATISTICS_DURATION = 60.0
+
+
+def _long(job: tuple[float, float]) -> dict:
+    dt, v0 = job
+    c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": STATISTICS_DURATION,
+                                      "scenario.initial_speed": v0})
+    s = run(c, energetics=False).summary
     return {k: s[k] for k in ("status", "mean_speed_mps", "stride_frequency_hz")}
 
 
@@ -177,18 +194,26 @@ CHECKS: tuple[Callable[[], list[Row]], ...] = (
 
 def validate(workers: int = 2, progress: Callable[[float], None] | None = None) -> list[Row]:
     rows: list[Row] = []
+    dt = cfg.RunConfig().solver.timestep
+    steps = (dt, dt / 2)
+    jobs = [(h, v0) for h in steps for v0 in STATISTICS_STARTS]
     with mp.get_context("spawn").Pool(max(1, workers), initializer=ignore_interrupts) as pool:
-        pending = pool.map_async(_long, (0.0005, 0.00025))  # the slow row, in parallel
+        pending = pool.map_async(_long, jobs)  # the slow rows, in parallel
         for k, check in enumerate(CHECKS):
             rows += check()
             if progress is not None:
                 progress((k + 1) / (len(CHECKS) + 1))
-        a, b = pending.get()
-    for key, label in (("mean_speed_mps", "60 s mean speed (m/s)"),
-                       ("stride_frequency_hz", "60 s stride frequency (Hz)")):
-        ok = a["status"] == b["status"] == "ok"
-        rows.append(Row("gait statistics, timestep 0.5 ms vs 0.25 ms", label, a[key], b[key],
-                        abs(a[key] / b[key] - 1) if ok else np.inf, 0.03))
+        done = pending.get()
+    n = len(STATISTICS_STARTS)
+    coarse, fine = done[:n], done[n:]
+    ok = all(r["status"] == "ok" for r in done)
+    name = (f"gait statistics, {n} starts x {STATISTICS_DURATION:g} s, "
+            f"timestep {steps[0] * 1e3:g} ms vs {steps[1] * 1e3:g} ms")
+    for key, label in (("mean_speed_mps", "mean speed (m/s)"),
+                       ("stride_frequency_hz", "stride frequency (Hz)")):
+        a = float(np.mean([r[key] for r in coarse]))
+        b = float(np.mean([r[key] for r in fine]))
+        rows.append(Row(name, label, a, b, abs(a / b - 1) if ok else np.inf, 0.03))
     if progress is not None:
         progress(1.0)
     return rows

@@ -145,7 +145,7 @@ class SpeedGains:
     """Gains of the paper's foot-placement law (eqs. 8-9); the paper gives no values."""
 
     kp: float = _f(0.0, "m/m", "ours: position-error gain KP of eq. 9 (docs/tracking)", 0.0, 1.0)
-    kd: float = _f(0.004, "m/(m/s)", "ours: speed-error gain KD of eq. 9, by trial (docs/tracking)",
+    kd: float = _f(0.002, "m/(m/s)", "ours: speed-error gain KD of eq. 9, by trial (docs/tracking)",
                    0.0, 1.0)
     max_touchdown_angle: float = _f(0.6, "rad", "ours: eq. 9's touchdown angle is clipped to "
                                     "+-this (legs stay physical)", 0.05, 1.2)
@@ -220,8 +220,8 @@ class TrackingGains:
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
-    timestep: float = _f(0.0005, "s", "ours: physics step (its convergence: mjbound "
-                         "validate; a hard floor needs a finer one: docs/floor.md)",
+    timestep: float = _f(0.00025, "s", "ours: physics step (2.8 per floor time constant; "
+                         "its convergence: mjbound validate; docs/floor.md)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
@@ -236,9 +236,9 @@ class SolverOptions:
         choices=("mujoco", "continuous"))
     contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
                               "impedance rises to 0.95", 1e-5, 0.01)
-    floor_timeconst: float = _f(0.015, "s", "ours: time constant of the toe-ground contact "
-                                "(solref, at least two timesteps; 0.001 with a 0.00025 s step "
-                                "keeps the toes within 3 mm: docs/floor.md)", 1e-4, 0.05)
+    floor_timeconst: float = _f(0.0007, "s", "ours: time constant of the toe-ground contact "
+                                "(solref, at least two timesteps; keeps the toes within 3 mm: "
+                                "docs/floor.md)", 1e-4, 0.05)
     floor_dampratio: float = _f(1.0, "-", "ours: damping ratio of the toe-ground contact "
                                 "(solref; 1 critical, no bounce)", 0.1, 5.0)
 
@@ -260,8 +260,8 @@ class Scenario:
     initial_pitch_rate: float = _f(1.0, "rad/s", "ours: pitch rate at t = 0, nose up positive, "
                                    "so that the back legs land first and a bound (not a "
                                    "pronk) starts", -10.0, 10.0)
-    initial_height: float = _f(0.05, "m", "ours: drop height of the toes above the ground at "
-                               "t = 0", 0.0, 1.0)
+    initial_height: float = _f(0.0, "m", "ours: drop height of the toes above the ground at "
+                               "t = 0 (0: Table 1's start, toes on the ground)", 0.0, 1.0)
     push_time: float = _f(0.0, "s", "ours: when a push (push_speed) is applied to the trunk",
                           0.0, 3600.0)
     push_speed: float = _f(0.0, "m/s", "ours: the push, a sudden change of the trunk's forward "
