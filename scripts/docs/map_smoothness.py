@@ -37,12 +37,12 @@ GAITS = {  # name: (config file or None for the defaults, stored Newton iterate)
 }
 VARIANTS = {
     "default (rk4, MuJoCo contact, 5 ms tick)": {},
-    "controller every physics step": {"solver.control_period": 0.00025},
+    "controller every physics step": {"solver.control_period": "step"},
     "integrator implicitfast": {"solver.integrator": "implicitfast"},
     "integrator euler": {"solver.integrator": "euler"},
     "continuous contact": {"solver.contact_impedance": "continuous"},
     "continuous contact, controller every step": {"solver.contact_impedance": "continuous",
-                                                  "solver.control_period": 0.00025},
+                                                  "solver.control_period": "step"},
 }
 
 
@@ -99,6 +99,8 @@ def main(argv=None) -> int:
         rows = {}
         for label, over in VARIANTS.items():
             t0 = time.time()
+            # "step": the gait's own physics step (the regular slow gait runs on the pad)
+            over = {k: base.solver.timestep if v == "step" else v for k, v in over.items()}
             w = smooth_widths(cfg.replace(base, over), x, mode)
             if w is None:
                 rows[label] = {"no_return": True}

@@ -208,7 +208,7 @@ def validate(workers: int = 2, progress: Callable[[float], None] | None = None) 
     coarse, fine = done[:n], done[n:]
     ok = all(r["status"] == "ok" for r in done)
     name = (f"gait statistics, {n} starts x {STATISTICS_DURATION:g} s, "
-            f"timestep {steps[0] * 1e3:g} ms vs {steps[1] * 1e3:g} ms")
+            f"{steps[0] * 1e3:g} vs {steps[1] * 1e3:g} ms")
     for key, label in (("mean_speed_mps", "mean speed (m/s)"),
                        ("stride_frequency_hz", "stride frequency (Hz)")):
         a = float(np.mean([r[key] for r in coarse]))

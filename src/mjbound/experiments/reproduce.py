@@ -56,9 +56,9 @@ EXPERIMENTS = (
     Experiment("incline_open_loop", "Open loop, 0.1 rad incline",
                {"scenario.controller": "open-loop", "scenario.duration": 10.0,
                 "scenario.incline": 0.1}, True, True),
-    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): 1.8 m/s is the fastest
-    # constant command the tracking controller bounds at for 10 s on 0.1 rad without
-    # falling; its mean speed stays below it (the report gives both).
+    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): the tracking
+    # controller runs every command up to 2.0 m/s for 10 s on 0.1 rad, but at 1.1-1.4 m/s;
+    # 1.8 m/s is the command the report shows, beside the speed reached.
     Experiment("incline_speed_control", "Speed control (tracking), 1.8 m/s command, "
                "0.1 rad incline",
                {"scenario.controller": "tracking", "scenario.speed_command": "1.8",
