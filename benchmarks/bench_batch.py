@@ -69,7 +69,7 @@ def main() -> None:
             ("mjbound batch, 1 thread", *ours(cs, 1)),
             ("mjbound run, one by one", *one_by_one(cs))]
     print(f"{args.nsim} simulations x {args.seconds:g} s of the default gait (spring_k "
-          "3000-4200 N/m), 0.5 ms steps")
+          f"3000-4200 N/m), {cs[0].solver.timestep * 1e3:g} ms steps")
     bare = rows[0][2] / rows[0][1]
     for name, seconds, steps in rows:
         sps = steps / seconds

@@ -56,6 +56,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     from mjbound.config import RunConfig
+    from mjbound.metrics.contact import stance_touchdowns
     from mjbound.robot.model import GRAVITY, build_model
     from mjbound.sim.output import read_log
     from mjbound.sim.run import run
@@ -68,7 +69,8 @@ def main(argv=None) -> int:
         log = read_log(args.log)
     else:
         log = run(config).log
-    back_td = np.flatnonzero(log["contact"][1:, 0] & ~log["contact"][:-1, 0])
+    # stance touchdowns, not contact onsets: a bounce or a swing strike is no stride
+    back_td = stance_touchdowns(log, 0)
     ours_f = (len(back_td) - 1) / (log["time"][back_td[-1]] - log["time"][back_td[0]])
     l0 = config.robot.spring_free_length
     ours_dx = l0 - min(log["back_spring_length"].min(), log["front_spring_length"].min())
