@@ -138,3 +138,14 @@ def test_the_filmstrip_cycle_has_a_flight_and_a_frame_in_it(gait):
     assert np.any(phase == FLIGHT)
     no_flight = [dict(r, flight_s=0.0) for r in rows]
     assert cycle_with_flight(no_flight, 10) is None
+
+
+def test_the_toes_stay_within_three_millimetres_where_they_go_deepest():
+    """The tracking controller up the paper's incline lands hardest of the reproduce
+    experiments (2.5 mm over 10 s, docs/floor.md); its first 4 s stay within 3 mm."""
+    c = cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
+                                      "scenario.speed_command": "1.8",
+                                      "scenario.incline": 0.1, "scenario.duration": 4.0})
+    s = run(c, energetics=True).summary
+    assert s["status"] == "ok"
+    assert 0 < s["max_toe_penetration_m"] <= 0.003
