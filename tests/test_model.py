@@ -145,3 +145,22 @@ def test_contact_force_at_zero_distance_is_the_load_or_nothing():
     touching, pressed = _toe_forces("continuous", [1e-6, 5e-4])
     assert touching < 0.01 * held
     assert pressed > 10 * touching
+
+
+def test_the_torque_limits_clamp_servo_and_motor_together():
+    """robot.hip_torque_limit / knee_torque_limit are the joints' actuatorfrcrange: a motor
+    command past the limit, with the servo on, delivers exactly the limit."""
+    c = cfg.replace(cfg.RunConfig(), {"robot.hip_torque_limit": 50.0,
+                                      "robot.knee_torque_limit": 100.0})
+    m = build_model(c)
+    d = mujoco.MjData(m)
+    layout = Layout.of(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.ctrl[layout.hip_act] = [400.0, -400.0]
+    d.ctrl[layout.knee_act] = [-400.0, 400.0]
+    d.ctrl[layout.hip_servo] = 1.0
+    d.ctrl[layout.knee_servo] = 1.0
+    mujoco.mj_forward(m, d)
+    np.testing.assert_allclose(d.qfrc_actuator[layout.hip_dof], [50.0, -50.0])
+    np.testing.assert_allclose(d.qfrc_actuator[layout.knee_dof], [-100.0, 100.0])
+    assert build_model(cfg.RunConfig()).jnt_actfrcrange[m.joint("back_hip").id][1] == 150.0

@@ -58,6 +58,13 @@ class RobotParams:
     legs_per_lumped_leg: int = _f(
         2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
         "as the Lagrangian's (mb + 4 m1 + 4 m2) terms suggest", 1, 2)
+    hip_torque_limit: float = _f(
+        150.0, "N m", "ours: the hips' actuator limit (actuatorfrcrange, servo and motor "
+        "together; the paper gives none; the default gait's swing servo needs more than "
+        "50: scripts/tools/actuator_limits.py)", 1.0, 1000.0)
+    knee_torque_limit: float = _f(
+        150.0, "N m", "ours: the knees' actuator limit (actuatorfrcrange, servo and motor "
+        "together; the paper gives none)", 1.0, 1000.0)
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,7 @@ def model_path() -> Path:
 
 
 def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
-    """Write every Table 2 value (and our free length) into the spec."""
+    """Write every Table 2 value (and our free length and torque limits) into the spec."""
     n = robot.legs_per_lumped_leg
     l1, l2, half = robot.thigh_length, robot.shank_length, robot.hip_spacing / 2
     trunk = spec.body("trunk")
@@ -68,6 +68,9 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
         spec.geom(f"{leg}_toe").pos = [0.0, 0.0, -l2]
         spec.geom(f"{leg}_toe").friction = [robot.friction, 0.005, 0.0001]
         spec.site(f"{leg}_toe").pos = [0.0, 0.0, -l2]
+        spec.joint(f"{leg}_hip").actfrcrange = [-robot.hip_torque_limit, robot.hip_torque_limit]
+        spec.joint(f"{leg}_knee").actfrcrange = [-robot.knee_torque_limit,
+                                                 robot.knee_torque_limit]
         spring = spec.joint(f"{leg}_spring")
         spring.stiffness = [robot.spring_k, 0.0, 0.0]
         spring.damping = [robot.spring_damping, 0.0, 0.0]
