@@ -16,6 +16,8 @@ from mjbound import config as cfg
     ("nosection.x=1", r"unknown config field 'nosection\.x'"),
     ("robot.spring_k", r"not of the form section\.field=value"),
     ("robot.spring_k=nan", r"robot\.spring_k = nan is not finite"),
+    ("robot.lower_link_min_length=0.3", r"robot\.lower_link_min_length = 0\.3 must be below "
+     r"robot\.spring_free_length"),
 ])
 def test_bad_values_are_refused_with_field_value_and_range(assignment, pattern):
     with pytest.raises(cfg.ConfigError, match=pattern):

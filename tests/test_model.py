@@ -164,3 +164,16 @@ def test_the_torque_limits_clamp_servo_and_motor_together():
     np.testing.assert_allclose(d.qfrc_actuator[layout.hip_dof], [50.0, -50.0])
     np.testing.assert_allclose(d.qfrc_actuator[layout.knee_dof], [-100.0, 100.0])
     assert build_model(cfg.RunConfig()).jnt_actfrcrange[m.joint("back_hip").id][1] == 150.0
+
+
+def test_the_lower_links_travel_limit_is_a_config_field():
+    """robot.lower_link_min_length is the spring slide's lower range: the shortest the lower
+    link gets; the default keeps the MJCF's 0.2 m below the nominal l2."""
+    default = build_model(cfg.RunConfig())
+    longer = build_model(cfg.replace(cfg.RunConfig(), {"robot.lower_link_min_length": 0.05}))
+    l2 = cfg.RunConfig().robot.shank_length
+    for leg in ("back", "front"):
+        j = default.joint(f"{leg}_spring").id
+        assert default.jnt_range[j][0] == pytest.approx(0.125 - l2)
+        assert longer.jnt_range[j][0] == pytest.approx(0.05 - l2)
+        assert longer.jnt_range[j][1] == default.jnt_range[j][1]

@@ -58,6 +58,9 @@ class RobotParams:
     legs_per_lumped_leg: int = _f(
         2, "-", "ours: physical legs per sagittal leg; Table 2 masses are per physical leg, "
         "as the Lagrangian's (mb + 4 m1 + 4 m2) terms suggest", 1, 2)
+    lower_link_min_length: float = _f(
+        0.125, "m", "ours: the lower link's shortest length, where its spring's travel ends "
+        "(a joint limit; the paper gives none)", 0.01, 0.6)
     hip_torque_limit: float = _f(
         150.0, "N m", "ours: the hips' actuator limit (actuatorfrcrange, servo and motor "
         "together; the paper gives none; the default gait's swing servo needs more than "
@@ -332,6 +335,10 @@ def validate(config: RunConfig) -> None:
         raise ConfigError(f"solver.floor_timeconst = {config.solver.floor_timeconst!r} must be at "
                           f"least two timesteps (2 x solver.timestep = "
                           f"{2 * config.solver.timestep!r} s): MuJoCo would raise it to that")
+    if config.robot.lower_link_min_length >= config.robot.spring_free_length:
+        raise ConfigError(f"robot.lower_link_min_length = {config.robot.lower_link_min_length!r} "
+                          "must be below robot.spring_free_length = "
+                          f"{config.robot.spring_free_length!r} (the spring needs travel)")
     if config.gait.touch_off > config.gait.touch_on:
         raise ConfigError(f"gait.touch_off = {config.gait.touch_off!r} must not exceed "
                           f"gait.touch_on = {config.gait.touch_on!r} (hysteresis)")

@@ -76,6 +76,7 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
         spring.damping = [robot.spring_damping, 0.0, 0.0]
         # The slide's zero is the nominal l2; the spring is at rest at l0.
         spring.springref = robot.spring_free_length - l2
+        spring.range = [robot.lower_link_min_length - l2, spring.range[1]]
     spec.geom("ground").friction = [robot.friction, 0.005, 0.0001]
 
 
