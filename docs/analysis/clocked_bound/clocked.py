@@ -76,6 +76,7 @@ DEFAULTS = dict(
     gate=1.0,           # 1: alternation gate on, 0: off
     t_sw_min=0.08,      # s, shortest swing before the knee extends for landing
     thrust_max=0.6,
+    t_retract=0.0,      # s, after lift-off the hip only damps while the knee folds (toe clears)
 )
 
 
@@ -218,6 +219,8 @@ class Clocked(SpeedCommanded, Controller):
         near = (phi >= td_vert - P["window"]) & ready
         knee_target = np.where(swing & near, P["td_knee"], P["swing_knee"])
         tau_h_sw = P["swing_kp_hip"] * (hip_target - hip) - P["swing_kd_hip"] * hipd
+        retract = swing & (since < P["t_retract"])
+        tau_h_sw = np.where(retract, -P["swing_kd_hip"] * hipd, tau_h_sw)
         tau_k_sw = P["swing_kp_knee"] * (knee_target - knee) - P["swing_kd_knee"] * kneed
         tau_h_st = (P["kp_pitch"] * (th - P["pitch_d"]) + P["kd_pitch"] * thd + P["tau_sweep"])
         k_st = P["td_knee"] - self.thrust * (sprd > 0)
