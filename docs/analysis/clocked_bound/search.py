@@ -5,7 +5,7 @@ runs at one command on the default floor, one batch per generation.
         [--popsize 16] [--seed 1] [--out rows_search.json]
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride
-period CV + stride speed CV + |mean speed / command - 1| + 0.05 per swing strike per
+period CV + stride speed CV + --speed-weight × |mean speed / command - 1| + 0.05 per swing strike per
 cycle + the share of cycles that are not a true bound (+ --double-stance-weight per
 unit of double stance above 10 % of the time).
 """
@@ -53,13 +53,14 @@ def point_of(p: dict) -> np.ndarray:
     return np.array([(x[k] - lo) / (hi - lo) for k, (lo, hi) in BOX.items()])
 
 
-def cost(s: dict, command: float, duration: float, double_stance_weight: float = 0.0) -> float:
+def cost(s: dict, command: float, duration: float, double_stance_weight: float = 0.0,
+         speed_weight: float = 1.0) -> float:
     if s["status"] != "ok":
         return 10.0 + (duration - s["t_end_s"])
     if s["cycles"] < 4:
         return 10.0
     return float(s["stride_period_cv"] + s["stride_speed_cv"]
-                 + abs(s["mean_speed_mps"] / command - 1)
+                 + speed_weight * abs(s["mean_speed_mps"] / command - 1)
                  + 0.05 * s["swing_strikes"] / s["cycles"] + (1 - s["bound_cycle_fraction"])
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
@@ -73,6 +74,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--start", help="a search file whose best_params are the start")
     ap.add_argument("--sigma", type=float, default=0.25)
+    ap.add_argument("--speed-weight", type=float, default=1.0,
+                    help="cost per unit of |mean speed / command - 1|")
     ap.add_argument("--double-stance-weight", type=float, default=0.0,
                     help="cost per unit of double stance above 10 %% of the time")
     ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "rows_search.json"),
@@ -105,7 +108,8 @@ def main() -> None:
         clocked.Clocked.PARAMS = ps
         init = [runner.initial_state(args.speed, knee=p["td_knee"]) for p in ps]
         res = run_batch([base] * len(ps), controller=clocked.Clocked, nthread=2, initial=init)
-        cs = [cost(r.summary, args.speed, args.duration, args.double_stance_weight) for r in res]
+        cs = [cost(r.summary, args.speed, args.duration, args.double_stance_weight,
+                   args.speed_weight) for r in res]
         es.tell(us, cs)
         k = int(np.argmin(cs))
         if cs[k] < best[0]:
