@@ -6,7 +6,9 @@ import runner, clocked
 from mjbound import config as cfg
 from mjbound.sim.batch import run_batch
 from mjbound.metrics.contact import strikes
-for f, v in (("rows_search_0.5_bound.json", 0.5), ("rows_search_1.0_bound.json", 1.0), ("rows_search_1.5_bound.json", 1.5)):
+for f, v in (("rows_search_0.5_bound.json", 0.5), ("rows_search_1.0_bound.json", 1.0),
+             ("rows_search_1.5_bound.json", 1.5), ("rows_search_1.0_from_0.5.json", 1.0),
+             ("rows_search_1.5_speed.json", 1.5)):
     p = json.load(open(__import__("os").path.join(__import__("os").path.dirname(__file__), f)))["best_params"]
     p["thrust0"], p["tau_sweep"] = tuple(p["thrust0"]), tuple(p["tau_sweep"])
     c = cfg.replace(cfg.RunConfig(), {"scenario.speed_command": f"{v}", "scenario.duration": 60.0,
