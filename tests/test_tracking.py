@@ -155,10 +155,16 @@ def test_holds_a_mid_range_command_on_average():
     assert late_speed(r, 3.0) == pytest.approx(1.6, rel=0.10)
 
 
-def test_tracking_bounds_up_the_papers_incline():
+@pytest.fixture(scope="module")
+def uphill_tracking():
+    """The tracking controller at 1.8 m/s up the paper's incline, 10 s."""
+    return run(tracking("1.8", 10.0, **{"scenario.incline": 0.1}))
+
+
+def test_tracking_bounds_up_the_papers_incline(uphill_tracking):
     """Uphill at 1.8 m/s the tracking controller runs the 10 s and keeps bounding, faster
     than the open loop there (1.05 m/s), though short of the command (docs/tracking)."""
-    r = run(tracking("1.8", 10.0, **{"scenario.incline": 0.1}))
+    r = uphill_tracking
     assert r.summary["status"] == "ok"
     assert r.summary["cycles"] >= 10
     assert late_speed(r, 3.0) > 1.1
@@ -166,9 +172,8 @@ def test_tracking_bounds_up_the_papers_incline():
 
 @pytest.mark.xfail(strict=True, reason="uphill the gains tuned on flat ground fall short: "
                    "1.8 m/s commanded runs at 1.2 m/s (docs/tracking/README.md)")
-def test_tracking_holds_its_command_up_the_papers_incline():
-    r = run(tracking("1.8", 10.0, **{"scenario.incline": 0.1}))
-    assert late_speed(r, 3.0) == pytest.approx(1.8, rel=0.10)
+def test_tracking_holds_its_command_up_the_papers_incline(uphill_tracking):
+    assert late_speed(uphill_tracking, 3.0) == pytest.approx(1.8, rel=0.10)
 
 
 def test_open_loop_bounds_up_the_papers_incline():

@@ -4,7 +4,6 @@ floor, with the energetics; prints one line per command.
     python docs/analysis/clocked_bound/check_search.py rows_search_1.0.json [0.5 0.75 1.0 1.5]
 """
 
-import json
 import os
 import sys
 
@@ -19,20 +18,11 @@ def main() -> None:
         return
     import clocked
     import runner
-    from mjbound import config as cfg
     from mjbound.sim.batch import run_batch
 
-    path = sys.argv[1]
-    if not os.path.exists(path):
-        path = os.path.join(os.path.dirname(__file__), path)
-    with open(path) as fh:
-        p = json.load(fh)["best_params"]
-    p["thrust0"], p["tau_sweep"] = tuple(p["thrust0"]), tuple(p["tau_sweep"])
+    p = runner.best_params(sys.argv[1])
     speeds = [float(v) for v in sys.argv[2:]] or [0.5, 0.75, 1.0, 1.5]
-    configs = [cfg.replace(cfg.RunConfig(), {"scenario.speed_command": f"{v}",
-                                             "scenario.duration": 30.0,
-                                             "scenario.initial_speed": v,
-                                             "solver.control_period": 0.0005}) for v in speeds]
+    configs = [runner.default_floor_cfg(v, 30.0) for v in speeds]
     clocked.Clocked.PARAMS = [p] * len(speeds)
     res = run_batch(configs, controller=clocked.Clocked, nthread=2, energetics=True,
                     initial=[runner.initial_state(v, knee=p["td_knee"]) for v in speeds])

@@ -31,15 +31,11 @@ def main() -> None:
     from mjbound.robot.model import build_model
     from mjbound.sim.batch import run_batch
 
-    with open(os.path.join(HERE, "rows_search_1.0_bound.json")) as fh:
-        p = json.load(fh)["best_params"]
-    p["thrust0"], p["tau_sweep"] = tuple(p["thrust0"]), tuple(p["tau_sweep"])
+    p = runner.best_params("rows_search_1.0_bound.json")
     clocked.Clocked.PARAMS = p  # one dict: every simulation of a batch
     registry.register(clocked.Clocked)
-    c = cfg.replace(cfg.RunConfig(), {"scenario.controller": clocked.Clocked.name,
-                                      "scenario.speed_command": "1.0",
-                                      "scenario.duration": 30.0, "scenario.initial_speed": 1.0,
-                                      "solver.control_period": 0.0005})
+    c = cfg.replace(runner.default_floor_cfg(1.0, 30.0),
+                    {"scenario.controller": clocked.Clocked.name})
     r = run_batch([c], initial=[runner.initial_state(1.0, knee=p["td_knee"])])[0]
     model = build_model(c)
     co = periodic.Coordinates(model)

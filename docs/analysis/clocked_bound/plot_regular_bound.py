@@ -5,7 +5,6 @@ regular_bound.png beside this file.
     python docs/analysis/clocked_bound/plot_regular_bound.py
 """
 
-import json
 import os
 import sys
 
@@ -25,15 +24,10 @@ def main() -> None:
 
     import clocked
     import runner
-    from mjbound import config as cfg
     from mjbound.sim.batch import run_batch
 
-    with open(os.path.join(HERE, "rows_search_1.0_bound.json")) as fh:
-        p = json.load(fh)["best_params"]
-    p["thrust0"], p["tau_sweep"] = tuple(p["thrust0"]), tuple(p["tau_sweep"])
-    c = cfg.replace(cfg.RunConfig(), {"scenario.speed_command": "1.0", "scenario.duration": 30.0,
-                                      "scenario.initial_speed": 1.0,
-                                      "solver.control_period": 0.0005})
+    p = runner.best_params("rows_search_1.0_bound.json")
+    c = runner.default_floor_cfg(1.0, 30.0)
     clocked.Clocked.PARAMS = [p]
     r = run_batch([c], controller=clocked.Clocked, nthread=1,
                   initial=[runner.initial_state(1.0, knee=p["td_knee"])])[0]

@@ -3,7 +3,6 @@ sys.path.insert(0, __import__("os").path.dirname(__file__))  # beside clocked.py
 import numpy as np
 from mjbound.config import io, replace
 from mjbound.sim.batch import run_batch
-from mjbound.sim.run import run
 import clocked
 
 KEYS = ["status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
@@ -19,6 +18,24 @@ def cfg(v, dur=20.0, incline=0.0, tick=0.0005, **extra):
             "solver.control_period": tick}
     vals.update(extra)
     return replace(c, vals)
+
+def default_floor_cfg(v, dur):
+    """A run at command v for dur s on the package's default floor, ticking every 0.5 ms."""
+    from mjbound.config import RunConfig
+    return replace(RunConfig(), {"scenario.speed_command": f"{v}", "scenario.duration": dur,
+                                 "scenario.initial_speed": float(v),
+                                 "solver.control_period": 0.0005})
+
+def best_params(path):
+    """The best parameters of a search file (search.py; a bare name is looked up beside
+    this file), as Clocked takes them."""
+    os = __import__("os")
+    if not os.path.exists(path):
+        path = os.path.join(os.path.dirname(__file__), path)
+    with open(path) as fh:
+        p = json.load(fh)["best_params"]
+    p["thrust0"], p["tau_sweep"] = tuple(p["thrust0"]), tuple(p["tau_sweep"])
+    return p
 
 def late_stats(res, v):
     st = res.strides

@@ -1,15 +1,10 @@
 """Scout-II-like settings of the clocked prototype: knee held (no thrust), stance hip
 feed-forward sweep torque plus pitch servo, one stance-end rule; default floor."""
-import sys, itertools, json, numpy as np
+import sys, itertools
 sys.path.insert(0, __import__("os").path.dirname(__file__))  # beside runner.py
 import runner, clocked
-from mjbound import config as cfg
 from mjbound.sim.batch import run_batch
 
-def config(v, dur, extra):
-    return cfg.replace(cfg.RunConfig(), {"scenario.speed_command": f"{v}", "scenario.duration": dur,
-                                         "scenario.initial_speed": float(v),
-                                         "solver.control_period": 0.0005, **extra})
 grid = []
 for sweep, kpp, kv, tdk in itertools.product((-10.0, -25.0, -40.0), (0.0, 40.0), (0.08, 0.2), (0.6, 0.9)):
     grid.append(dict(td_knee=tdk, swing_knee=1.7, stance_kp_knee=800.0, stance_kd_knee=8.0,
@@ -17,8 +12,7 @@ for sweep, kpp, kv, tdk in itertools.product((-10.0, -25.0, -40.0), (0.0, 40.0),
                      kp_pitch=kpp, kd_pitch=2.0, kv=kv, gate=0.0, t_sw_min=0.0))
 v = float(sys.argv[1]) if len(sys.argv) > 1 else 1.0
 dur = 10.0
-extra = {}
-cfgs = [config(v, dur, extra) for _ in grid]
+cfgs = [runner.default_floor_cfg(v, dur) for _ in grid]
 inits = [runner.initial_state(v, knee=p["td_knee"]) for p in grid]
 clocked.Clocked.PARAMS = grid
 res = run_batch(cfgs, controller=clocked.Clocked, energetics=False, nthread=2, initial=inits)

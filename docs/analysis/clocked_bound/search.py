@@ -85,13 +85,9 @@ def main() -> None:
 
     import clocked
     import runner
-    from mjbound import config as cfg
     from mjbound.sim.batch import run_batch
 
-    base = cfg.replace(cfg.RunConfig(), {"scenario.speed_command": f"{args.speed}",
-                                         "scenario.duration": args.duration,
-                                         "scenario.initial_speed": args.speed,
-                                         "solver.control_period": 0.0005})
+    base = runner.default_floor_cfg(args.speed, args.duration)
     x0 = np.full(len(BOX), 0.5)
     if args.start:
         with open(args.start) as fh:

@@ -1,6 +1,6 @@
 """Setting B at 1.0 m/s, 20 s, with the lower link's travel limit and free length changed
 (robot.lower_link_min_length, robot.spring_free_length): does the travel bind?"""
-import sys, numpy as np
+import sys
 sys.path.insert(0, __import__("os").path.dirname(__file__))  # beside runner.py
 import runner, clocked
 from mjbound.config import replace

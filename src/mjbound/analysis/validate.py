@@ -181,7 +181,8 @@ STATISTICS_DURATION = 60.0
 
 def _long(job: tuple[float, float]) -> dict:
     dt, v0 = job
-    c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt, "scenario.duration": STATISTICS_DURATION,
+    c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt,
+                                      "scenario.duration": STATISTICS_DURATION,
                                       "scenario.initial_speed": v0})
     s = run(c, energetics=False).summary
     return {k: s[k] for k in ("status", "mean_speed_mps", "stride_frequency_hz")}

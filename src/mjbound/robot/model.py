@@ -42,7 +42,8 @@ def model_path() -> Path:
 
 
 def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
-    """Write every Table 2 value (and our free length and torque limits) into the spec."""
+    """Write every Table 2 value (and our free length, travel and torque limits) into
+    the spec."""
     n = robot.legs_per_lumped_leg
     l1, l2, half = robot.thigh_length, robot.shank_length, robot.hip_spacing / 2
     trunk = spec.body("trunk")
