@@ -48,7 +48,9 @@
         <geom type="capsule" density="0"/>
       </default>
       <default class="collision">
-        <geom contype="2" conaffinity="1" group="3" density="0"/>
+        <!-- priority 1 outranks the ground's 0: a contact with the ground takes the robot
+             geom's solref, solimp, friction and condim whole (a toe's: the floor). -->
+        <geom contype="2" conaffinity="1" group="3" density="0" priority="1"/>
         <default class="foot">
           <geom type="sphere" size="0.015" friction="0.35 0.005 0.0001" condim="3"
                 solref="0.0007 1" rgba="0.2 0.2 0.2 1" group="1"/>
@@ -82,7 +84,7 @@
     <light name="sun" pos="0 -4 6" dir="0 0.55 -0.8" directional="true"/>
     <body name="slope">
       <geom name="ground" type="plane" size="0 0 0.05" material="grid" friction="0.35 0.005 0.0001"
-            contype="1" conaffinity="2" condim="3" solmix="0"/>
+            contype="1" conaffinity="2" condim="3"/>
       <camera name="side" pos="2 -4.5 0.6" xyaxes="1 0 0 0 0.1 1" fovy="45"/>
 
       <body name="trunk" pos="0 0 0.665" childclass="robot">

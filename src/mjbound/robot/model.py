@@ -81,16 +81,16 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
     spec.geom("ground").friction = [robot.friction, 0.005, 0.0001]
 
 
-#: The geoms that carry the floor's solref: the ground's solmix is 0 in the MJCF, so
-#: a contact with the ground takes the other geom's solref and solimp unmixed (a
-#: toe's: the floor; the trunk's: MuJoCo's default, as it always had).
+#: The geoms that carry the floor's solref: the robot's collision geoms outrank the
+#: ground (`priority` in the MJCF), so a contact with the ground takes the robot geom's
+#: solref and solimp unmixed (a toe's: the floor; the trunk's: MuJoCo's default).
 FLOOR_GEOMS = ("back_toe", "front_toe")
 
 
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
-    # the toe-ground contact takes the toes' solref whole (the ground's solmix is 0)
+    # the toe-ground contact takes the toes' solref whole (the toes outrank the ground)
     for name in FLOOR_GEOMS:
         model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
     if solver.contact_impedance == "continuous":
