@@ -1,5 +1,7 @@
 """Physics steps per second: mjbound's loop (controller, phase detector, logging)
-against bare mujoco.mj_step on the same compiled model, side by side in one run.
+against bare mujoco.mj_step on the same compiled model, side by side in one run: the
+paper's open loop (200 Hz ticks) and the bound controller (the `bound` scenario, 2 kHz
+ticks, its PDs in Python).
 
     python benchmarks/bench_step.py [--seconds 10] [--repeat 3]
 """
@@ -13,8 +15,10 @@ import mujoco
 import numpy as np
 
 from mjbound.config import RunConfig, load, replace
-from mjbound.robot.model import build_model, initial_state
+from mjbound.config.scenarios import SCENARIOS
+from mjbound.robot.model import initial_state
 from mjbound.sim.loop import SingleBackend, run_loop
+from mjbound.sim.setup import prepare
 
 
 def bare(model: mujoco.MjModel, config: RunConfig, nsteps: int) -> float:
@@ -42,22 +46,24 @@ def main() -> None:
     ap.add_argument("--config", help="a config file (default: the paper's open-loop gait)")
     args = ap.parse_args()
     base = load(args.config) if args.config else RunConfig()
-    config = replace(base, {"scenario.duration": args.seconds})
-    model = build_model(config)
-    rows = []
-    for _ in range(args.repeat):
-        t_ours, steps = ours(model, config)
-        t_bare = bare(model, config, steps)
-        rows.append((steps / t_ours, steps / t_bare))
-    ours_sps, bare_sps = np.median(np.array(rows), axis=0)
-    print(f"model: {model.nq} qpos, timestep {model.opt.timestep * 1e3:g} ms, control every "
-          f"{config.substeps} steps; {steps} steps ({steps * model.opt.timestep:g} s) "
-          f"simulated, median of {args.repeat}")
-    print(f"{'bare mj_step':28s} {bare_sps:12,.0f} steps/s")
-    print(f"{'mjbound run loop':28s} {ours_sps:12,.0f} steps/s")
-    print(f"{'ratio (ours / bare)':28s} {ours_sps / bare_sps:12.2f}")
-    print(f"{'real-time factor (ours)':28s} {ours_sps * model.opt.timestep:12.1f} x")
-
+    cases = (("open loop", replace(base, {"scenario.duration": args.seconds})),
+             ("bound controller", replace(RunConfig(), {**SCENARIOS["bound"],
+                                                        "scenario.duration": args.seconds})))
+    for label, config in cases:
+        config, model = prepare(config)
+        rows = []
+        for _ in range(args.repeat):
+            t_ours, steps = ours(model, config)
+            t_bare = bare(model, config, steps)
+            rows.append((steps / t_ours, steps / t_bare))
+        ours_sps, bare_sps = np.median(np.array(rows), axis=0)
+        print(f"{label}: {model.nq} qpos, timestep {model.opt.timestep * 1e3:g} ms, control "
+              f"every {config.substeps} steps; {steps} steps ({steps * model.opt.timestep:g} s) "
+              f"simulated, median of {args.repeat}")
+        print(f"  {'bare mj_step':28s} {bare_sps:12,.0f} steps/s")
+        print(f"  {'mjbound run loop':28s} {ours_sps:12,.0f} steps/s")
+        print(f"  {'ratio (ours / bare)':28s} {ours_sps / bare_sps:12.2f}")
+        print(f"  {'real-time factor (ours)':28s} {ours_sps * model.opt.timestep:12.1f} x")
 
 if __name__ == "__main__":
     main()

@@ -1,7 +1,7 @@
 """Typed, validated configuration of a run.
 
-`RunConfig` holds six frozen sections (robot = Table 2, gait, speed, tracking, solver,
-scenario); every field carries its unit, source and valid range. `load`,
+`RunConfig` holds seven frozen sections (robot = Table 2, gait, speed, tracking, bound,
+solver, scenario); every field carries its unit, source and valid range. `load`,
 `apply_overrides` (``--set robot.spring_k=4000``) and `from_dict` build configs from
 text; `describe_fields` is the reference table (`mjbound fields`).
 """
@@ -18,6 +18,7 @@ from .io import (
 )
 from .sections import (
                        SECTIONS,
+                       BoundGains,
                        GaitParams,
                        RobotParams,
                        RunConfig,
@@ -29,6 +30,6 @@ from .sections import (
 )
 
 __all__ = ["ConfigError", "RobotParams", "GaitParams", "SolverOptions", "Scenario",
-           "SpeedGains", "TrackingGains", "RunConfig", "SECTIONS", "validate",
+           "SpeedGains", "TrackingGains", "BoundGains", "RunConfig", "SECTIONS", "validate",
            "apply_overrides", "replace", "from_dict", "load", "describe_fields", "field_of",
            "parse_value"]

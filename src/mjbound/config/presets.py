@@ -14,7 +14,7 @@ from importlib import resources
 from typing import Any
 
 #: The packaged presets, by name (files presets/<name>.json).
-NAMES = ("default_gait", "tracking_gains")
+NAMES = ("default_gait", "tracking_gains", "bound_gains")
 
 
 @lru_cache(maxsize=None)

@@ -10,4 +10,11 @@ SCENARIOS: dict[str, dict[str, object]] = {
     "open-loop": {"scenario.name": "open-loop", "scenario.controller": "open-loop"},
     "speed-control": {"scenario.name": "speed-control", "scenario.controller": "tracking",
                       "scenario.speed_command": PAPER_SCHEDULE, "scenario.duration": 12.0},
+    # the bound controller at 1 m/s, from a crouch (knees near their touchdown flexion)
+    # 1 cm up, with no pitch rate
+    "bound": {"scenario.name": "bound", "scenario.controller": "bound",
+              "scenario.speed_command": "1.0", "scenario.initial_speed": 1.0,
+              "scenario.initial_knee": 1.1,
+              "scenario.initial_height": 0.01, "scenario.initial_pitch_rate": 0.0,
+              "scenario.duration": 20.0},
 }

@@ -226,6 +226,100 @@ class TrackingGains:
                                    "the slope that the stance hips add as torque", 0.0, 3.0)
 
 
+def _b(name: str) -> float:
+    return _preset("bound_gains", f"bound.{name}")
+
+
+@dataclass(frozen=True)
+class BoundGains:
+    """The bound controller (control/bound.py): one stance-end rule, thrust by the hip's
+    ballistic apex, neutral-point foot placement and a stance pitch servo; searched
+    values from the packaged preset (docs/bound.md). The paper has no such controller."""
+
+    touchdown_knee: float = _f(_b("touchdown_knee"), "rad", "ours (searched): knee flexion "
+                               "at touchdown, held through stance", 0.0, 2.5)
+    swing_knee: float = _f(_b("swing_knee"), "rad", "ours (searched): knee fold in swing, "
+                           "until the leg is within touchdown_window of its touchdown angle",
+                           0.0, 2.8)
+    touchdown_window: float = _f(_b("touchdown_window"), "rad", "ours (searched): a swing leg "
+                                 "extends its knee, and a contact counts as touchdown, within "
+                                 "this angle of the touchdown angle", 0.0, 3.2)
+    min_swing: float = _f(_b("min_swing"), "s", "ours (searched): shortest swing before the "
+                          "knee extends for landing", 0.0, 1.0)
+    retract_time: float = _f(_b("retract_time"), "s", "ours (searched): after lift-off the hip "
+                             "only damps for this long while the knee folds (the toe clears)",
+                             0.0, 1.0)
+    swing_hip_kp: float = _f(_b("swing_hip_kp"), "N m/rad", "ours (searched): swing hip "
+                             "stiffness toward the touchdown posture", 0.0, 5000.0)
+    swing_hip_kd: float = _f(10.0, "N m s/rad", "ours: swing hip damping", 0.0, 500.0)
+    swing_knee_kp: float = _f(_b("swing_knee_kp"), "N m/rad", "ours (searched): swing knee "
+                              "stiffness", 0.0, 5000.0)
+    swing_knee_kd: float = _f(8.0, "N m s/rad", "ours: swing knee damping", 0.0, 500.0)
+    stance_knee_kp: float = _f(_b("stance_knee_kp"), "N m/rad", "ours (searched): stance knee "
+                               "stiffness about its posture (thrust: the posture extends)",
+                               0.0, 10000.0)
+    stance_knee_kd: float = _f(10.0, "N m s/rad", "ours: stance knee damping", 0.0, 500.0)
+    back_thrust: float = _f(_b("back_thrust"), "rad", "ours (searched): the back stance "
+                            "knee's nominal extension while its spring extends (Raibert's "
+                            "thrust)", 0.0, 2.5)
+    front_thrust: float = _f(_b("front_thrust"), "rad", "ours (searched): the same for the "
+                             "front stance", 0.0, 2.5)
+    thrust_limit: float = _f(_b("thrust_limit"), "rad", "ours (searched): the thrust is "
+                             "clipped to [0, this]", 0.0, 2.5)
+    apex_height: float = _f(_b("apex_height"), "m", "ours (searched): the hip's ballistic "
+                            "apex height the thrust regulates (hop energy)", 0.2, 1.5)
+    apex_gain: float = _f(_b("apex_gain"), "rad/m", "ours (searched): thrust added per m of "
+                          "apex below apex_height, set at each touchdown", 0.0, 50.0)
+    speed_gain: float = _f(_b("speed_gain"), "m/(m/s)", "ours (searched): Raibert's k_v, toe "
+                           "placed this far ahead of the neutral point per m/s above the "
+                           "command", -1.0, 1.0)
+    speed_filter: float = _f(0.15, "s", "ours: time constant of the forward-speed filter",
+                             0.001, 5.0)
+    stance_time_guess: float = _f(0.15, "s", "ours: the stance time the neutral point uses "
+                                  "before a stance is measured", 0.01, 1.0)
+    stance_time_filter: float = _f(0.3, "-", "ours: low-pass weight of each measured stance "
+                                   "time in the neutral point's estimate", 0.0, 1.0)
+    min_touchdown_angle: float = _f(-0.25, "rad", "ours: the placement is clipped below at "
+                                    "this touchdown angle", -1.2, 1.2)
+    max_touchdown_angle: float = _f(0.6, "rad", "ours: and above at this", -1.2, 1.2)
+    min_stance: float = _f(0.04, "s", "ours: shortest stance before its end rule may act",
+                           0.0, 1.0)
+    pitch_kp: float = _f(_b("pitch_kp"), "N m/rad", "ours (searched): stance hip torque per "
+                         "rad of trunk pitch (the reaction pitches the trunk back)",
+                         -500.0, 500.0)
+    pitch_kd: float = _f(_b("pitch_kd"), "N m s/rad", "ours (searched): stance hip torque per "
+                         "rad/s of trunk pitch rate", -100.0, 100.0)
+    back_sweep_torque: float = _f(_b("back_sweep_torque"), "N m", "ours (searched): the back "
+                                  "stance hip's feed-forward torque (negative sweeps the leg "
+                                  "back)", -200.0, 200.0)
+    front_sweep_torque: float = _f(_b("front_sweep_torque"), "N m", "ours (searched): the same "
+                                   "for the front stance hip", -200.0, 200.0)
+    sweep_speed_gain: float = _f(_b("sweep_speed_gain"), "N m/(m/s)", "ours (searched): "
+                                 "stance hip torque added per m/s of forward speed above the "
+                                 "command (positive: a deficit sweeps the legs back harder)",
+                                 -500.0, 500.0)
+    sweep_integral_gain: float = _f(_b("sweep_integral_gain"), "N m/m", "ours (searched): "
+                                    "stance hip torque added per m of accumulated speed "
+                                    "excess (integral feedback)", -500.0, 500.0)
+    speed_integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed "
+                                     "excess (anti-windup)", 0.0, 10.0)
+    schedule: str = _f("none", "-", "ours: gain schedule, 'none' (the fields here, at every "
+                       "command), 'builtin' (control/bound_schedule.json) or a path: the "
+                       "searched fields found for several commands, interpolated at the "
+                       "ramped command; the fields it sets replace this section's")
+    command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
+                             "this fast (a step becomes a ramp)", 0.01, 100.0)
+    hip_torque_limit: float = _f(50.0, "N m", "ours: the hips' actuator limit this "
+                                 "controller runs under (twice the paper's largest stance hip "
+                                 "torque; the model's robot.hip_torque_limit is lowered to it)",
+                                 1.0, 1000.0)
+    knee_torque_limit: float = _f(100.0, "N m", "ours: the same for the knees (twice the "
+                                  "paper's largest stance knee torque)", 1.0, 1000.0)
+    control_period: float = _f(0.0005, "s", "ours: this controller's tick, its PDs are "
+                               "evaluated here, not by the model's servos; a run sets "
+                               "solver.control_period to it", 1e-5, 0.1)
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
@@ -272,6 +366,9 @@ class Scenario:
                                    "pronk) starts", -10.0, 10.0)
     initial_height: float = _f(0.0, "m", "ours: drop height of the toes above the ground at "
                                "t = 0 (0: Table 1's start, toes on the ground)", 0.0, 1.0)
+    initial_knee: float = _f(0.0, "rad", "ours: knee flexion at t = 0 (0: Table 1's pose, "
+                             "straight legs 0.65 m; otherwise both knees flexed by this, the "
+                             "legs vertical and the springs at their free length)", 0.0, 2.5)
     push_time: float = _f(0.0, "s", "ours: when a push (push_speed) is applied to the trunk",
                           0.0, 3600.0)
     push_speed: float = _f(0.0, "m/s", "ours: the push, a sudden change of the trunk's forward "
@@ -298,6 +395,7 @@ class RunConfig:
     gait: GaitParams = field(default_factory=GaitParams)
     speed: SpeedGains = field(default_factory=SpeedGains)
     tracking: TrackingGains = field(default_factory=TrackingGains)
+    bound: BoundGains = field(default_factory=BoundGains)
     solver: SolverOptions = field(default_factory=SolverOptions)
     scenario: Scenario = field(default_factory=Scenario)
 

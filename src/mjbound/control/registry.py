@@ -19,6 +19,9 @@ CONTROLLERS: dict[str, tuple[str, str]] = {
                  "the paper's eq. 9: touchdown angle from the speed error at each lift-off"),
     "tracking": ("tracking:TrackingController",
                  "gait library at the command plus speed, placement and attitude feedback"),
+    "bound": ("bound:BoundController",
+              "a stabilising bound: one stance-end rule, apex thrust, neutral-point "
+              "placement, pitch servo, within hips 50 / knees 100 N m"),
     "passive": ("passive:PassiveController", "zero torque on every motor (validation)"),
 }
 

@@ -226,11 +226,24 @@ class Layout:
 
 
 def initial_state(model: mujoco.MjModel, config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
-    """(qpos, qvel) at t = 0: Table 1's home pose, dropped and launched by the scenario."""
+    """(qpos, qvel) at t = 0: Table 1's home pose (or the scenario's knee flexion),
+    dropped and launched by the scenario."""
     key = model.keyframe("home")
     qpos = key.qpos.copy()
     qvel = np.zeros(model.nv)
     layout = Layout.of(model)
+    knee = config.scenario.initial_knee
+    if knee > 0:
+        # legs vertical below their hips, springs free: the toes' lowest point on the ground
+        r = config.robot
+        reach = np.sqrt(r.thigh_length ** 2 + r.spring_free_length ** 2
+                        + 2 * r.thigh_length * r.spring_free_length * np.cos(knee))
+        gamma = np.arctan2(r.spring_free_length * np.sin(knee),
+                           r.thigh_length + r.spring_free_length * np.cos(knee))
+        qpos[layout.knee] = knee
+        qpos[layout.hip] = -gamma
+        qpos[layout.spring] = r.spring_free_length - r.shank_length
+        qpos[layout.rootz] = reach + TOE_RADIUS - layout.trunk_height0
     qpos[layout.rootz] += config.scenario.initial_height
     qvel[layout.rootx_dof] = config.scenario.initial_speed
     qvel[layout.pitch_dof] = config.scenario.initial_pitch_rate

@@ -1,0 +1,58 @@
+"""Build the bound controller's gain schedule from search files: one point per file,
+at the file's command, with its searched values.
+
+    python scripts/tools/build_bound_schedule.py docs/bound/search_0.5.json ... \\
+        [--out src/mjbound/control/bound_schedule.json]
+
+A point keeps the search's command, its cost and the summary of its best run, so the
+schedule says where each gain set came from.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("searches", nargs="+", help="search files (scripts/tools/search_bound.py)")
+    ap.add_argument("--out", default="src/mjbound/control/bound_schedule.json")
+    args = ap.parse_args(argv)
+    from mjbound.control.bound_schedule import SCHEDULED
+
+    points = []
+    for path in args.searches:
+        try:
+            with open(path) as fh:
+                data = json.load(fh)
+            values = {f"bound.{k}": float(data["values"][f"bound.{k}"]) for k in SCHEDULED}
+        except (OSError, ValueError, KeyError) as exc:
+            print(f"{path!r} is not a search file: {exc}", file=sys.stderr)
+            return 2
+        points.append({"speed": float(data["speed"]), "search": path,
+                       "produced_by": data["command"], "cost": data["best_cost"],
+                       "best_summary": data["best_summary"], "values": values})
+    if not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
+        print(f"--out {args.out!r}: no such directory", file=sys.stderr)
+        return 2
+    points.sort(key=lambda p: p["speed"])
+    out = {"description": "The bound controller's searched fields at several commands, "
+                          "interpolated at the ramped command (docs/bound.md).",
+           "produced_by": " ".join(["python scripts/tools/build_bound_schedule.py"]
+                                   + (argv if argv is not None else sys.argv[1:])),
+           "points": points}
+    tmp = args.out + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump(out, fh, indent=1)
+        fh.write("\n")
+    os.replace(tmp, args.out)
+    print(f"{len(points)} points at {', '.join(str(p['speed']) for p in points)} m/s "
+          f"-> {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

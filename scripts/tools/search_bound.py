@@ -1,0 +1,129 @@
+"""CMA-ES over the bound controller's searched fields for a regular bound at one
+command: each generation is one batch of runs on the default floor, from the `bound`
+scenario's start at the command's speed.
+
+    python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
+        [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
+        --out docs/bound/search_1.0.json
+
+Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
+CV + stride speed CV + speed-weight × |mean speed / command − 1| + 0.05 per swing strike
+per cycle + the share of cycles that are not a true bound + double-stance-weight per
+unit of double stance above 10 % of the time. The output's "values" are dotted config
+fields: `--config`-ready, and the form of the packaged preset bound_gains.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+#: searched field (bound.*) -> (low, high)
+BOX = {
+    "touchdown_knee": (0.4, 1.5), "swing_knee": (1.2, 2.4), "swing_knee_kp": (100.0, 800.0),
+    "stance_knee_kp": (200.0, 2000.0), "back_thrust": (0.0, 1.0), "front_thrust": (0.0, 1.0),
+    "thrust_limit": (0.0, 1.2), "apex_gain": (0.0, 8.0), "apex_height": (0.5, 0.75),
+    "speed_gain": (-0.1, 0.3), "pitch_kp": (-50.0, 150.0), "pitch_kd": (-10.0, 10.0),
+    "back_sweep_torque": (-50.0, 20.0), "front_sweep_torque": (-50.0, 20.0),
+    "retract_time": (0.0, 0.08), "swing_hip_kp": (50.0, 600.0),
+    "touchdown_window": (0.05, 0.8), "min_swing": (0.0, 0.1),
+    "sweep_speed_gain": (0.0, 100.0), "sweep_integral_gain": (0.0, 200.0),
+}
+KEYS = ("status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
+        "bound_cycle_fraction", "swing_strikes", "median_swing_clearance_m",
+        "double_stance_fraction", "flight_fraction", "cycles")
+
+
+def values_of(u: np.ndarray) -> dict:
+    lo = np.array([b[0] for b in BOX.values()])
+    hi = np.array([b[1] for b in BOX.values()])
+    return {f"bound.{k}": float(x) for k, x in zip(BOX, lo + np.clip(u, 0, 1) * (hi - lo))}
+
+
+def point_of(values: dict) -> np.ndarray:
+    return np.array([np.clip((values[f"bound.{k}"] - lo) / (hi - lo), 0, 1)
+                     for k, (lo, hi) in BOX.items()])
+
+
+def start_config(speed: float, duration: float, incline: float = 0.0):
+    """The search's run: the `bound` scenario (its start: the touchdown posture 1 cm up,
+    no pitch rate) at a constant command and the command's speed."""
+    from mjbound.config import RunConfig, replace
+    from mjbound.config.scenarios import SCENARIOS
+    return replace(RunConfig(), {**SCENARIOS["bound"],
+                                 "scenario.speed_command": repr(float(speed)),
+                                 "scenario.initial_speed": float(speed),
+                                 "scenario.incline": incline,
+                                 "scenario.duration": duration})
+
+
+def cost(s: dict, command: float, duration: float, speed_weight: float,
+         double_stance_weight: float) -> float:
+    if s["status"] != "ok":
+        return 10.0 + (duration - s["t_end_s"])
+    if s["cycles"] < 4 or s["stride_period_cv"] is None or s["stride_speed_cv"] is None:
+        return 10.0
+    return float(s["stride_period_cv"] + s["stride_speed_cv"]
+                 + speed_weight * abs(s["mean_speed_mps"] / command - 1)
+                 + 0.05 * s["swing_strikes"] / s["cycles"] + (1 - s["bound_cycle_fraction"])
+                 + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speed", type=float, required=True, help="the command, m/s")
+    ap.add_argument("--incline", type=float, default=0.0, help="ground slope, rad")
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--generations", type=int, default=40)
+    ap.add_argument("--popsize", type=int, default=16)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sigma", type=float, default=0.15)
+    ap.add_argument("--start", help="a search file whose values are the start (default: "
+                    "the packaged preset)")
+    ap.add_argument("--speed-weight", type=float, default=3.0)
+    ap.add_argument("--double-stance-weight", type=float, default=5.0)
+    ap.add_argument("--out", required=True, help="the search file to write")
+    args = ap.parse_args()
+    import cma  # after the parse: --help stays instant
+
+    from mjbound.config import presets, replace
+    from mjbound.sim.batch import run_batch
+
+    start = dict(presets.load("bound_gains")["values"])
+    if args.start:
+        with open(args.start) as fh:
+            start.update(json.load(fh)["values"])
+    base = start_config(args.speed, args.duration, args.incline)
+    es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
+                                  {"popsize": args.popsize, "seed": args.seed,
+                                   "bounds": [0, 1], "verbose": -9})
+    best, history, t0 = (np.inf, None, None), [], time.time()
+    for g in range(args.generations):
+        us = es.ask()
+        vals = [dict(start, **values_of(np.asarray(u))) for u in us]
+        res = run_batch([replace(base, v) for v in vals], nthread=2)
+        cs = [cost(r.summary, args.speed, args.duration, args.speed_weight,
+                   args.double_stance_weight) for r in res]
+        es.tell(us, cs)
+        k = int(np.argmin(cs))
+        if cs[k] < best[0]:
+            best = (cs[k], vals[k], {key: res[k].summary[key] for key in KEYS})
+        history.append(float(min(cs)))
+        print(f"generation {g + 1:3d}  best {min(cs):7.3f}  overall {best[0]:7.3f}  "
+              f"({time.time() - t0:4.0f} s)", flush=True)
+    out = {"command": " ".join(["python scripts/tools/search_bound.py"] + sys.argv[1:]),
+           "speed": args.speed, "incline": args.incline, "duration_s": args.duration,
+           "best_cost": best[0], "values": best[1], "best_summary": best[2],
+           "generation_best": history}
+    with open(args.out, "w") as fh:
+        json.dump(out, fh, indent=1)
+        fh.write("\n")
+    print(json.dumps(best[2]))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,244 @@
+"""A stabilising bound controller (Raibert's three parts, one stance-end rule), under
+the actuator limits hips ±50 N m, knees ±100 N m. Its design and measurements:
+docs/bound.md.
+
+Per leg (0 back, 1 front), modes SWING → STANCE → UNLOAD → SWING:
+
+* touchdown: the filtered contact after `gait.min_flight` of swing, counted only once
+  the leg has swung within `bound.touchdown_window` of its touchdown angle (an earlier
+  contact is a swing strike, not a stance);
+* one rule ends every stance: the leg spring back at its free length and extending
+  (`push_end` bit ``spring_extended``); a toe that leaves the ground first is recorded
+  as ``left_ground``. The paper's law lets four rules compete, and that competition
+  measured as the source of its chaotic stride (docs/results.md);
+* UNLOAD (the push is over, the toe still down): the knee folds, the hip as in swing.
+
+Laws, every torque clipped to the limits (the model's servos are off: each PD is
+evaluated here at every tick of `bound.control_period`, so the limits are exact):
+
+* foot placement, through swing until the leg nears touchdown (Raibert's neutral point):
+  phi_td = asin((v_f T_s / 2 + k_v (v_f - v_d)) / r_td), v_f the forward speed
+  low-passed, T_s the leg's measured stance time low-passed, r_td the hip-toe length at
+  the touchdown knee with the spring free;
+* stance hip (attitude and speed): tau = kp theta + kd theta_dot + the leg's sweep
+  torque + k_s (v_f - v_d) + k_i e, e the integral of (v - v_d) clipped to
+  ±`bound.speed_integral_limit` (a positive hip torque pitches the trunk nose down
+  through the reaction; a negative one sweeps the leg back and drives the trunk on);
+* stance knee (thrust): a PD to the touchdown flexion, extended by the thrust while the
+  spring extends; the thrust is set at touchdown from the hip's ballistic apex
+  H = z + z_dot |z_dot| / 2g, thrust = clip(thrust0 + k_H (H_d - H), 0, thrust_limit),
+  which regulates each hop's energy;
+* swing: hip PD to the touchdown posture (only damping for `bound.retract_time` after
+  lift-off, so the folding toe clears the ground), knee PD folded to
+  `bound.swing_knee`, extended to the touchdown flexion as the leg nears touchdown.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from ..config import RunConfig, replace
+from ..robot.model import GRAVITY, Layout
+from . import bound_schedule
+from .base import (PUSH_END_BIT, STANCE, SWING, UNLOAD, Controller, ControllerState,
+                   SpeedCommanded, column, leg_offset, per_leg)
+
+_SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
+
+#: bound field -> (attribute, leg column or None for a per-simulation column)
+_ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None),
+         "touchdown_window": ("window", None), "min_swing": ("min_swing", None),
+         "retract_time": ("retract", None), "swing_hip_kp": ("sw_kp_h", None),
+         "swing_knee_kp": ("sw_kp_k", None), "stance_knee_kp": ("st_kp_k", None),
+         "back_thrust": ("thrust0", 0), "front_thrust": ("thrust0", 1),
+         "thrust_limit": ("thrust_limit", None), "apex_height": ("apex_height", None),
+         "apex_gain": ("apex_gain", None), "speed_gain": ("k_v", None),
+         "pitch_kp": ("pitch_kp", None), "pitch_kd": ("pitch_kd", None),
+         "back_sweep_torque": ("sweep", 0), "front_sweep_torque": ("sweep", 1),
+         "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None)}
+
+
+class BoundController(SpeedCommanded, Controller):
+    """Raibert-style bound with one stance-end rule, apex thrust and a pitch servo."""
+
+    name = "bound"
+
+    @classmethod
+    def configure(cls, config: RunConfig) -> RunConfig:
+        """The config at this controller's tick, its torque limits in the model."""
+        b, r = config.bound, config.robot
+        if b.schedule != "none":
+            bound_schedule.load(b.schedule)  # a bad schedule is refused before the run
+        return replace(config, {
+            "solver.control_period": b.control_period,
+            "robot.hip_torque_limit": min(r.hip_torque_limit, b.hip_torque_limit),
+            "robot.knee_torque_limit": min(r.knee_torque_limit, b.knee_torque_limit)})
+
+    def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
+        super().__init__(configs, layout, kp)
+        self._init_command(configs)
+        col = lambda f: column(configs, f)  # noqa: E731
+        g = lambda name: col(lambda c: getattr(c.bound, name))  # noqa: E731
+        legs = lambda name: per_leg(configs, f"back_{name}", f"front_{name}",  # noqa: E731
+                                    section="bound")
+        self.td_knee, self.swing_knee = g("touchdown_knee"), g("swing_knee")
+        self.window, self.min_swing = g("touchdown_window"), g("min_swing")
+        self.retract = g("retract_time")
+        self.sw_kp_h, self.sw_kd_h = g("swing_hip_kp"), g("swing_hip_kd")
+        self.sw_kp_k, self.sw_kd_k = g("swing_knee_kp"), g("swing_knee_kd")
+        self.st_kp_k, self.st_kd_k = g("stance_knee_kp"), g("stance_knee_kd")
+        self.thrust0, self.thrust_limit = legs("thrust"), g("thrust_limit")
+        self.apex_height, self.apex_gain = g("apex_height"), g("apex_gain")
+        self.k_v, self.v_tau = g("speed_gain"), g("speed_filter")[:, 0]
+        self.ts0, self.ts_weight = g("stance_time_guess"), g("stance_time_filter")
+        self.phi_min, self.phi_max = g("min_touchdown_angle"), g("max_touchdown_angle")
+        self.min_stance = g("min_stance")
+        self.pitch_kp, self.pitch_kd = g("pitch_kp"), g("pitch_kd")
+        self.sweep = legs("sweep_torque")
+        self.k_s, self.k_i = g("sweep_speed_gain"), g("sweep_integral_gain")
+        self.e_max = g("speed_integral_limit")[:, 0]
+        self.lim_h = col(lambda c: min(c.robot.hip_torque_limit, c.bound.hip_torque_limit))
+        self.lim_k = col(lambda c: min(c.robot.knee_torque_limit, c.bound.knee_torque_limit))
+        self.min_flight = col(lambda c: c.gait.min_flight)
+        self.incline = col(lambda c: c.scenario.incline)
+        self.thigh = col(lambda c: c.robot.thigh_length)
+        self.shank = col(lambda c: c.robot.shank_length)
+        self.free = col(lambda c: c.robot.spring_free_length)
+        half = col(lambda c: c.robot.hip_spacing / 2)
+        self.hip_arm = np.hstack([-half, half])  # back hip behind the CoM, front ahead
+        self._posture()
+        self.h0 = layout.trunk_height0
+        n = self.nsim
+        names = [c.bound.schedule for c in configs]
+        self._schedules = [(np.array([i for i, m in enumerate(names) if m == name]),
+                            *bound_schedule.load(name))
+                           for name in sorted(set(names) - {"none"})]
+        self.rate = g("command_rate")[:, 0]
+        self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
+        self._ctrl = np.zeros((n, layout.nu))
+        self.v_f = np.full(n, np.nan)
+        self.t_last = np.full(n, np.nan)
+        self.ts = np.repeat(self.ts0, 2, axis=1)
+        self.thrust = self.thrust0.copy()
+        self.e = np.zeros(n)
+        self._ended = False
+
+    def _posture(self) -> None:
+        self.r_td = np.sqrt(self.thigh ** 2 + self.free ** 2
+                            + 2 * self.thigh * self.free * np.cos(self.td_knee))
+        self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
+
+    def _schedule(self, vd: np.ndarray, dt: np.ndarray) -> None:
+        """Follow the command with the ramp; set the scheduled gains at the ramp."""
+        step = self.rate * dt
+        v_s = np.where(np.isnan(self.v_s), vd, self.v_s + np.clip(vd - self.v_s, -step, step))
+        if np.array_equal(v_s, self.v_s):
+            return
+        self.v_s = v_s
+        for ids, fields, speeds, values in self._schedules:
+            table = bound_schedule.interpolate(speeds, values, v_s[ids])
+            for j, name in enumerate(fields):
+                attr, leg = _ATTR[name]
+                getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
+        self._posture()
+
+    def reset(self, time: np.ndarray, detector) -> ControllerState:
+        self._fresh(np.arange(self.nsim))
+        self._ended = False
+        return ControllerState.initial(time, detector.contact, np.full((self.nsim, 2), 0.1))
+
+    def reset_rows(self, ids, time, qpos, qvel, detector, state) -> None:
+        self._fresh(ids)
+        state.restart_rows(ids, time, detector.contact, np.full((self.nsim, 2), 0.1))
+
+    def _fresh(self, ids) -> None:
+        # NaN marks a row whose filters start from the state at its next tick
+        self.v_f[ids] = np.nan
+        self.t_last[ids] = np.nan
+        self.ts[ids] = self.ts0[ids]
+        self.thrust[ids] = self.thrust0[ids]
+        self.e[ids] = 0.0
+        self.v_s[ids] = np.nan
+
+    def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
+        L = self.layout
+        th = qpos[:, L.pitch:L.pitch + 1]
+        thd = qvel[:, L.pitch_dof:L.pitch_dof + 1]
+        hip, knee, spr = qpos[:, L.hip], qpos[:, L.knee], qpos[:, L.spring]
+        hipd, kneed, sprd = qvel[:, L.hip_dof], qvel[:, L.knee_dof], qvel[:, L.spring_dof]
+        lower = self.shank + spr
+        phi = th + hip + np.arctan2(lower * np.sin(knee), self.thigh + lower * np.cos(knee))
+        v = qvel[:, L.rootx_dof]
+        new = np.isnan(self.t_last)
+        self.v_f[new] = v[new]
+        self.t_last[new] = time[new]
+        dt = np.maximum(time - self.t_last, 0.0)
+        self.t_last[:] = time
+        self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
+        vd = self.speed_command(time)
+        if self._schedules:
+            self._schedule(vd, dt)
+        self.e = np.clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
+        # hip heights and vertical speeds in the ground's frame
+        z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
+        zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd
+
+        mode = state.mode
+        since = time[:, None] - state.t_switch
+        contact = detector.contact
+        swing, stance, unload = mode == SWING, mode == STANCE, mode == UNLOAD
+        ready = since >= self.min_swing
+        td_vert = state.touchdown_angle - self.incline  # from the ground normal
+        near = (phi >= td_vert - self.window) & ready
+        touchdown = swing & contact & (since >= self.min_flight) & near
+        done = (lower >= self.free) & (sprd > 0) & (since >= self.min_stance)
+        left = stance & ~contact & (since >= self.min_stance)
+        end = stance & (done | left)
+        lifted = unload & ~contact
+        if end.any():
+            state.push_end[:] = np.where(left & ~done, _LEFT, _SPRING) * end
+            w = self.ts_weight
+            self.ts = np.where(end, (1 - w) * self.ts + w * since, self.ts)
+        elif self._ended:
+            state.push_end[:] = 0
+        self._ended = bool(end.any())
+        if touchdown.any():
+            apex = z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
+            thrust = np.clip(self.thrust0 + self.apex_gain * (self.apex_height - apex),
+                             0.0, self.thrust_limit)
+            self.thrust = np.where(touchdown, thrust, self.thrust)
+        # neutral-point placement, followed through swing, frozen as the leg nears touchdown
+        x = self.v_f[:, None] * self.ts / 2 + self.k_v * (self.v_f[:, None] - vd[:, None])
+        placed = np.clip(np.arcsin(np.clip(x / self.r_td, -0.9, 0.9)), self.phi_min, self.phi_max)
+        follow = (swing & ~near) | end | unload
+        state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
+
+        np.putmask(mode, end & contact, UNLOAD)
+        np.putmask(mode, end & ~contact, SWING)
+        np.putmask(mode, lifted, SWING)
+        np.putmask(mode, touchdown, STANCE)
+        np.copyto(state.t_switch, time[:, None], where=touchdown | end | lifted)
+        swing, stance = mode == SWING, mode == STANCE
+
+        td_vert = state.touchdown_angle - self.incline
+        near = (phi >= td_vert - self.window) & ready
+        hip_target = td_vert - th - self.td_offset
+        knee_target = np.where(swing & near, self.td_knee, self.swing_knee)
+        tau_h_swing = np.where(swing & (since < self.retract), -self.sw_kd_h * hipd,
+                               self.sw_kp_h * (hip_target - hip) - self.sw_kd_h * hipd)
+        tau_k_swing = self.sw_kp_k * (knee_target - knee) - self.sw_kd_k * kneed
+        drive = self.k_s * (self.v_f - vd)[:, None] + self.k_i * self.e[:, None]
+        tau_h_stance = self.pitch_kp * th + self.pitch_kd * thd + self.sweep + drive
+        knee_stance = self.td_knee - self.thrust * (sprd > 0)
+        tau_k_stance = self.st_kp_k * (knee_stance - knee) - self.st_kd_k * kneed
+        ctrl = self._ctrl
+        ctrl[:, L.hip_act] = np.clip(np.where(stance, tau_h_stance, tau_h_swing),
+                                     -self.lim_h, self.lim_h)
+        ctrl[:, L.knee_act] = np.clip(np.where(stance, tau_k_stance, tau_k_swing),
+                                      -self.lim_k, self.lim_k)
+        ctrl[:, L.hip_servo] = 0.0
+        ctrl[:, L.knee_servo] = 0.0
+        return ctrl
+

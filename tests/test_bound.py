@@ -1,0 +1,98 @@
+"""The bound controller: registered and configured, within its actuator limits, and a
+regular true bound at its design speed (the short version of docs/bound.md's rows)."""
+
+import numpy as np
+import pytest
+
+from mjbound import config as cfg
+from mjbound.config.scenarios import SCENARIOS
+from mjbound.control import registry
+from mjbound.control.base import PUSH_END_BIT
+from mjbound.metrics.contact import strikes
+from mjbound.robot.model import Layout
+from mjbound.sim.run import run
+from mjbound.sim.setup import prepare
+
+SPEED = 1.0
+
+
+def bound_config(speed=SPEED, duration=6.0, **values):
+    """The `bound` scenario at a constant command."""
+    return cfg.replace(cfg.RunConfig(), {
+        **SCENARIOS["bound"], "scenario.speed_command": repr(speed),
+        "scenario.initial_speed": speed, "scenario.duration": duration, **values})
+
+
+@pytest.fixture(scope="module")
+def bounding():
+    return run(bound_config(), energetics=True)
+
+
+def test_the_bound_controller_is_registered_with_its_fields():
+    assert "bound" in registry.names()
+    assert registry.get("bound").uses_speed_command
+    names = {f"bound.{k}" for k in cfg.BoundGains.__dataclass_fields__}
+    assert {"bound.touchdown_knee", "bound.apex_height", "bound.sweep_integral_gain"} <= names
+    assert "bound.touchdown_knee" in {f["name"] for f in cfg.describe_fields()}
+
+
+def test_a_bound_run_ticks_fast_and_the_model_holds_its_torque_limits():
+    config, model = prepare(bound_config())
+    assert config.solver.control_period == 0.0005
+    assert np.allclose(Layout.of(model).torque_limit, [[50.0, 100.0], [50.0, 100.0]])
+    # a lower limit the user set is kept
+    lower, _ = prepare(bound_config(**{"robot.hip_torque_limit": 30.0}))
+    assert lower.robot.hip_torque_limit == 30.0 and lower.robot.knee_torque_limit == 100.0
+
+
+def test_every_torque_is_within_the_hips_50_and_knees_100_newton_metres(bounding):
+    log = bounding.log
+    names = list(log["actuator_names"])
+    ctrl = log["ctrl"]
+    for joint, limit in (("hip", 50.0), ("knee", 100.0)):
+        motors = [i for i, n in enumerate(names) if n.endswith(f"_{joint}")]
+        assert len(motors) == 2
+        peak = np.abs(ctrl[:, motors]).max()
+        assert 0.5 * limit < peak <= limit + 1e-9, (joint, peak)
+    servos = [i for i, n in enumerate(names) if "servo" in n]
+    assert servos and np.all(ctrl[:, servos] == 0.0)
+
+
+def test_at_its_design_speed_it_bounds_regularly_on_command(bounding):
+    s = bounding.summary
+    assert s["status"] == "ok"
+    late = np.array([x["mean_speed_mps"] for x in bounding.strides])[7:]
+    assert len(late) >= 8
+    assert np.all(np.abs(late / SPEED - 1) <= 0.05), late
+    assert abs(late.mean() / SPEED - 1) <= 0.02
+    # the summary's CVs count from the first quarter, inside the start's transient here
+    period = np.array([x["duration_s"] for x in bounding.strides])[7:]
+    assert period.std() / period.mean() <= 0.02
+    assert late.std() / late.mean() <= 0.02
+    assert s["bound_cycle_fraction"] == 1.0
+    assert s["swing_strikes"] == 0 and not strikes(bounding.log)
+    assert s["median_swing_clearance_m"] >= 0.02
+    lower = min(bounding.log["back_spring_length"].min(),
+                bounding.log["front_spring_length"].min())
+    assert lower > cfg.RunConfig().robot.lower_link_min_length + 0.002
+    assert s["max_toe_penetration_m"] < 0.003
+
+
+def test_every_stance_ends_by_the_spring_rule_or_the_toe_leaving(bounding):
+    ends = bounding.log["push_end"]
+    seen = set(np.unique(ends[ends > 0]).tolist())
+    assert PUSH_END_BIT["spring_extended"] in seen
+    assert seen <= {PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]}
+
+
+def test_the_speed_feedback_holds_the_command_off_the_design_speed():
+    """At 0.8 m/s the searched sweep feedback holds the command; without it the same
+    gait runs off it (the feedback acts, with the right sign)."""
+    on = run(bound_config(0.8, 5.0))
+    off = run(bound_config(0.8, 5.0, **{"bound.sweep_integral_gain": 0.0,
+                                          "bound.sweep_speed_gain": 0.0}))
+    assert on.summary["status"] == "ok"
+    late = np.array([x["mean_speed_mps"] for x in on.strides])[7:]
+    assert np.all(np.abs(late / 0.8 - 1) <= 0.05), late
+    err_off = abs(off.summary["mean_speed_mps"] / 0.8 - 1) if off.summary["status"] == "ok" else 1
+    assert abs(on.summary["mean_speed_mps"] / 0.8 - 1) < err_off
