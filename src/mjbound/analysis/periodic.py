@@ -23,9 +23,11 @@ step as it lets go, so the map jumps where an event moves across a tick or a ste
 the default gait its smooth pieces are 1e-5 of a coordinate's scale wide
 (scripts/docs/map_smoothness.py, docs/analysis); the finite differences here (1e-6 of the
 scale) are smaller than that, most of the time, but a Newton step is not. The control
-ticks restart at the section, and a controller with internal state (the tracking
-controller's filter and integral) restarts there too, so for it the map is that of a
-constant command with its integral reset.
+ticks restart at the section. A controller that declares its memory (`memory_names`:
+the bound controller's filters, estimates and integral) has it carried across the
+section as further coordinates, so the map is the closed loop's; one without (the
+tracking controller's filter and integral) restarts there, so for it the map is that
+of a constant command with its integral reset.
 """
 
 from __future__ import annotations
@@ -53,36 +55,57 @@ class Section:
     qpos: np.ndarray
     qvel: np.ndarray
     mode: np.ndarray | None = None  # (2,) the legs' controller modes there
+    memory: np.ndarray | None = None  # the controller's memory there (memory_names)
 
 
 class Coordinates:
-    """Reduced coordinates on the section for one model layout."""
+    """Reduced coordinates on the section for one model layout, and the controller's
+    memory (its `memory_names`: filters, integrals, estimates) where it has one, so
+    that the map is that of the closed loop's whole state."""
 
-    def __init__(self, model):
+    def __init__(self, model, controller: type | None = None):
         ly = Layout.of(model)
         self.nq, self.nv = model.nq, model.nv
         self.q_keep = np.array([i for i in range(model.nq) if i != ly.rootx])
         self.v_keep = np.arange(model.nv)
         jnt_of_q = {int(model.jnt_qposadr[j]): model.joint(j).name for j in range(model.njnt)}
         jnt_of_v = {int(model.jnt_dofadr[j]): model.joint(j).name for j in range(model.njnt)}
+        self.memory_names = tuple(getattr(controller, "memory_names", ()))
+        self.memory_scales = np.array(getattr(controller, "memory_scales", ()), dtype=float)
         self.names = [f"q:{jnt_of_q[i]}" for i in self.q_keep] + \
-                     [f"v:{jnt_of_v[i]}" for i in self.v_keep]
+                     [f"v:{jnt_of_v[i]}" for i in self.v_keep] + \
+                     [f"memory:{m}" for m in self.memory_names]
 
-    def reduce(self, qpos, qvel) -> np.ndarray:
-        return np.r_[qpos[self.q_keep], qvel[self.v_keep]]
+    @classmethod
+    def of(cls, config: cfg.RunConfig, model) -> "Coordinates":
+        """The coordinates of a config's run: its model and its controller's memory."""
+        from ..control import registry
+        return cls(model, registry.get(config.scenario.controller))
+
+    def reduce(self, qpos, qvel, memory=None) -> np.ndarray:
+        mem = np.zeros(0) if not self.memory_names else np.asarray(memory, dtype=float)
+        return np.r_[qpos[self.q_keep], qvel[self.v_keep], mem]
 
     def expand(self, x) -> tuple[np.ndarray, np.ndarray]:
         qpos, qvel = np.zeros(self.nq), np.zeros(self.nv)
         k = len(self.q_keep)
         qpos[self.q_keep] = x[:k]
-        qvel[self.v_keep] = x[k:]
+        qvel[self.v_keep] = x[k:k + len(self.v_keep)]
         return qpos, qvel
+
+    def memory_of(self, x) -> np.ndarray | None:
+        """The controller-memory part of x (None without memory)."""
+        if not self.memory_names:
+            return None
+        return np.asarray(x[len(self.q_keep) + len(self.v_keep):], dtype=float)
 
     @property
     def scale(self) -> np.ndarray:
-        """Typical size of each coordinate (rad or m; rad/s or m/s) for steps and norms."""
+        """Typical size of each coordinate (rad or m; rad/s or m/s; the memory's own) for
+        steps and norms."""
         k = len(self.q_keep)
-        return np.r_[np.full(k, POSITION_SCALE), np.full(len(self.v_keep), VELOCITY_SCALE)]
+        return np.r_[np.full(k, POSITION_SCALE), np.full(len(self.v_keep), VELOCITY_SCALE),
+                     self.memory_scales]
 
 
 def crossings(log: dict, model, *, after: float = 0.0, substeps: int | None = None
@@ -104,15 +127,16 @@ def crossings(log: dict, model, *, after: float = 0.0, substeps: int | None = No
         if t[i] < after or not (swinging[i] and swinging[i + 1]):
             continue
         mode = log["leg_mode"][i].copy()
+        memory = log["controller_memory"][i].copy() if "controller_memory" in log else None
         if substeps is not None:
             exact = _exact_crossing(model, log["state"][i], substeps)
             if exact is not None:
-                out.append(Section(exact[0], exact[1], exact[2], mode))
+                out.append(Section(exact[0], exact[1], exact[2], mode, memory))
                 continue
         w = h[i] / (h[i] - h[i + 1])
         q = (1 - w) * log["qpos"][i] + w * log["qpos"][i + 1]
         v = (1 - w) * log["qvel"][i] + w * log["qvel"][i + 1]
-        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v, mode))
+        out.append(Section(float((1 - w) * t[i] + w * t[i + 1]), q, v, mode, memory))
     return out
 
 
@@ -169,12 +193,12 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
     mode: (2,) the leg modes on the section (the discrete part of the state; default:
     guessed from contact). A return whose modes differ from it is no return."""
     config, model = prepare(config)  # the model the runs below simulate
-    co = Coordinates(model)
+    co = Coordinates.of(config, model)
     c = cfg.replace(config, {"scenario.duration": horizon})
     initial = []
     for x in xs:
         qpos, qvel = co.expand(x)
-        initial.append((qpos, qvel, mode))
+        initial.append((qpos, qvel, mode, co.memory_of(x)))
     results = run_batch([c] * len(xs), nthread=nthread, initial=initial)
     px = np.full_like(xs, np.nan)
     times = np.full(len(xs), np.nan)
@@ -182,7 +206,7 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
         secs = crossings(r.log, model, after=0.05, substeps=c.substeps)
         if (secs and r.summary["status"] in ("ok",)
                 and (mode is None or np.array_equal(secs[0].mode, mode))):
-            px[k] = co.reduce(secs[0].qpos, secs[0].qvel)
+            px[k] = co.reduce(secs[0].qpos, secs[0].qvel, secs[0].memory)
             times[k] = secs[0].t
     return px, times
 
@@ -195,12 +219,12 @@ def start_point(config: cfg.RunConfig, *, settle: float = 2.0,
     c = cfg.replace(config, {"scenario.duration": duration})
     r = run(c)
     model = build_model(r.config)
-    co = Coordinates(model)
+    co = Coordinates.of(r.config, model)
     secs = crossings(r.log, model, after=settle, substeps=r.config.substeps)
     if len(secs) < 2:
         raise cfg.ConfigError("the run crosses the section (back toe descending before "
                               "touchdown) fewer than twice: no cycle to analyse")
-    x = np.array([co.reduce(s.qpos, s.qvel) for s in secs])
+    x = np.array([co.reduce(s.qpos, s.qvel, s.memory) for s in secs])
     gaps = np.linalg.norm((x[1:] - x[:-1]) / co.scale, axis=1)
     same = np.array([np.array_equal(a.mode, b.mode) for a, b in zip(secs[:-1], secs[1:])])
     gaps[~same] = np.inf
@@ -287,8 +311,8 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
                   nthread: int = 0) -> dict:
     """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
-    model = build_model(config)
-    co = Coordinates(model)
+    config, model = prepare(config)
+    co = Coordinates.of(config, model)
     if x0 is None:
         x0, mode = start_point(config)
     def step(xs):

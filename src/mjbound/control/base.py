@@ -23,6 +23,13 @@ Shapes: nsim simulations, nq/nv/nu the model's sizes, legs indexed 0 back, 1 fro
   as `reset` starts them, the others untouched (an RL environment's episodes end at
   different ticks); optional: a controller without it runs only whole batches.
 
+* memory (optional): ``memory_names`` (and ``memory_scales``, their typical sizes)
+  name what the controller carries from tick to tick beyond `ControllerState` (filters,
+  integrals, estimates); ``memory() -> (nsim, k)`` reads it and
+  ``set_memory(ids, values (len(ids), k))`` restores it, so that a run can continue
+  from a recorded state (the return map's section) with the memory it had there. The
+  recorder logs it (log key `controller_memory`).
+
 What a controller reports per tick, in its `ControllerState` (the recorder logs it):
 each leg's mode, the touchdown angle it aims at, and `push_end`, the rules that ended
 a push at this tick (bits of `PUSH_ENDS`). The controller records its own events:
@@ -116,6 +123,11 @@ class Controller(abc.ABC):
     #: loop need not run the filter).
     uses_contact: ClassVar[bool] = True
 
+    #: What the controller carries across ticks beyond ControllerState, by name, and
+    #: each entry's typical size (the return map's scale); empty: nothing.
+    memory_names: ClassVar[tuple[str, ...]] = ()
+    memory_scales: ClassVar[tuple[float, ...]] = ()
+
     def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
         self.layout = layout
         self.nsim = len(configs)
@@ -142,6 +154,15 @@ class Controller(abc.ABC):
     def __call__(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, detector,
                  state: ControllerState) -> np.ndarray:
         """(nsim, nu) actuator commands for one control tick; state updated in place."""
+
+    def memory(self) -> np.ndarray:
+        """(nsim, len(memory_names)) what the controller carries across ticks."""
+        return np.zeros((self.nsim, 0))
+
+    def set_memory(self, ids: np.ndarray, values: np.ndarray) -> None:
+        """Restore rows ids of `memory` (after a reset, before the next tick)."""
+        if np.size(values):
+            raise TypeError(f"the {self.name} controller has no memory to set")
 
     def speed_command(self, time: np.ndarray) -> np.ndarray:
         """(nsim,) m/s commanded forward speed at time (NaN: no command)."""

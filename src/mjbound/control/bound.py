@@ -64,6 +64,10 @@ class BoundController(SpeedCommanded, Controller):
     """Raibert-style bound with one stance-end rule, apex thrust and a pitch servo."""
 
     name = "bound"
+    memory_names = ("speed_filtered", "back_stance_time", "front_stance_time",
+                    "back_thrust", "front_thrust", "speed_integral", "command_ramped",
+                    "back_touchdown_angle", "front_touchdown_angle")
+    memory_scales = (0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.1, 0.01, 0.01)
 
     @classmethod
     def configure(cls, config: RunConfig) -> RunConfig:
@@ -117,6 +121,7 @@ class BoundController(SpeedCommanded, Controller):
                            for name in sorted(set(names) - {"none"})]
         self.rate = g("command_rate")[:, 0]
         self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
+        self._applied = np.full(n, np.nan)  # the ramped command the gains were set at
         self._ctrl = np.zeros((n, layout.nu))
         self.v_f = np.full(n, np.nan)
         self.t_last = np.full(n, np.nan)
@@ -124,21 +129,24 @@ class BoundController(SpeedCommanded, Controller):
         self.thrust = self.thrust0.copy()
         self.e = np.zeros(n)
         self._ended = False
+        self._state: ControllerState | None = None
 
     def _posture(self) -> None:
         self.r_td = np.sqrt(self.thigh ** 2 + self.free ** 2
                             + 2 * self.thigh * self.free * np.cos(self.td_knee))
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
 
-    def _schedule(self, vd: np.ndarray, dt: np.ndarray) -> None:
-        """Follow the command with the ramp; set the scheduled gains at the ramp."""
+    def _ramp(self, vd: np.ndarray, dt: np.ndarray) -> None:
+        """Follow the command at most `bound.command_rate` fast; set the scheduled gains
+        at the ramped command where it moved."""
         step = self.rate * dt
-        v_s = np.where(np.isnan(self.v_s), vd, self.v_s + np.clip(vd - self.v_s, -step, step))
-        if np.array_equal(v_s, self.v_s):
+        self.v_s = np.where(np.isnan(self.v_s), vd,
+                            self.v_s + np.clip(vd - self.v_s, -step, step))
+        if not self._schedules or np.array_equal(self.v_s, self._applied):
             return
-        self.v_s = v_s
+        self._applied = self.v_s.copy()
         for ids, fields, speeds, values in self._schedules:
-            table = bound_schedule.interpolate(speeds, values, v_s[ids])
+            table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
             for j, name in enumerate(fields):
                 attr, leg = _ATTR[name]
                 getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
@@ -147,11 +155,25 @@ class BoundController(SpeedCommanded, Controller):
     def reset(self, time: np.ndarray, detector) -> ControllerState:
         self._fresh(np.arange(self.nsim))
         self._ended = False
-        return ControllerState.initial(time, detector.contact, np.full((self.nsim, 2), 0.1))
+        self._state = ControllerState.initial(time, detector.contact,
+                                              np.full((self.nsim, 2), 0.1))
+        return self._state
 
     def reset_rows(self, ids, time, qpos, qvel, detector, state) -> None:
         self._fresh(ids)
         state.restart_rows(ids, time, detector.contact, np.full((self.nsim, 2), 0.1))
+
+    def memory(self) -> np.ndarray:
+        return np.column_stack([self.v_f, self.ts, self.thrust, self.e, self.v_s,
+                                self._state.touchdown_angle if self._state is not None
+                                else np.full((self.nsim, 2), np.nan)])
+
+    def set_memory(self, ids, values) -> None:
+        values = np.asarray(values, dtype=float)
+        self.v_f[ids], self.ts[ids] = values[:, 0], values[:, 1:3]
+        self.thrust[ids], self.e[ids], self.v_s[ids] = values[:, 3:5], values[:, 5], values[:, 6]
+        self._applied[ids] = np.nan
+        self._state.touchdown_angle[ids] = values[:, 7:9]
 
     def _fresh(self, ids) -> None:
         # NaN marks a row whose filters start from the state at its next tick
@@ -161,6 +183,7 @@ class BoundController(SpeedCommanded, Controller):
         self.thrust[ids] = self.thrust0[ids]
         self.e[ids] = 0.0
         self.v_s[ids] = np.nan
+        self._applied[ids] = np.nan
 
     def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
         L = self.layout
@@ -171,15 +194,15 @@ class BoundController(SpeedCommanded, Controller):
         lower = self.shank + spr
         phi = th + hip + np.arctan2(lower * np.sin(knee), self.thigh + lower * np.cos(knee))
         v = qvel[:, L.rootx_dof]
-        new = np.isnan(self.t_last)
+        new = np.isnan(self.v_f)
         self.v_f[new] = v[new]
-        self.t_last[new] = time[new]
+        fresh = np.isnan(self.t_last)
+        self.t_last[fresh] = time[fresh]
         dt = np.maximum(time - self.t_last, 0.0)
         self.t_last[:] = time
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
         vd = self.speed_command(time)
-        if self._schedules:
-            self._schedule(vd, dt)
+        self._ramp(vd, dt)
         self.e = np.clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)

@@ -40,6 +40,9 @@ LOG_KEYS = {
     "qvel": "(n, nv) generalised velocities",
     "state": "(n, nstate) MuJoCo's mjSTATE_INTEGRATION state at the sample, controls "
              "included: replays any tick exactly (energetics)",
+    "controller_memory": "(n, k) what the controller carries across ticks after this "
+                         "sample's tick (its memory_names; k = 0 for a controller "
+                         "without memory)",
 }
 
 
@@ -92,6 +95,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
         "ctrl": raw["ctrl"],
         "actuator_names": np.array([model.actuator(i).name for i in range(model.nu)]),
         "qpos": qpos, "qvel": raw["qvel"], "state": raw["state"],
+        "controller_memory": raw["memory"],
     }
     rel = out["toe"] - to_ground(hip)
     out["leg_angle"] = np.arctan2(rel[..., 0], -rel[..., 1])

@@ -100,6 +100,7 @@ class Recorder:
     nv: int
     nu: int
     nstate: int = 0
+    nmemory: int = 0
     n: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -114,12 +115,16 @@ class Recorder:
         self.touchdown_angle = np.zeros(shape + (2,))
         self.push_end = np.zeros(shape + (2,), np.int64)
         self.state = np.zeros(shape + (self.nstate,))
+        self.memory = np.zeros(shape + (self.nmemory,))
         self.n = np.zeros(self.nsim, dtype=np.int64)
 
     def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
-               state: ControllerState, integration_state: np.ndarray) -> None:
+               state: ControllerState, integration_state: np.ndarray,
+               memory: np.ndarray | None = None) -> None:
         self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
         self.state[k] = integration_state
+        if self.nmemory:
+            self.memory[k] = memory
         self.touch[k], self.contact[k] = touch, contact
         self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
         self.push_end[k] = state.push_end
@@ -129,7 +134,7 @@ class Recorder:
         n = self.n[sim]
         return {name: getattr(self, name)[:n, sim] for name in
                 ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle",
-                 "push_end", "state")}
+                 "push_end", "state", "memory")}
 
 
 @dataclass
@@ -227,7 +232,8 @@ class Loop:
         contiguous = hi - lo == 1 and layout.touch[0] == lo
         self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
         nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
-        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate)
+        self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate,
+                             len(getattr(self.controller, "memory_names", ())))
                     if record else None)
         self.reset()
 
@@ -248,10 +254,14 @@ class Loop:
             # the last contact events and mode changes lie far back, so no minimum
             # stance or flight time gates the first touchdown, and a leg mode given
             # with the state (third item) replaces the one guessed from contact.
+            # A fourth item restores the controller's memory (filters, integrals and its
+            # touchdown angles) as it was there.
             self.state.t_switch[:] = -np.inf
             for k, start in enumerate(self.initial):
                 if len(start) > 2 and start[2] is not None:
                     self.state.mode[k] = start[2]
+                if len(start) > 3 and start[3] is not None:
+                    self.controller.set_memory(np.array([k]), np.asarray(start[3])[None])
         self.status = np.zeros(self.nsim, dtype=np.int64)
         self.reasons = [""] * self.nsim
         self.t_end = np.full(self.nsim, np.nan)
@@ -327,7 +337,8 @@ class Loop:
         backend.set_ctrl(ctrl, active)
         if self.rec is not None and self.k <= self.nticks:
             self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
-                            self.state, backend.integration_state())
+                            self.state, backend.integration_state(),
+                            self.controller.memory() if self.rec.nmemory else None)
         if step:
             backend.step(self.substeps, active)
             self.steps += self.substeps * active
