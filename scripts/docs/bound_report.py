@@ -1,0 +1,187 @@
+"""The bound controller against its rows, each group in one batch on the default floor
+from the `bound` scenario's start; writes docs/bound/report.json, docs/bound/tracking.png
+and prints one line per run.
+
+    python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts]
+        [--set FIELD=VALUE ...] [--out docs/bound/report.json]
+
+Groups:
+  period    constant commands 0.5, 1.0, 1.5, 2.0, 2.5 m/s on flat ground, 60 s;
+  tracking  the paper's schedule (12 s) and steps 1.0→2.5, 2.5→1.0, 0.5→2.0 at 6 s;
+  slopes    +0.1 and −0.1 rad at 1.0, 1.5, 2.0 m/s for 30 s; the paper's schedule uphill;
+  shoves    1.5 m/s with forward +0.5 and −0.5 m/s and upward 0.3 m/s at 10 s, 30 s;
+  starts    16 random starts (initial speed 1.0–2.0 m/s, pitch rate −1 to 2 rad/s,
+            seed 0, as scripts/tools/robustness.py) at 1.5 m/s, 60 s.
+
+Per run: status, mean speed, the strides that count (from the 8th, or from the 4th
+after a step, the 6th after a shove) and how many lie within ±5 % of the command, the
+CVs of stride period and speed over those strides, the true-bound share, swing
+strikes and the last one's time, median swing clearance, the shortest lower link,
+peak toe penetration and the cost of transport.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+PAPER_SCHEDULE = "2.5@0,1.6@6.2"
+GROUPS = ("period", "tracking", "slopes", "shoves", "starts")
+
+
+def _cv(x):
+    return float(x.std() / x.mean()) if len(x) > 1 else None
+
+
+def measure(result, command, counted_from) -> dict:
+    """One run's row: counted_from(strides) -> the stride indices that count."""
+    from mjbound.metrics.contact import strikes
+
+    s, log, strides = result.summary, result.log, result.strides
+    idx = counted_from(strides)
+    speed = np.array([strides[i]["mean_speed_mps"] for i in idx])
+    want = np.array([strides[i]["commanded_speed_mps"] for i in idx])
+    period = np.array([strides[i]["duration_s"] for i in idx])
+    within = np.abs(speed / want - 1) <= 0.05 if len(idx) else np.array([], bool)
+    # "staying there": from the first counted stride, every one within 5 %
+    hits = strikes(log)
+    return {"command": command, "status": s["status"], "t_end_s": round(s["t_end_s"], 3),
+            "mean_speed_mps": s["mean_speed_mps"], "strides_counted": len(idx),
+            "within_5pct": int(within.sum()),
+            "mean_counted_mps": float(speed.mean()) if len(idx) else None,
+            "period_cv": _cv(period), "speed_cv": _cv(speed),
+            "bound_cycle_fraction": s["bound_cycle_fraction"],
+            "swing_strikes": len(hits),
+            "last_strike_s": max((h["t_start"] for h in hits), default=None),
+            "median_swing_clearance_m": s["median_swing_clearance_m"],
+            "min_lower_link_m": float(min(log["back_spring_length"].min(),
+                                          log["front_spring_length"].min())),
+            "max_toe_penetration_m": s.get("max_toe_penetration_m"),
+            "cost_of_transport": s.get("cost_of_transport")}
+
+
+def from_nth(n):
+    return lambda strides: list(range(n - 1, len(strides)))
+
+
+def after(t, n):
+    """Strides starting after time t, from the n-th of them."""
+    def pick(strides):
+        late = [i for i, x in enumerate(strides) if x["t_start"] >= t]
+        return late[n - 1:]
+    return pick
+
+
+def cases(group):
+    """(label, command text, extra config values, counted_from, duration) per run."""
+    if group == "period":
+        return [(f"{v} m/s", repr(v), {"scenario.initial_speed": v}, from_nth(8), 60.0)
+                for v in (0.5, 1.0, 1.5, 2.0, 2.5)]
+    if group == "tracking":
+        def two(a, b):
+            def pick(strides):
+                first = from_nth(8)(strides)
+                return [i for i in first if strides[i]["t_start"] < 6.0] + after(6.0, 4)(strides)
+            return (f"{a}→{b} at 6 s", f"{a}@0,{b}@6", {"scenario.initial_speed": a}, pick, 12.0)
+
+        paper = two(2.5, 1.6)
+        paper = ("paper's schedule", PAPER_SCHEDULE, paper[2],
+                 lambda st: [i for i in from_nth(8)(st) if st[i]["t_start"] < 6.2]
+                 + after(6.2, 4)(st), 12.0)
+        return [paper, two(1.0, 2.5), two(2.5, 1.0), two(0.5, 2.0)]
+    if group == "slopes":
+        out = [(f"{v} m/s at {inc:+.1f} rad", repr(v),
+                {"scenario.initial_speed": v, "scenario.incline": inc}, from_nth(8), 30.0)
+               for inc in (0.1, -0.1) for v in (1.0, 1.5, 2.0)]
+        out.append(("paper's schedule at +0.1 rad", PAPER_SCHEDULE,
+                    {"scenario.initial_speed": 2.5, "scenario.incline": 0.1},
+                    from_nth(8), 12.0))
+        return out
+    if group == "shoves":
+        return [(f"1.5 m/s, shove {lab}", "1.5",
+                 {"scenario.initial_speed": 1.5, "scenario.push_time": 10.0, **push},
+                 after(10.0, 6), 30.0)
+                for lab, push in (("+0.5 m/s forward", {"scenario.push_speed": 0.5}),
+                                  ("-0.5 m/s forward", {"scenario.push_speed": -0.5}),
+                                  ("+0.3 m/s up", {"scenario.push_vertical_speed": 0.3}))]
+    if group == "starts":
+        rng = np.random.default_rng(0)
+        draws = [(float(rng.uniform(1.0, 2.0)), float(rng.uniform(-1.0, 2.0)))
+                 for _ in range(16)]
+        return [(f"start v0={v:.2f} w0={w:.2f}", "1.5",
+                 {"scenario.initial_speed": v, "scenario.initial_pitch_rate": w},
+                 from_nth(8), 60.0) for v, w in draws]
+    raise ValueError(group)
+
+
+def plot(rows, results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(results), 1, figsize=(7, 2.2 * len(results)), sharex=True)
+    for ax, (label, r) in zip(np.atleast_1d(axes), results):
+        st = r.strides
+        t = [x["t_end"] for x in st]
+        ax.plot(r.log["time"], r.log["speed_command"], "k--", lw=1, label="command")
+        ax.plot(t, [x["mean_speed_mps"] for x in st], "o-", ms=3, label="stride speed")
+        c = np.array(r.log["speed_command"])
+        ax.fill_between(r.log["time"], 0.95 * c, 1.05 * c, color="0.85", label="±5 %")
+        ax.set_ylabel("m/s")
+        ax.set_title(label, fontsize=9)
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
+    np.atleast_1d(axes)[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    ap.add_argument("--out", default="docs/bound/report.json")
+    args = ap.parse_args(argv)
+    out_dir = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(out_dir):
+        print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
+        return 2
+    from mjbound.config import RunConfig, apply_overrides, replace
+    from mjbound.config.scenarios import SCENARIOS
+    from mjbound.sim.batch import run_batch
+
+    report = {}
+    if os.path.exists(args.out):
+        with open(args.out) as fh:
+            report = json.load(fh).get("groups", {})
+    for group in args.groups:
+        runs = cases(group)
+        configs = [apply_overrides(replace(RunConfig(), {
+            **SCENARIOS["bound"], "scenario.speed_command": cmd, "scenario.duration": dur,
+            **extra}), args.set) for _, cmd, extra, _, dur in runs]
+        results = run_batch(configs, nthread=2, energetics=True)
+        rows = []
+        for (label, cmd, _, pick, _), r in zip(runs, results):
+            row = {"label": label, **measure(r, cmd, pick)}
+            rows.append(row)
+            print(group, json.dumps(row), flush=True)
+        report[group] = rows
+        if group == "tracking":
+            plot(rows, [(x[0], r) for x, r in zip(runs, results)],
+                 os.path.join(out_dir, "tracking.png"))
+    tmp = args.out + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump({"command": " ".join(["python scripts/docs/bound_report.py"]
+                                       + (argv if argv is not None else sys.argv[1:])),
+                   "set": args.set, "groups": report}, fh, indent=1)
+        fh.write("\n")
+    os.replace(tmp, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
