@@ -96,3 +96,58 @@ def test_the_speed_feedback_holds_the_command_off_the_design_speed():
     assert np.all(np.abs(late / 0.8 - 1) <= 0.05), late
     err_off = abs(off.summary["mean_speed_mps"] / 0.8 - 1) if off.summary["status"] == "ok" else 1
     assert abs(on.summary["mean_speed_mps"] / 0.8 - 1) < err_off
+
+
+def test_the_memory_is_logged_restored_and_part_of_the_return_map(bounding, tmp_path):
+    from mjbound.analysis.periodic import Coordinates
+    from mjbound.control.bound import BoundController
+
+    config, model = prepare(bound_config())
+    co = Coordinates.of(config, model)
+    assert co.names[-len(BoundController.memory_names):] == [
+        f"memory:{m}" for m in BoundController.memory_names]
+    assert len(co.scale) == len(co.names)
+    memory = bounding.log["controller_memory"]
+    assert memory.shape == (len(bounding.log["time"]), len(BoundController.memory_names))
+    assert np.isfinite(memory[1:]).all()
+    # the filtered speed it carries is the run's speed, low-passed
+    assert abs(memory[-2000:, 0].mean() - SPEED) < 0.05
+    # a run started with a memory starts from it
+    from mjbound.sim.batch import run_batch
+    i = len(memory) // 2
+    qpos, qvel = bounding.log["qpos"][i], bounding.log["qvel"][i]
+    mode = bounding.log["leg_mode"][i]
+    short = cfg.replace(config, {"scenario.duration": 0.01})
+    (r,) = run_batch([short], initial=[(qpos, qvel, mode, memory[i])])
+    first = r.log["controller_memory"][0]
+    # filters, estimates, integral and ramp are held through a tick of zero length
+    assert np.array_equal(first[:7], memory[i][:7])
+
+
+def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
+    import json
+
+    from mjbound.control import bound_schedule
+    from mjbound.errors import ConfigError
+
+    path = tmp_path / "schedule.json"
+    path.write_text(json.dumps({"points": [
+        {"speed": 0.5, "values": {"bound.pitch_kp": 10.0, "bound.back_thrust": 0.2}},
+        {"speed": 1.5, "values": {"bound.pitch_kp": 30.0, "bound.back_thrust": 0.4}}]}))
+    fields, speeds, values = bound_schedule.load(str(path))
+    assert fields == ("back_thrust", "pitch_kp")
+    table = bound_schedule.interpolate(speeds, values, np.array([0.0, 1.0, 2.0]))
+    assert np.allclose(table, [[0.2, 10.0], [0.3, 20.0], [0.4, 30.0]])
+    # in a run, the controller's gains follow the ramped command
+    from mjbound.sim.loop import SingleBackend, Loop
+    config, model = prepare(bound_config(1.0, 0.01, **{"bound.schedule": str(path)}))
+    loop = Loop([config], SingleBackend(model), model)
+    loop.tick()
+    assert np.isclose(loop.controller.pitch_kp[0, 0], 20.0)
+    assert np.isclose(loop.controller.thrust0[0, 0], 0.3)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"points": [{"speed": 1.0, "values": {"robot.spring_k": 1.0}}]}))
+    with pytest.raises(ConfigError, match="not a bound field a schedule can set"):
+        prepare(bound_config(**{"bound.schedule": str(bad)}))
+    with pytest.raises(ConfigError, match="no such file"):
+        prepare(bound_config(**{"bound.schedule": str(tmp_path / "missing.json")}))
