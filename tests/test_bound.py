@@ -88,8 +88,10 @@ def test_every_stance_ends_by_the_spring_rule_or_the_toe_leaving(bounding):
 def test_the_speed_feedback_holds_the_command_off_the_design_speed():
     """At 0.8 m/s the searched sweep feedback holds the command; without it the same
     gait runs off it (the feedback acts, with the right sign)."""
-    on = run(bound_config(0.8, 5.0))
-    off = run(bound_config(0.8, 5.0, **{"bound.sweep_integral_gain": 0.0,
+    # the 1.0 m/s set alone (no schedule), 0.2 m/s off its design speed
+    on = run(bound_config(0.8, 5.0, **{"bound.schedule": "none"}))
+    off = run(bound_config(0.8, 5.0, **{"bound.schedule": "none",
+                                          "bound.sweep_integral_gain": 0.0,
                                           "bound.sweep_speed_gain": 0.0}))
     assert on.summary["status"] == "ok"
     late = np.array([x["mean_speed_mps"] for x in on.strides])[7:]
@@ -151,3 +153,15 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
         prepare(bound_config(**{"bound.schedule": str(bad)}))
     with pytest.raises(ConfigError, match="no such file"):
         prepare(bound_config(**{"bound.schedule": str(tmp_path / "missing.json")}))
+
+
+def test_the_builtin_schedule_bounds_regularly_at_its_slowest_point():
+    from mjbound.control import bound_schedule
+
+    fields, speeds, _ = bound_schedule.load("builtin")
+    assert speeds[0] == 0.5 and len(speeds) >= 3 and "pitch_kp" in fields
+    r = run(bound_config(0.5, 6.0))
+    late = np.array([x["mean_speed_mps"] for x in r.strides])[7:]
+    assert r.summary["status"] == "ok" and len(late) >= 8
+    assert np.all(np.abs(late / 0.5 - 1) <= 0.05), late
+    assert r.summary["swing_strikes"] == 0 and r.summary["bound_cycle_fraction"] == 1.0

@@ -303,7 +303,7 @@ class BoundGains:
                                     "excess (integral feedback)", -500.0, 500.0)
     speed_integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed "
                                      "excess (anti-windup)", 0.0, 10.0)
-    schedule: str = _f("none", "-", "ours: gain schedule, 'none' (the fields here, at every "
+    schedule: str = _f("builtin", "-", "ours: gain schedule, 'none' (the fields here, at every "
                        "command), 'builtin' (control/bound_schedule.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")

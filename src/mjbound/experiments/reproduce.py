@@ -24,7 +24,7 @@ import numpy as np
 from .. import config as cfg
 from ..config import paths
 from ..config.commands import parse
-from ..config.scenarios import PAPER_SCHEDULE
+from ..config.scenarios import PAPER_SCHEDULE, SCENARIOS
 from ..metrics.strides import cycle_with_flight
 from ..metrics.summary import TRACKING_TOLERANCE, tracking_summary
 from ..robot.model import build_model
@@ -63,6 +63,15 @@ EXPERIMENTS = (
                "0.1 rad incline",
                {"scenario.controller": "tracking", "scenario.speed_command": "1.8",
                 "scenario.duration": 10.0, "scenario.incline": 0.1}, False, False),
+    # Ours, beyond the paper's law (docs/bound.md), on the paper's schedule from the
+    # bound scenario's start.
+    Experiment("flat_bound", "Our bound controller, paper's schedule",
+               {**SCENARIOS["bound"], "scenario.speed_command": PAPER_SCHEDULE,
+                "scenario.initial_speed": 2.5, "scenario.duration": 12.0}, True, False),
+    Experiment("incline_bound", "Our bound controller, paper's schedule, 0.1 rad incline",
+               {**SCENARIOS["bound"], "scenario.speed_command": PAPER_SCHEDULE,
+                "scenario.initial_speed": 2.5, "scenario.duration": 12.0,
+                "scenario.incline": 0.1}, True, False),
 )
 
 #: The paper's reported results (its section 5 and Figs. 4-9).
@@ -74,6 +83,9 @@ PAPER = {
                       "command": "2.5 from 0 s, 1.6 from 6.2 s"},
     "incline_open_loop": {"note": "bounds uphill (snapshots only)"},
     "incline_speed_control": {"note": "not reported"},
+    "flat_bound": {"command": "2.5 from 0 s, 1.6 from 6.2 s",
+                   "note": "ours, beyond the paper's law (docs/bound.md)"},
+    "incline_bound": {"note": "ours, beyond the paper's law (docs/bound.md)"},
 }
 
 
