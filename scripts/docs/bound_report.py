@@ -11,7 +11,9 @@ Groups:
   slopes    +0.1 and −0.1 rad at 1.0, 1.5, 2.0 m/s for 30 s; the paper's schedule uphill;
   shoves    1.5 m/s with forward +0.5 and −0.5 m/s and upward 0.3 m/s at 10 s, 30 s;
   starts    16 random starts (initial speed 1.0–2.0 m/s, pitch rate −1 to 2 rad/s,
-            seed 0, as scripts/tools/robustness.py) at 1.5 m/s, 60 s.
+            seed 0, as scripts/tools/robustness.py) at 1.5 m/s, 60 s;
+  limits    1.0 to 2.5 m/s for 10 s: the share of control ticks at which each joint's
+            torque is at its limit (hips 50, knees 100 N m), in swing and in stance.
 
 Per run: status, mean speed, the strides that count (from the 8th, or from the 4th
 after a step, the 6th after a shove) and how many lie within ±5 % of the command, the
@@ -30,7 +32,7 @@ import sys
 import numpy as np
 
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
-GROUPS = ("period", "tracking", "slopes", "shoves", "starts")
+GROUPS = ("period", "tracking", "slopes", "shoves", "starts", "limits")
 
 
 def _cv(x):
@@ -62,6 +64,20 @@ def measure(result, command, counted_from) -> dict:
                                           log["front_spring_length"].min())),
             "max_toe_penetration_m": s.get("max_toe_penetration_m"),
             "cost_of_transport": s.get("cost_of_transport")}
+
+
+def saturation(result) -> dict:
+    """Share of ticks with each joint's command at its limit, by leg and mode."""
+    log = result.log
+    names = [str(n) for n in log["actuator_names"]]
+    out = {}
+    for k, leg in enumerate(("back", "front")):
+        stance = log["leg_mode"][:, k] == 1
+        for joint, limit in (("hip", 50.0), ("knee", 100.0)):
+            at = np.abs(log["ctrl"][:, names.index(f"{leg}_{joint}")]) >= limit - 1e-9
+            out[f"{leg}_{joint}_stance"] = float(at[stance].mean()) if stance.any() else None
+            out[f"{leg}_{joint}_swing"] = float(at[~stance].mean()) if (~stance).any() else None
+    return out
 
 
 def from_nth(n):
@@ -115,6 +131,9 @@ def cases(group):
         return [(f"start v0={v:.2f} w0={w:.2f}", "1.5",
                  {"scenario.initial_speed": v, "scenario.initial_pitch_rate": w},
                  from_nth(8), 60.0) for v, w in draws]
+    if group == "limits":
+        return [(f"{v} m/s", repr(v), {"scenario.initial_speed": v}, from_nth(8), 10.0)
+                for v in (1.0, 1.5, 1.75, 2.0, 2.5)]
     raise ValueError(group)
 
 
@@ -167,6 +186,8 @@ def main(argv=None) -> int:
         rows = []
         for (label, cmd, _, pick, _), r in zip(runs, results):
             row = {"label": label, **measure(r, cmd, pick)}
+            if group == "limits":
+                row["at_limit"] = saturation(r)
             rows.append(row)
             print(group, json.dumps(row), flush=True)
         report[group] = rows

@@ -79,7 +79,7 @@ class Coordinates:
     @classmethod
     def of(cls, config: cfg.RunConfig, model) -> "Coordinates":
         """The coordinates of a config's run: its model and its controller's memory."""
-        from ..control import registry
+        from ..control import registry  # here: control modules load only when a map is built
         return cls(model, registry.get(config.scenario.controller))
 
     def reduce(self, qpos, qvel, memory=None) -> np.ndarray:

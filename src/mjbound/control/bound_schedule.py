@@ -39,7 +39,7 @@ def _where(name: str) -> str:
 def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """(fields, speeds (K,), values (K, len(fields))) of a schedule, sorted by speed,
     fields without their "bound." prefix; name: "builtin" or a path to a schedule file."""
-    from ..config.sections import BoundGains
+    from ..config.sections import BoundGains  # here: the config layer imports control
 
     where = _where(name)
     data = read_json(BUILTIN if name == "builtin" else Path(name), where)
