@@ -2,8 +2,9 @@
 from the `bound` scenario's start; writes docs/bound/report.json, docs/bound/tracking.png
 and prints one line per run.
 
-    python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts]
+    python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts limits]
         [--set FIELD=VALUE ...] [--out docs/bound/report.json]
+    python scripts/docs/bound_report.py --tables      # docs/bound.md's tables, from the JSON
 
 Groups:
   period    constant commands 0.5, 1.0, 1.5, 2.0, 2.5 m/s on flat ground, 60 s;
@@ -159,12 +160,51 @@ def plot(rows, results, path):
     plt.close(fig)
 
 
+def _f(x, fmt="{:.3f}"):
+    return "—" if x is None else fmt.format(x)
+
+
+def tables(report: dict) -> str:
+    """Markdown tables of a report's groups (docs/bound.md)."""
+    out = []
+    for group, rows in report.items():
+        extra = " hips at their limit: stance / swing, back and front |" if group == "limits" else ""
+        out += [f"**{group}**", "",
+                "| run | status | mean speed | counted strides within ±5 % | period CV / speed CV "
+                "| true bound | strikes (last) | clearance | shortest lower link | CoT |" + extra,
+                "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if extra else "")]
+        for r in rows:
+            last = "" if r["last_strike_s"] is None else f" ({r['last_strike_s']:.2f} s)"
+            status = r["status"] + ("" if r["status"] == "ok" else f" at {r['t_end_s']:.1f} s")
+            out.append(
+                f"| {r['label']} | {status} | {_f(r['mean_speed_mps'])} | "
+                f"{r['within_5pct']} of {r['strides_counted']} | "
+                f"{_f(r['period_cv'], '{:.4f}')} / {_f(r['speed_cv'], '{:.4f}')} | "
+                f"{100 * r['bound_cycle_fraction']:.0f} % | {r['swing_strikes']}{last} | "
+                f"{_f(r['median_swing_clearance_m'] and 1000 * r['median_swing_clearance_m'], '{:.0f} mm')} | "
+                f"{_f(r['min_lower_link_m'], '{:.3f} m')} | {_f(r['cost_of_transport'], '{:.2f}')} |")
+            if "at_limit" in r:
+                a = r["at_limit"]
+                out[-1] += (f" {_f(a['back_hip_stance'], '{:.0%}')} / "
+                            f"{_f(a['back_hip_swing'], '{:.0%}')}, "
+                            f"{_f(a['front_hip_stance'], '{:.0%}')} / "
+                            f"{_f(a['front_hip_swing'], '{:.0%}')} |")
+        out.append("")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
+    ap.add_argument("--tables", action="store_true",
+                    help="print the markdown tables of --out and stop")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     ap.add_argument("--out", default="docs/bound/report.json")
     args = ap.parse_args(argv)
+    if args.tables:
+        with open(args.out) as fh:
+            print(tables(json.load(fh)["groups"]))
+        return 0
     out_dir = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(out_dir):
         print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
