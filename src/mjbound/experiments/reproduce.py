@@ -151,7 +151,7 @@ def reproduce(out: str | Path = "renders", *, fast: bool = False, base: cfg.RunC
             for fig, path in figures.plot_all(log, tmp, prefix=f"{exp.name}_").items():
                 entry["files"][fig] = path.name
             entry["files"]["energy"] = figures.energy(
-                model, log, tmp / f"{exp.name}_energy.png", config.substeps).name
+                model, log, tmp / f"{exp.name}_energy.png", result.config.substeps).name
             results[exp.name] = entry
         _log("[map] survival over the touchdown angles (batched sweep)")
         survival = survival_map(base, tmp, fast=fast)
