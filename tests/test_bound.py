@@ -89,8 +89,8 @@ def test_the_speed_feedback_holds_the_command_off_the_design_speed():
     """At 0.8 m/s the searched sweep feedback holds the command; without it the same
     gait runs off it (the feedback acts, with the right sign)."""
     # the 1.0 m/s set alone (no schedule), 0.2 m/s off its design speed
-    on = run(bound_config(0.8, 5.0, **{"bound.schedule": "none"}))
-    off = run(bound_config(0.8, 5.0, **{"bound.schedule": "none",
+    on = run(bound_config(0.8, 4.0, **{"bound.schedule": "none"}))
+    off = run(bound_config(0.8, 4.0, **{"bound.schedule": "none",
                                           "bound.sweep_integral_gain": 0.0,
                                           "bound.sweep_speed_gain": 0.0}))
     assert on.summary["status"] == "ok"
