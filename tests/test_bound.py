@@ -165,3 +165,17 @@ def test_the_builtin_schedule_bounds_regularly_at_its_slowest_point():
     assert r.summary["status"] == "ok" and len(late) >= 8
     assert np.all(np.abs(late / 0.5 - 1) <= 0.05), late
     assert r.summary["swing_strikes"] == 0 and r.summary["bound_cycle_fraction"] == 1.0
+
+
+def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
+    import importlib.util
+    from pathlib import Path
+
+    from mjbound.control import bound, bound_schedule
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "tools" / "search_bound.py"
+    spec = importlib.util.spec_from_file_location("search_bound", path)
+    search = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(search)
+    assert set(bound_schedule.SCHEDULED) == set(bound._ATTR) == set(search.BOX)
+    assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)

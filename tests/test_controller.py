@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
-from mjbound.control.base import STANCE, SWING, UNLOAD, leg_offset
+from mjbound.control.base import STANCE, SWING, UNLOAD
 from mjbound.control.open_loop import OpenLoopController
 from mjbound.control.phase import PhaseDetector
-from mjbound.robot.model import Layout, build_model, servo_gains
+from mjbound.robot.model import Layout, build_model, leg_offset, servo_gains
 
 
 def _controller(model, configs):

@@ -50,7 +50,6 @@ def measure(result, command, counted_from) -> dict:
     want = np.array([strides[i]["commanded_speed_mps"] for i in idx])
     period = np.array([strides[i]["duration_s"] for i in idx])
     within = np.abs(speed / want - 1) <= 0.05 if len(idx) else np.array([], bool)
-    # "staying there": from the first counted stride, every one within 5 %
     hits = strikes(log)
     return {"command": command, "status": s["status"], "t_end_s": round(s["t_end_s"], 3),
             "mean_speed_mps": s["mean_speed_mps"], "strides_counted": len(idx),
@@ -99,17 +98,16 @@ def cases(group):
         return [(f"{v} m/s", repr(v), {"scenario.initial_speed": v}, from_nth(8), 60.0)
                 for v in (0.5, 1.0, 1.5, 2.0, 2.5)]
     if group == "tracking":
-        def two(a, b):
+        def step(label, command, start, at):
+            """Strides from the 8th before the step at `at`, and from the 4th after it."""
             def pick(strides):
-                first = from_nth(8)(strides)
-                return [i for i in first if strides[i]["t_start"] < 6.0] + after(6.0, 4)(strides)
-            return (f"{a}→{b} at 6 s", f"{a}@0,{b}@6", {"scenario.initial_speed": a}, pick, 12.0)
+                before = [i for i in from_nth(8)(strides) if strides[i]["t_start"] < at]
+                return before + after(at, 4)(strides)
+            return (label, command, {"scenario.initial_speed": start}, pick, 12.0)
 
-        paper = two(2.5, 1.6)
-        paper = ("paper's schedule", PAPER_SCHEDULE, paper[2],
-                 lambda st: [i for i in from_nth(8)(st) if st[i]["t_start"] < 6.2]
-                 + after(6.2, 4)(st), 12.0)
-        return [paper, two(1.0, 2.5), two(2.5, 1.0), two(0.5, 2.0)]
+        return [step("paper's schedule", PAPER_SCHEDULE, 2.5, 6.2)] + [
+            step(f"{a}→{b} at 6 s", f"{a}@0,{b}@6", a, 6.0)
+            for a, b in ((1.0, 2.5), (2.5, 1.0), (0.5, 2.0))]
     if group == "slopes":
         out = [(f"{v} m/s at {inc:+.1f} rad", repr(v),
                 {"scenario.initial_speed": v, "scenario.incline": inc}, from_nth(8), 30.0)
@@ -138,7 +136,7 @@ def cases(group):
     raise ValueError(group)
 
 
-def plot(rows, results, path):
+def plot(results, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -232,7 +230,7 @@ def main(argv=None) -> int:
             print(group, json.dumps(row), flush=True)
         report[group] = rows
         if group == "tracking":
-            plot(rows, [(x[0], r) for x, r in zip(runs, results)],
+            plot([(x[0], r) for x, r in zip(runs, results)],
                  os.path.join(out_dir, "tracking.png"))
     tmp = args.out + ".tmp"
     with open(tmp, "w") as fh:

@@ -43,8 +43,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjbound.control.base import (PUSH_END_BIT, STANCE, SWING, UNLOAD, Controller,
-                                  ControllerState, SpeedCommanded, leg_offset)
+from mjbound.control.base import (
+    PUSH_END_BIT,
+    STANCE,
+    SWING,
+    UNLOAD,
+    Controller,
+    ControllerState,
+    SpeedCommanded,
+)
+from mjbound.robot.model import leg_offset
 
 G = 9.81
 _SPRING, _CLOCK, _LEFT = (PUSH_END_BIT["spring_extended"], PUSH_END_BIT["liftoff_angle"],

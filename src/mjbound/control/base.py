@@ -107,11 +107,6 @@ def column(configs: Sequence[RunConfig], f) -> np.ndarray:
     return np.array([[f(c)] for c in configs], dtype=float)
 
 
-def leg_offset(knee: np.ndarray, thigh: np.ndarray, lower: np.ndarray) -> np.ndarray:
-    """Angle gamma (rad) of the hip-to-toe line from the thigh, for a knee flexion."""
-    return np.arctan2(lower * np.sin(knee), thigh + lower * np.cos(knee))
-
-
 class Controller(abc.ABC):
     """Base of every controller; see the module docstring for the contract."""
 

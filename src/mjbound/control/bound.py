@@ -40,10 +40,19 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig, replace
-from ..robot.model import GRAVITY, Layout
+from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach
 from . import bound_schedule
-from .base import (PUSH_END_BIT, STANCE, SWING, UNLOAD, Controller, ControllerState,
-                   SpeedCommanded, column, leg_offset, per_leg)
+from .base import (
+    PUSH_END_BIT,
+    STANCE,
+    SWING,
+    UNLOAD,
+    Controller,
+    ControllerState,
+    SpeedCommanded,
+    column,
+    per_leg,
+)
 
 _SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
 
@@ -132,8 +141,7 @@ class BoundController(SpeedCommanded, Controller):
         self._state: ControllerState | None = None
 
     def _posture(self) -> None:
-        self.r_td = np.sqrt(self.thigh ** 2 + self.free ** 2
-                            + 2 * self.thigh * self.free * np.cos(self.td_knee))
+        self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
 
     def _ramp(self, vd: np.ndarray, dt: np.ndarray) -> None:
@@ -192,7 +200,7 @@ class BoundController(SpeedCommanded, Controller):
         hip, knee, spr = qpos[:, L.hip], qpos[:, L.knee], qpos[:, L.spring]
         hipd, kneed, sprd = qvel[:, L.hip_dof], qvel[:, L.knee_dof], qvel[:, L.spring_dof]
         lower = self.shank + spr
-        phi = th + hip + np.arctan2(lower * np.sin(knee), self.thigh + lower * np.cos(knee))
+        phi = th + hip + leg_offset(knee, self.thigh, lower)
         v = qvel[:, L.rootx_dof]
         new = np.isnan(self.v_f)
         self.v_f[new] = v[new]

@@ -41,7 +41,7 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig
-from ..robot.model import Layout
+from ..robot.model import Layout, leg_offset
 from .base import (
     PUSH_END_BIT,
     STANCE,
@@ -50,7 +50,6 @@ from .base import (
     Controller,
     ControllerState,
     column,
-    leg_offset,
     per_leg,
 )
 from .phase import PhaseDetector
@@ -143,8 +142,7 @@ class OpenLoopController(Controller):
     def _leg_angle(self, q: np.ndarray) -> np.ndarray:
         lower = self.lower0 + q[:, 5:7]
         knee = q[:, 3:5]
-        return q[:, :1] + q[:, 1:3] + np.arctan2(lower * np.sin(knee),
-                                                  self.thigh + lower * np.cos(knee))
+        return q[:, :1] + q[:, 1:3] + leg_offset(knee, self.thigh, lower)
 
     def __call__(self, time: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
                  detector: PhaseDetector, state: ControllerState) -> np.ndarray:

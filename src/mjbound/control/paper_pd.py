@@ -8,7 +8,7 @@ import numpy as np
 
 from ..config import RunConfig
 from ..config.commands import batch_command, batch_integral
-from ..robot.model import Layout
+from ..robot.model import Layout, leg_reach
 from .base import ControllerState, SpeedCommanded, column
 from .open_loop import OpenLoopController
 from .phase import PhaseDetector
@@ -35,8 +35,7 @@ class PaperPDController(SpeedCommanded, OpenLoopController):
         self.gain_p, self.gain_d = col(lambda c: c.speed.kp), col(lambda c: c.speed.kd)
         self.max_angle = col(lambda c: c.speed.max_touchdown_angle)
         free = col(lambda c: c.robot.spring_free_length)
-        self.leg_length = np.sqrt(self.thigh ** 2 + free ** 2
-                                  + 2 * self.thigh * free * np.cos(self.touchdown_knee))
+        self.leg_length = leg_reach(self.touchdown_knee, self.thigh, free)
         self._init_command(configs)
         self._rootx, self._rootx_dof = layout.rootx, layout.rootx_dof
         self._x0 = None

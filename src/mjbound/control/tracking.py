@@ -43,9 +43,9 @@ import numpy as np
 
 from ..config import RunConfig
 from ..config.commands import batch_command
-from ..robot.model import GRAVITY, Layout
+from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach
 from . import gait_library
-from .base import STANCE, ControllerState, SpeedCommanded, column, leg_offset, per_leg
+from .base import STANCE, ControllerState, SpeedCommanded, column, per_leg
 from .open_loop import OpenLoopController
 from .phase import PhaseDetector
 
@@ -113,8 +113,7 @@ class TrackingController(SpeedCommanded, OpenLoopController):
         self.lib_hip_torque, self.lib_knee_torque = g[:, 6:8], g[:, 8:10]
         self.window = g[:, 10:11]
         self.touchdown_offset = leg_offset(self.touchdown_knee, self.thigh, self._free)
-        self.leg_length = np.sqrt(self.thigh ** 2 + self._free ** 2 + 2 * self.thigh
-                                  * self._free * np.cos(self.touchdown_knee))
+        self.leg_length = leg_reach(self.touchdown_knee, self.thigh, self._free)
 
     def reset(self, time: np.ndarray, detector: PhaseDetector) -> ControllerState:
         self._started = False

@@ -225,6 +225,16 @@ class Layout:
         )
 
 
+def leg_offset(knee, thigh, lower):
+    """Angle gamma (rad) of the hip-to-toe line from the thigh, for a knee flexion."""
+    return np.arctan2(lower * np.sin(knee), thigh + lower * np.cos(knee))
+
+
+def leg_reach(knee, thigh, lower):
+    """Hip-to-toe distance (m) for a knee flexion and a lower-link length."""
+    return np.sqrt(thigh ** 2 + lower ** 2 + 2 * thigh * lower * np.cos(knee))
+
+
 def initial_state(model: mujoco.MjModel, config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
     """(qpos, qvel) at t = 0: Table 1's home pose (or the scenario's knee flexion),
     dropped and launched by the scenario."""
@@ -236,12 +246,9 @@ def initial_state(model: mujoco.MjModel, config: RunConfig) -> tuple[np.ndarray,
     if knee > 0:
         # legs vertical below their hips, springs free: the toes' lowest point on the ground
         r = config.robot
-        reach = np.sqrt(r.thigh_length ** 2 + r.spring_free_length ** 2
-                        + 2 * r.thigh_length * r.spring_free_length * np.cos(knee))
-        gamma = np.arctan2(r.spring_free_length * np.sin(knee),
-                           r.thigh_length + r.spring_free_length * np.cos(knee))
+        reach = leg_reach(knee, r.thigh_length, r.spring_free_length)
         qpos[layout.knee] = knee
-        qpos[layout.hip] = -gamma
+        qpos[layout.hip] = -leg_offset(knee, r.thigh_length, r.spring_free_length)
         qpos[layout.spring] = r.spring_free_length - r.shank_length
         qpos[layout.rootz] = reach + TOE_RADIUS - layout.trunk_height0
     qpos[layout.rootz] += config.scenario.initial_height
