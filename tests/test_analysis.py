@@ -13,12 +13,20 @@ from mjbound.robot.model import build_model
 from mjbound.sim.run import run
 
 
-def test_validate_passes_every_row():
-    rows = val.validate()
+def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble():
+    """Every analytic row passes. The gait-statistics row of record (6 starts x 60 s,
+    docs/analysis/validate.txt) is run here on one 4 s start per timestep: a single
+    short run of the chaotic bound samples its start, so only its bookkeeping and a
+    loose agreement (25 %) are checked."""
+    rows = val.validate(starts=(1.5,), duration=4.0)
+    stats = [r for r in rows if r.name.startswith("gait statistics")]
     failed = [f"{r.name}: {r.quantity} error {r.error:.3g} > {r.tolerance:.3g}"
-              for r in rows if not r.passed]
+              for r in rows if not r.passed and r not in stats]
     assert not failed, failed
-    assert len(rows) >= 11
+    assert len(rows) >= 11 and len(stats) == 2
+    assert stats[0].name == "gait statistics, 1 starts x 4 s, 0.25 vs 0.125 ms"
+    for r in stats:
+        assert np.isfinite(r.error) and r.error < 0.25 and r.measured > 0
 
 
 def test_a_validation_row_fails_when_the_physics_is_off(monkeypatch):

@@ -86,18 +86,23 @@ def main() -> None:
                     "the packaged preset)")
     ap.add_argument("--speed-weight", type=float, default=3.0)
     ap.add_argument("--double-stance-weight", type=float, default=5.0)
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a config field held fixed through the search (repeatable)")
+    ap.add_argument("--nthread", type=int, default=2)
     ap.add_argument("--out", required=True, help="the search file to write")
     args = ap.parse_args()
     import cma  # after the parse: --help stays instant
 
-    from mjbound.config import presets, replace
+    from mjbound.config import apply_overrides, presets, replace
     from mjbound.sim.batch import run_batch
 
     start = dict(presets.load("bound_gains")["values"])
     if args.start:
         with open(args.start) as fh:
             start.update(json.load(fh)["values"])
-    base = start_config(args.speed, args.duration, args.incline)
+    # the searched fields act as they are: no schedule replaces them
+    base = apply_overrides(replace(start_config(args.speed, args.duration, args.incline),
+                                   {"bound.schedule": "none"}), args.set)
     es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -105,7 +110,7 @@ def main() -> None:
     for g in range(args.generations):
         us = es.ask()
         vals = [dict(start, **values_of(np.asarray(u))) for u in us]
-        res = run_batch([replace(base, v) for v in vals], nthread=2)
+        res = run_batch([replace(base, v) for v in vals], nthread=args.nthread)
         cs = [cost(r.summary, args.speed, args.duration, args.speed_weight,
                    args.double_stance_weight) for r in res]
         es.tell(us, cs)
@@ -117,6 +122,7 @@ def main() -> None:
               f"({time.time() - t0:4.0f} s)", flush=True)
     out = {"command": " ".join(["python scripts/tools/search_bound.py"] + sys.argv[1:]),
            "speed": args.speed, "incline": args.incline, "duration_s": args.duration,
+           "fixed": args.set,
            "best_cost": best[0], "values": best[1], "best_summary": best[2],
            "generation_best": history}
     with open(args.out, "w") as fh:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 from dataclasses import asdict, dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -179,10 +179,10 @@ STATISTICS_STARTS = (1.2, 1.4, 1.5, 1.6, 1.8, 2.0)
 STATISTICS_DURATION = 60.0
 
 
-def _long(job: tuple[float, float]) -> dict:
-    dt, v0 = job
+def _long(job: tuple[float, float, float]) -> dict:
+    dt, v0, duration = job
     c = cfg.replace(cfg.RunConfig(), {"solver.timestep": dt,
-                                      "scenario.duration": STATISTICS_DURATION,
+                                      "scenario.duration": duration,
                                       "scenario.initial_speed": v0})
     s = run(c, energetics=False).summary
     return {k: s[k] for k in ("status", "mean_speed_mps", "stride_frequency_hz")}
@@ -193,11 +193,15 @@ CHECKS: tuple[Callable[[], list[Row]], ...] = (
     energy_bookkeeping, convergence_order)
 
 
-def validate(workers: int = 2, progress: Callable[[float], None] | None = None) -> list[Row]:
+def validate(workers: int = 2, progress: Callable[[float], None] | None = None, *,
+             starts: Sequence[float] = STATISTICS_STARTS,
+             duration: float = STATISTICS_DURATION) -> list[Row]:
+    """Every row; `starts` and `duration` set the gait-statistics ensemble (the
+    defaults are the row of record; the test suite runs a shorter one)."""
     rows: list[Row] = []
     dt = cfg.RunConfig().solver.timestep
     steps = (dt, dt / 2)
-    jobs = [(h, v0) for h in steps for v0 in STATISTICS_STARTS]
+    jobs = [(h, v0, duration) for h in steps for v0 in starts]
     with mp.get_context("spawn").Pool(max(1, workers), initializer=ignore_interrupts) as pool:
         pending = pool.map_async(_long, jobs)  # the slow rows, in parallel
         for k, check in enumerate(CHECKS):
@@ -205,10 +209,10 @@ def validate(workers: int = 2, progress: Callable[[float], None] | None = None) 
             if progress is not None:
                 progress((k + 1) / (len(CHECKS) + 1))
         done = pending.get()
-    n = len(STATISTICS_STARTS)
+    n = len(starts)
     coarse, fine = done[:n], done[n:]
     ok = all(r["status"] == "ok" for r in done)
-    name = (f"gait statistics, {n} starts x {STATISTICS_DURATION:g} s, "
+    name = (f"gait statistics, {n} starts x {duration:g} s, "
             f"{steps[0] * 1e3:g} vs {steps[1] * 1e3:g} ms")
     for key, label in (("mean_speed_mps", "mean speed (m/s)"),
                        ("stride_frequency_hz", "stride frequency (Hz)")):

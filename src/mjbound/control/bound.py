@@ -41,7 +41,7 @@ import numpy as np
 
 from ..config import RunConfig, replace
 from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach
-from . import bound_schedule
+from . import bound_schedule, switching
 from .base import (
     PUSH_END_BIT,
     STANCE,
@@ -53,6 +53,7 @@ from .base import (
     column,
     per_leg,
 )
+from .switching import Timed
 
 _SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
 
@@ -67,6 +68,12 @@ _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None)
          "pitch_kp": ("pitch_kp", None), "pitch_kd": ("pitch_kd", None),
          "back_sweep_torque": ("sweep", 0), "front_sweep_torque": ("sweep", 1),
          "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None)}
+
+
+#: What the blended switching keeps from the last tick (`switching`): the quantities
+#: whose crossings date events, and the conditions whose changes weigh the laws.
+_BEFORE_FLOAT = ("apex", "placed", "sprd", "reach", "extension", "touch")
+_BEFORE_BOOL = ("damp", "knee_near", "extending", "near", "contact")
 
 
 class BoundController(SpeedCommanded, Controller):
@@ -139,6 +146,15 @@ class BoundController(SpeedCommanded, Controller):
         self.e = np.zeros(n)
         self._ended = False
         self._state: ControllerState | None = None
+        # switching: rows dated within the tick ('blended') or at it ('tick')
+        self._blend_rows = np.array([[c.bound.switching == "blended"] for c in configs])
+        self._blended = bool(self._blend_rows.any())
+        self._before = {name: np.full((n, 2), np.nan) for name in _BEFORE_FLOAT}
+        self._before.update({name: np.zeros((n, 2), bool) for name in _BEFORE_BOOL})
+        self._off_held = np.ones((n, 2))
+        self._near_held = np.ones((n, 2))
+        self._graded_rows = np.array([[c.bound.thrust_onset == "graded"] for c in configs])
+        self.thrust_speed = g("thrust_speed")
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
@@ -192,6 +208,11 @@ class BoundController(SpeedCommanded, Controller):
         self.e[ids] = 0.0
         self.v_s[ids] = np.nan
         self._applied[ids] = np.nan
+        for name in _BEFORE_FLOAT:
+            self._before[name][ids] = np.nan
+        for name in _BEFORE_BOOL:
+            self._before[name][ids] = False
+        self._off_held[ids] = 1.0
 
     def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
         L = self.layout
@@ -215,61 +236,170 @@ class BoundController(SpeedCommanded, Controller):
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
         zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd
+        apex = z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
 
         mode = state.mode
-        since = time[:, None] - state.t_switch
+        now = time[:, None]
+        since = now - state.t_switch
         contact = detector.contact
         swing, stance, unload = mode == SWING, mode == STANCE, mode == UNLOAD
-        ready = since >= self.min_swing
         td_vert = state.touchdown_angle - self.incline  # from the ground normal
-        near = (phi >= td_vert - self.window) & ready
-        touchdown = swing & contact & (since >= self.min_flight) & near
-        done = (lower >= self.free) & (sprd > 0) & (since >= self.min_stance)
-        left = stance & ~contact & (since >= self.min_stance)
-        end = stance & (done | left)
-        lifted = unload & ~contact
+        reach = phi - (td_vert - self.window)  # >= 0: the leg is within the window
+        extension = lower - self.free
+        if self._blended:
+            late, ev = self._events(detector, dt[:, None], since, reach, extension, sprd,
+                                    swing, stance, unload)
+            late = np.where(self._blend_rows, late, 0.0)
+            touchdown, end, lifted, done, left, near = ev
+        else:
+            ready = since >= self.min_swing
+            near = (reach >= 0) & ready
+            touchdown = swing & contact & (since >= self.min_flight) & near
+            done = (extension >= 0) & (sprd > 0) & (since >= self.min_stance)
+            left = stance & ~contact & (since >= self.min_stance)
+            end = stance & (done | left)
+            lifted = unload & ~contact
+        changed = touchdown | end | lifted
+        # each change dated at its event: `late` is the share of the last tick since then
+        t_event = now - late * dt[:, None] if self._blended else now
         if end.any():
             state.push_end[:] = np.where(left & ~done, _LEFT, _SPRING) * end
             w = self.ts_weight
-            self.ts = np.where(end, (1 - w) * self.ts + w * since, self.ts)
+            self.ts = np.where(end, (1 - w) * self.ts + w * (t_event - state.t_switch), self.ts)
         elif self._ended:
             state.push_end[:] = 0
         self._ended = bool(end.any())
         if touchdown.any():
-            apex = z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
-            thrust = np.clip(self.thrust0 + self.apex_gain * (self.apex_height - apex),
+            at = switching.back(apex, self._before["apex"], late) if self._blended else apex
+            thrust = np.clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
                              0.0, self.thrust_limit)
             self.thrust = np.where(touchdown, thrust, self.thrust)
         # neutral-point placement, followed through swing, frozen as the leg nears touchdown
         x = self.v_f[:, None] * self.ts / 2 + self.k_v * (self.v_f[:, None] - vd[:, None])
         placed = np.clip(np.arcsin(np.clip(x / self.r_td, -0.9, 0.9)), self.phi_min, self.phi_max)
         follow = (swing & ~near) | end | unload
-        state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
+        if self._blended:
+            # a leg that came near within the tick holds the placement of that moment
+            froze = swing & near & ~self._before["near"]
+            frozen = switching.back(placed, self._before["placed"], self._near_held)
+            state.touchdown_angle[:] = np.where(
+                follow, placed, np.where(froze & self._blend_rows, frozen,
+                                         state.touchdown_angle))
+        else:
+            state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
 
+        old_mode, old_since = mode.copy(), since
         np.putmask(mode, end & contact, UNLOAD)
         np.putmask(mode, end & ~contact, SWING)
         np.putmask(mode, lifted, SWING)
         np.putmask(mode, touchdown, STANCE)
-        np.copyto(state.t_switch, time[:, None], where=touchdown | end | lifted)
-        swing, stance = mode == SWING, mode == STANCE
-
-        td_vert = state.touchdown_angle - self.incline
-        near = (phi >= td_vert - self.window) & ready
-        hip_target = td_vert - th - self.td_offset
-        knee_target = np.where(swing & near, self.td_knee, self.swing_knee)
-        tau_h_swing = np.where(swing & (since < self.retract), -self.sw_kd_h * hipd,
-                               self.sw_kp_h * (hip_target - hip) - self.sw_kd_h * hipd)
-        tau_k_swing = self.sw_kp_k * (knee_target - knee) - self.sw_kd_k * kneed
-        drive = self.k_s * (self.v_f - vd)[:, None] + self.k_i * self.e[:, None]
-        tau_h_stance = self.pitch_kp * th + self.pitch_kd * thd + self.sweep + drive
-        knee_stance = self.td_knee - self.thrust * (sprd > 0)
-        tau_k_stance = self.st_kp_k * (knee_stance - knee) - self.st_kd_k * kneed
+        np.copyto(state.t_switch, t_event, where=changed)
+        # the laws' timers: from the dated change (blended), or from before this tick's
+        # changes (tick: the change acts from the next tick on)
+        since = np.where(self._blend_rows, now - state.t_switch, since) if self._blended \
+            else since
+        old_td_vert, td_vert = td_vert, state.touchdown_angle - self.incline
+        swing = mode == SWING
+        near = (phi >= td_vert - self.window) & (since >= self.min_swing)
+        damp = swing & (since < self.retract)
+        knee_near = swing & near
+        extending = sprd > 0
+        graded = np.clip(sprd / self.thrust_speed, 0.0, 1.0)
+        if self._blended:
+            b, dtc = self._before, dt[:, None]
+            # a condition that turned within the tick with no mode change weighs its law
+            # by when it turned (switching.weight); a mode change is made up below
+            dated = self._blend_rows & ~changed
+            w_damp = switching.weight(damp, b["damp"], dated * switching.held_since(
+                since - self.retract, dtc))
+            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near_held)
+            w_ext = switching.weight(extending, b["extending"],
+                                     dated * switching.crossing(sprd, b["sprd"]).held)
+            if self._graded_rows.any():  # continuous in the state: nothing to date
+                w_ext = np.where(self._graded_rows, graded, w_ext)
+        else:
+            w_damp, w_near = damp, knee_near
+            w_ext = np.where(self._graded_rows, graded, extending) \
+                if self._graded_rows.any() else extending
+        tau_h, tau_k = self._law(mode == STANCE, w_damp, w_near, w_ext, th, thd, hip, hipd,
+                                 knee, kneed, td_vert, vd)
+        if self._blended:
+            if changed.any():
+                # the law each changed leg left, at this state, for the share of the
+                # last tick it acted past its event
+                old_h, old_k = self._law(
+                    old_mode == STANCE, (old_mode == SWING) & (old_since < self.retract),
+                    b["knee_near"], np.where(self._graded_rows, graded, extending), th, thd,
+                    hip, hipd, knee, kneed, old_td_vert, vd)
+                gain = np.where(changed, late, 0.0)
+                tau_h = switching.make_up(tau_h, old_h, gain)
+                tau_k = switching.make_up(tau_k, old_k, gain)
+            b.update(apex=apex, placed=placed, damp=damp, knee_near=knee_near,
+                     extending=extending, sprd=sprd, near=near,
+                     reach=phi - (td_vert - self.window), extension=extension,
+                     touch=detector.touch.copy(), contact=detector.contact.copy())
         ctrl = self._ctrl
-        ctrl[:, L.hip_act] = np.clip(np.where(stance, tau_h_stance, tau_h_swing),
-                                     -self.lim_h, self.lim_h)
-        ctrl[:, L.knee_act] = np.clip(np.where(stance, tau_k_stance, tau_k_swing),
-                                      -self.lim_k, self.lim_k)
+        ctrl[:, L.hip_act] = np.clip(tau_h, -self.lim_h, self.lim_h)
+        ctrl[:, L.knee_act] = np.clip(tau_k, -self.lim_k, self.lim_k)
         ctrl[:, L.hip_servo] = 0.0
         ctrl[:, L.knee_servo] = 0.0
         return ctrl
 
+    def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, unload):
+        """The mode changes of this tick, each dated within it (`switching`): the share
+        of the tick since the touchdown, stance end or lift-off each leg had, and the
+        conditions (touchdown, end, lifted, done, left, near)."""
+        b = self._before
+        contact = self._contact_timed(detector)
+        in_swing = Timed(swing, switching.held_since(since, dt))
+        in_stance = Timed(stance, in_swing.held)
+        in_unload = Timed(unload, in_swing.held)
+        near = switching.crossing(reach, b["reach"]) & switching.timer(since, self.min_swing, dt)
+        self._near_held = near.held
+        dwell = switching.timer(since, self.min_stance, dt)
+        touchdown = in_swing & contact & switching.timer(since, self.min_flight, dt) & near
+        done = (switching.crossing(extension, b["extension"])
+                & switching.crossing(sprd, b["sprd"]) & dwell)
+        done = Timed(done.value & (sprd > 0), done.held)  # sprd > 0, not >= 0
+        left = in_stance & ~contact & dwell
+        end = in_stance & (done | left)
+        lifted = in_unload & ~contact
+        late = np.where(touchdown.value, touchdown.held,
+                        np.where(end.value, end.held, np.where(lifted.value, lifted.held, 0.0)))
+        return late, (touchdown.value, end.value, lifted.value, done.value, left.value,
+                      near.value)
+
+    def _contact_timed(self, detector) -> Timed:
+        """The filtered contact, dated: a touchdown by the touch force's crossing of
+        touch_on within the tick, a lift-off (accepted a debounce after the force fell
+        below touch_off) by that fall's crossing, kept since."""
+        b, f, c = self._before, detector.touch, detector.contact
+        on, off = detector.touch_on, detector.touch_off
+        fell = (b["touch"] >= off) & (f < off)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self._off_held = np.where(fell, np.clip((off - f) / (b["touch"] - f), 0, 1),
+                                      self._off_held)
+            on_held = np.clip((f - on) / (f - b["touch"]), 0.0, 1.0)
+        turned_on = c & ~b["contact"]
+        turned_off = ~c & b["contact"]
+        held = np.where(turned_on, np.nan_to_num(on_held, nan=0.0),
+                        np.where(turned_off, self._off_held, 1.0))
+        return Timed(c.copy(), held)
+
+    def _law(self, stance, w_damp, w_near, w_ext, th, thd, hip, hipd, knee, kneed,
+             td_vert, vd):
+        """Unclipped (hip, knee) torques of each leg's law; the weights select the
+        retraction, the knee's touchdown target and the thrust (bool: as they are;
+        float: blended, `switching.mix`)."""
+        mix = switching.mix
+        hip_target = td_vert - th - self.td_offset
+        tau_h_swing = mix(w_damp, -self.sw_kd_h * hipd,
+                          self.sw_kp_h * (hip_target - hip) - self.sw_kd_h * hipd)
+        knee_target = mix(w_near, self.td_knee, self.swing_knee)
+        tau_k_swing = self.sw_kp_k * (knee_target - knee) - self.sw_kd_k * kneed
+        drive = self.k_s * (self.v_f - vd)[:, None] + self.k_i * self.e[:, None]
+        tau_h_stance = self.pitch_kp * th + self.pitch_kd * thd + self.sweep + drive
+        knee_stance = self.td_knee - self.thrust * w_ext
+        tau_k_stance = self.st_kp_k * (knee_stance - knee) - self.st_kd_k * kneed
+        return (np.where(stance, tau_h_stance, tau_h_swing),
+                np.where(stance, tau_k_stance, tau_k_swing))

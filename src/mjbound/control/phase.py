@@ -50,6 +50,8 @@ class PhaseDetector:
       t_pending: (nsim, 2) s, since when the current crossing has held (inf: none).
       touchdowns, liftoffs: (nsim, 2) bool, events accepted at the last update.
       cycles: (nsim,) int, back touchdowns seen so far minus one (completed cycles).
+      touch: (nsim, 2) N, the touch forces of the last update (NaN before one): a
+        controller that dates contact changes within a tick reads them.
     """
 
     touch_on: np.ndarray
@@ -64,6 +66,11 @@ class PhaseDetector:
     touchdowns: np.ndarray
     liftoffs: np.ndarray
     cycles: np.ndarray
+    touch: np.ndarray = None  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.touch is None:
+            self.touch = np.full(self.contact.shape, np.nan)
 
     @classmethod
     def create(cls, touch_on, touch_off, min_stance, min_flight, touchdown_debounce,
@@ -89,6 +96,7 @@ class PhaseDetector:
           (nsim, 2) bool, the filtered contact state (also `self.contact`).
         """
         now = time[:, None]
+        self.touch[:] = touch
         contact = self.contact
         crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
         pending = self.t_pending
