@@ -179,3 +179,62 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     spec.loader.exec_module(search)
     assert set(bound_schedule.SCHEDULED) == set(bound._ATTR) == set(search.BOX)
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
+
+
+def test_the_latched_bound_does_not_chatter_where_the_switched_thrust_does():
+    """The default thrust, switched on the spring's extension, flips the stance knee
+    between +-100 N m from one tick to the next about the spring's turn (the thrust
+    itself compresses the spring). The `bound-latched` scenario (thrust latched from the
+    first extension to the stance's end, switching dated, its own schedule) bounds
+    regularly at 1.0 m/s with no flip."""
+    from mjbound.metrics.chatter import limit_flips
+
+    switched = run(bound_config(1.0, 3.0)).log
+    latched = run(cfg.replace(cfg.RunConfig(), {
+        **SCENARIOS["bound-latched"], "scenario.duration": 4.0}))
+    assert limit_flips(switched) >= 10
+    assert latched.summary["status"] == "ok" and limit_flips(latched.log) == 0
+    assert latched.summary["stride_period_cv"] < 0.02
+    assert abs(latched.summary["mean_speed_mps"] - 1.0) < 0.05
+
+
+def test_dated_switching_ends_stances_by_the_spring_alone_and_dates_them_within_ticks():
+    from mjbound.sim.loop import Loop
+    from mjbound.sim.loop import SingleBackend
+
+    config, model = prepare(bound_config(duration=1.5, **{"bound.switching": "blended"}))
+    loop = Loop([config], SingleBackend(model), model)
+    h = config.solver.control_period
+    offsets, modes, ends = [], set(), set()
+    last = loop.state.mode.copy()
+    while True:
+        t = float(loop.backend.time[0])  # the tick's time (tick() steps past it)
+        if not loop.tick(step=loop.k < loop.nticks):
+            break
+        changed = loop.state.mode[0] != last[0]
+        for leg in np.flatnonzero(changed):
+            offsets.append(t - float(loop.state.t_switch[0, leg]))
+        modes |= set(loop.state.mode[0].tolist())
+        ends |= set(loop.state.push_end[0][loop.state.push_end[0] != 0].tolist())
+        last = loop.state.mode.copy()
+        if loop.k > loop.nticks:
+            break
+    offsets = np.array(offsets)
+    assert len(offsets) >= 8
+    # each change dated within the tick that saw it, most of them strictly inside
+    assert np.all((offsets >= 0) & (offsets <= h + 1e-12))
+    assert np.mean((offsets > 1e-9) & (offsets < h - 1e-9)) > 0.5
+    assert 2 not in modes  # no UNLOAD: the leg swings from the spring's end on
+    assert ends == {PUSH_END_BIT["spring_extended"]}
+
+
+def test_a_batch_mixing_dated_and_tick_switching_equals_each_single_run():
+    from mjbound.sim.batch import run_batch
+
+    configs = [bound_config(duration=1.0, **{"bound.switching": s, "bound.thrust_onset": o})
+               for s, o in (("blended", "graded"), ("tick", "extending"))]
+    batch = run_batch(configs, nthread=2)
+    for c, b in zip(configs, batch):
+        single = run(c)
+        for key in ("qpos", "qvel", "ctrl", "leg_mode"):
+            assert np.array_equal(single.log[key], b.log[key]), key

@@ -2,7 +2,7 @@
 at the file's command, with its searched values.
 
     python scripts/tools/build_bound_schedule.py docs/bound/search_0.5.json ... \\
-        [--out src/mjbound/control/bound_schedule.json]
+        [--out src/mjbound/control/bound_schedule.json] [--description TEXT]
 
 A point keeps the search's command, its cost and the summary of its best run, so the
 schedule says where each gain set came from.
@@ -20,6 +20,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("searches", nargs="+", help="search files (scripts/tools/search_bound.py)")
     ap.add_argument("--out", default="src/mjbound/control/bound_schedule.json")
+    ap.add_argument("--description", default="The bound controller's searched fields at "
+                    "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
     from mjbound.control.bound_schedule import SCHEDULED
 
@@ -39,8 +41,7 @@ def main(argv=None) -> int:
         print(f"--out {args.out!r}: no such directory", file=sys.stderr)
         return 2
     points.sort(key=lambda p: p["speed"])
-    out = {"description": "The bound controller's searched fields at several commands, "
-                          "interpolated at the ramped command (docs/bound.md).",
+    out = {"description": args.description,
            "produced_by": " ".join(["python scripts/tools/build_bound_schedule.py"]
                                    + (argv if argv is not None else sys.argv[1:])),
            "points": points}

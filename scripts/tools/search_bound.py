@@ -4,11 +4,13 @@ scenario's start at the command's speed.
 
     python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
+        [--robust] [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
 CV + stride speed CV + speed-weight × |mean speed / command − 1| + 0.05 per swing strike
-per cycle + the share of cycles that are not a true bound + double-stance-weight per
+and per stance knee command flipped between its limits from one tick to the next
+(chatter, metrics/chatter.py) per cycle + the share of cycles that are not a true bound + double-stance-weight per
 unit of double stance above 10 % of the time. The output's "values" are dotted config
 fields: `--config`-ready, and the form of the packaged preset bound_gains.json.
 """
@@ -62,14 +64,15 @@ def start_config(speed: float, duration: float, incline: float = 0.0):
 
 
 def cost(s: dict, command: float, duration: float, speed_weight: float,
-         double_stance_weight: float) -> float:
+         double_stance_weight: float, flips: int = 0) -> float:
     if s["status"] != "ok":
         return 10.0 + (duration - s["t_end_s"])
     if s["cycles"] < 4 or s["stride_period_cv"] is None or s["stride_speed_cv"] is None:
         return 10.0
     return float(s["stride_period_cv"] + s["stride_speed_cv"]
                  + speed_weight * abs(s["mean_speed_mps"] / command - 1)
-                 + 0.05 * s["swing_strikes"] / s["cycles"] + (1 - s["bound_cycle_fraction"])
+                 + 0.05 * (s["swing_strikes"] + flips) / s["cycles"]
+                 + (1 - s["bound_cycle_fraction"])
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
 
@@ -89,11 +92,16 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a config field held fixed through the search (repeatable)")
     ap.add_argument("--nthread", type=int, default=2)
+    ap.add_argument("--robust", action="store_true",
+                    help="cost each candidate over four runs: the plain one, forward shoves "
+                         "of +0.5 and -0.5 m/s at 4 s, and a start at 1.2 x the command with "
+                         "a 1.5 rad/s pitch rate (the mean of their costs)")
     ap.add_argument("--out", required=True, help="the search file to write")
     args = ap.parse_args()
     import cma  # after the parse: --help stays instant
 
     from mjbound.config import apply_overrides, presets, replace
+    from mjbound.metrics.chatter import limit_flips
     from mjbound.sim.batch import run_batch
 
     start = dict(presets.load("bound_gains")["values"])
@@ -103,6 +111,12 @@ def main() -> None:
     # the searched fields act as they are: no schedule replaces them
     base = apply_overrides(replace(start_config(args.speed, args.duration, args.incline),
                                    {"bound.schedule": "none"}), args.set)
+    variants = [{}]
+    if args.robust:
+        variants += [{"scenario.push_time": 4.0, "scenario.push_speed": 0.5},
+                     {"scenario.push_time": 4.0, "scenario.push_speed": -0.5},
+                     {"scenario.initial_speed": 1.2 * args.speed,
+                      "scenario.initial_pitch_rate": 1.5}]
     es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -110,9 +124,12 @@ def main() -> None:
     for g in range(args.generations):
         us = es.ask()
         vals = [dict(start, **values_of(np.asarray(u))) for u in us]
-        res = run_batch([replace(base, v) for v in vals], nthread=args.nthread)
-        cs = [cost(r.summary, args.speed, args.duration, args.speed_weight,
-                   args.double_stance_weight) for r in res]
+        res = run_batch([replace(base, {**v, **w}) for v in vals for w in variants],
+                        nthread=args.nthread)
+        each = np.array([cost(r.summary, args.speed, args.duration, args.speed_weight,
+                              args.double_stance_weight, limit_flips(r.log)) for r in res])
+        cs = list(each.reshape(len(vals), len(variants)).mean(axis=1))
+        res = res[::len(variants)]  # the plain runs: the summary kept for the best
         es.tell(us, cs)
         k = int(np.argmin(cs))
         if cs[k] < best[0]:

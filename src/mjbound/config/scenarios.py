@@ -18,3 +18,8 @@ SCENARIOS: dict[str, dict[str, object]] = {
               "scenario.initial_height": 0.01, "scenario.initial_pitch_rate": 0.0,
               "scenario.duration": 20.0},
 }
+#: The bound with its switching dated within the tick and the thrust latched from the
+#: spring's first extension (no chatter of the stance knee), on its own schedule.
+SCENARIOS["bound-latched"] = {**SCENARIOS["bound"], "scenario.name": "bound-latched",
+                              "bound.switching": "blended", "bound.thrust_onset": "latched",
+                              "bound.schedule": "latched"}

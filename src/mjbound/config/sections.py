@@ -304,7 +304,8 @@ class BoundGains:
     speed_integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed "
                                      "excess (anti-windup)", 0.0, 10.0)
     schedule: str = _f("builtin", "-", "ours: gain schedule, 'none' (the fields here, at every "
-                       "command), 'builtin' (control/bound_schedule.json) or a path: the "
+                       "command), 'builtin' (control/bound_schedule.json), 'latched' (the "
+                       "latched thrust's, control/bound_schedule_latched.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")
     command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
@@ -319,11 +320,13 @@ class BoundGains:
                                "evaluated here, not by the model's servos; a run sets "
                                "solver.control_period to it", 1e-5, 0.1)
     thrust_onset: str = _f("extending", "-", "ours: how the stance knee's thrust follows "
-                           "the spring: 'extending' (all of it while the spring extends: it "
-                           "chatters tick by tick about the spring's turn, since the thrust "
-                           "itself compresses the spring) or 'graded' (growing with the "
-                           "extension speed, full at thrust_speed: continuous)",
-                           choices=("extending", "graded"))
+                           "the spring: 'extending' (while the spring extends: it chatters "
+                           "tick by tick about the spring's turn, since the thrust itself "
+                           "compresses the spring), 'latched' (from the spring's first "
+                           "extension in the stance to its end: Raibert's thrust from "
+                           "maximum compression) or 'graded' (growing with the extension "
+                           "speed, full at thrust_speed)",
+                           choices=("extending", "latched", "graded"))
     thrust_speed: float = _f(0.02, "m/s", "ours: with thrust_onset 'graded', the thrust "
                              "grows with the spring's extension speed up to its full value "
                              "at this speed", 1e-4, 10.0)

@@ -82,8 +82,9 @@ class BoundController(SpeedCommanded, Controller):
     name = "bound"
     memory_names = ("speed_filtered", "back_stance_time", "front_stance_time",
                     "back_thrust", "front_thrust", "speed_integral", "command_ramped",
-                    "back_touchdown_angle", "front_touchdown_angle")
-    memory_scales = (0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.1, 0.01, 0.01)
+                    "back_touchdown_angle", "front_touchdown_angle", "back_thrusting",
+                    "front_thrusting")
+    memory_scales = (0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.1, 0.01, 0.01, 1.0, 1.0)
 
     @classmethod
     def configure(cls, config: RunConfig) -> RunConfig:
@@ -154,6 +155,8 @@ class BoundController(SpeedCommanded, Controller):
         self._off_held = np.ones((n, 2))
         self._near_held = np.ones((n, 2))
         self._graded_rows = np.array([[c.bound.thrust_onset == "graded"] for c in configs])
+        self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
+        self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
         self.thrust_speed = g("thrust_speed")
 
     def _posture(self) -> None:
@@ -190,7 +193,7 @@ class BoundController(SpeedCommanded, Controller):
     def memory(self) -> np.ndarray:
         return np.column_stack([self.v_f, self.ts, self.thrust, self.e, self.v_s,
                                 self._state.touchdown_angle if self._state is not None
-                                else np.full((self.nsim, 2), np.nan)])
+                                else np.full((self.nsim, 2), np.nan), self.thrusting])
 
     def set_memory(self, ids, values) -> None:
         values = np.asarray(values, dtype=float)
@@ -198,6 +201,7 @@ class BoundController(SpeedCommanded, Controller):
         self.thrust[ids], self.e[ids], self.v_s[ids] = values[:, 3:5], values[:, 5], values[:, 6]
         self._applied[ids] = np.nan
         self._state.touchdown_angle[ids] = values[:, 7:9]
+        self.thrusting[ids] = values[:, 9:11] > 0.5
 
     def _fresh(self, ids) -> None:
         # NaN marks a row whose filters start from the state at its next tick
@@ -213,6 +217,7 @@ class BoundController(SpeedCommanded, Controller):
         for name in _BEFORE_BOOL:
             self._before[name][ids] = False
         self._off_held[ids] = 1.0
+        self.thrusting[ids] = False
 
     def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
         L = self.layout
@@ -289,8 +294,9 @@ class BoundController(SpeedCommanded, Controller):
             state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
 
         old_mode, old_since = mode.copy(), since
-        np.putmask(mode, end & contact, UNLOAD)
-        np.putmask(mode, end & ~contact, SWING)
+        unloads = end & contact & ~self._blend_rows if self._blended else end & contact
+        np.putmask(mode, unloads, UNLOAD)
+        np.putmask(mode, end & ~unloads, SWING)
         np.putmask(mode, lifted, SWING)
         np.putmask(mode, touchdown, STANCE)
         np.copyto(state.t_switch, t_event, where=changed)
@@ -304,6 +310,10 @@ class BoundController(SpeedCommanded, Controller):
         damp = swing & (since < self.retract)
         knee_near = swing & near
         extending = sprd > 0
+        if self._latch_rows.any():
+            # on from the spring's first extension in this stance until its end
+            self.thrusting = (mode == STANCE) & ~touchdown & (self.thrusting | extending)
+            extending = np.where(self._latch_rows, self.thrusting, extending)
         graded = np.clip(sprd / self.thrust_speed, 0.0, 1.0)
         if self._blended:
             b, dtc = self._before, dt[:, None]
@@ -361,7 +371,11 @@ class BoundController(SpeedCommanded, Controller):
         done = (switching.crossing(extension, b["extension"])
                 & switching.crossing(sprd, b["sprd"]) & dwell)
         done = Timed(done.value & (sprd > 0), done.held)  # sprd > 0, not >= 0
-        left = in_stance & ~contact & dwell
+        # dated rows: only the spring ends a stance, and the leg swings from then on (a
+        # toe's lift-off, which chatters on and off the floor in late stance, switches
+        # no law)
+        left = Timed(in_stance.value & ~contact.value & dwell.value & ~self._blend_rows,
+                     (in_stance & ~contact & dwell).held)
         end = in_stance & (done | left)
         lifted = in_unload & ~contact
         late = np.where(touchdown.value, touchdown.held,

@@ -22,6 +22,9 @@ from ..config.io import read_json
 from ..errors import ConfigError
 
 BUILTIN = Path(__file__).with_name("bound_schedule.json")
+#: Packaged schedules by name: the default's, and the latched thrust's (searched with
+#: dated switching and the thrust latched, the `bound-latched` scenario).
+PACKAGED = {"builtin": BUILTIN, "latched": Path(__file__).with_name("bound_schedule_latched.json")}
 
 #: The bound fields a schedule may set: the searched ones (scripts/tools/search_bound.py).
 SCHEDULED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "retract_time",
@@ -32,17 +35,18 @@ SCHEDULED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "r
 
 
 def _where(name: str) -> str:
-    return "bound.schedule" + ("" if name == "builtin" else f" {name!r}")
+    return "bound.schedule" + ("" if name in PACKAGED else f" {name!r}")
 
 
 @lru_cache(maxsize=16)
 def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """(fields, speeds (K,), values (K, len(fields))) of a schedule, sorted by speed,
-    fields without their "bound." prefix; name: "builtin" or a path to a schedule file."""
+    fields without their "bound." prefix; name: a packaged one ("builtin", "latched") or
+    a path to a schedule file."""
     from ..config.sections import BoundGains  # here: the config layer imports control
 
     where = _where(name)
-    data = read_json(BUILTIN if name == "builtin" else Path(name), where)
+    data = read_json(PACKAGED.get(name, Path(name)), where)
     points = data.get("points") if isinstance(data, dict) else None
     if not points:
         raise ConfigError(f"{where} has no points")

@@ -1,0 +1,128 @@
+"""How the bound controller's switching shapes its return map: the stance knee's
+chatter, Newton on the map and a scan of the map along the trunk's pitch, for the
+switching variants at one command; writes docs/bound/switching.json and
+docs/bound/switching.png.
+
+    python scripts/docs/bound_switching.py [--speed 1.5] [--iterations 8]
+        [--out docs/bound/switching.json]
+
+Variants (bound fields):
+  tick      the default: each mode change acts at the tick that sees it, the thrust
+            while the spring extends (switching tick, thrust_onset extending);
+  dated     the same gains, each mode change dated within its tick and the late
+            switch's impulse made up (switching blended);
+  latched   dated, and the thrust latched from the spring's first extension to the
+            stance's end, on its own searched gains (the `bound-latched` scenario).
+
+Per variant: a 10 s run (chatter: the stance knee's flips between +-100 N m from one
+tick to the next, metrics/chatter.py; stride CVs), `find_periodic` from the run's own
+best return (residual history, largest |multiplier|, Jacobian columns agreeing at
+1e-4), and the map's residual along q:rooty at 41 offsets within +-0.02 of its scale
+around Newton's last point (the median and largest step between neighbours: a smooth
+map has steps of one size, a rough one jumps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+VARIANTS = {
+    "tick": {},
+    "dated": {"bound.switching": "blended"},
+    "latched": "bound-latched",
+}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speed", type=float, default=1.5)
+    ap.add_argument("--iterations", type=int, default=8)
+    ap.add_argument("--out", default="docs/bound/switching.json")
+    args = ap.parse_args(argv)
+    out_dir = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(out_dir):
+        print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
+        return 2
+    import numpy as np
+
+    from mjbound.analysis.periodic import Coordinates, find_periodic, return_map
+    from mjbound.config import RunConfig, replace
+    from mjbound.config.scenarios import SCENARIOS
+    from mjbound.metrics.chatter import limit_flips
+    from mjbound.sim.batch import run_batch
+    from mjbound.sim.setup import prepare
+
+    v = args.speed
+
+    def config(variant, duration=20.0):
+        extra = VARIANTS[variant]
+        scenario = SCENARIOS[extra] if isinstance(extra, str) else {**SCENARIOS["bound"],
+                                                                     **extra}
+        return replace(RunConfig(), {**scenario, "scenario.speed_command": repr(v),
+                                     "scenario.initial_speed": v,
+                                     "scenario.duration": duration})
+
+    runs = run_batch([config(name, 10.0) for name in VARIANTS], nthread=2)
+    rows = {}
+    for name, r in zip(VARIANTS, runs):
+        s = r.summary
+        row = {"status": s["status"], "mean_speed_mps": s["mean_speed_mps"],
+               "stride_period_cv": s["stride_period_cv"], "stride_speed_cv": s["stride_speed_cv"],
+               "cycles": s["cycles"], "knee_limit_flips": limit_flips(r.log)}
+        if s["status"] == "ok":
+            p = find_periodic(config(name), iterations=args.iterations, nthread=2)
+            row.update({k: p[k] for k in ("residual_history", "max_abs_multiplier",
+                                          "jacobian_check", "stride_period_s")})
+            c, model = prepare(config(name))
+            co = Coordinates.of(c, model)
+            x = np.array([p["fixed_point"][n] for n in co.names])
+            j = co.names.index("q:rooty")
+            offsets = np.linspace(-0.02, 0.02, 41)
+            xs = x + np.outer(offsets * co.scale[j], np.eye(len(x))[j])
+            px, _ = return_map(c, xs, mode=np.array(p["section_modes"]), nthread=2)
+            residual = np.linalg.norm((px - xs) / co.scale, axis=1)
+            steps = np.linalg.norm(np.diff((px - px[20]) / co.scale, axis=0), axis=1)
+            row["scan"] = {"offsets_of_scale": offsets.tolist(), "residual": residual.tolist(),
+                           "median_step": float(np.nanmedian(steps)),
+                           "largest_step": float(np.nanmax(steps))}
+        rows[name] = row
+        print(json.dumps({name: {k: row.get(k) for k in ("status", "knee_limit_flips",
+                                                         "max_abs_multiplier")},
+                          "residual": row.get("residual_history", [None])[-1],
+                          "scan_steps": [row.get("scan", {}).get(k)
+                                         for k in ("median_step", "largest_step")]}),
+              flush=True)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.6))
+    for name, row in rows.items():
+        if "scan" in row:
+            a.plot(row["scan"]["offsets_of_scale"], row["scan"]["residual"], ".-", label=name)
+            b.semilogy(range(1, len(row["residual_history"]) + 1), row["residual_history"],
+                       "o-", label=f"{name} ({row['knee_limit_flips']} knee flips in 10 s)")
+    a.set_xlabel(f"pitch offset on the section (scales of 0.01 rad), {v:g} m/s")
+    a.set_ylabel("scaled residual |P(x) - x|")
+    a.legend(fontsize=7)
+    b.axhline(1e-3, color="k", ls="--", lw=0.8)
+    b.set_xlabel("Newton iteration")
+    b.set_ylabel("scaled residual")
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "switching.png"), dpi=110)
+    plt.close(fig)
+    with open(args.out, "w") as fh:
+        json.dump({"command": " ".join(["python scripts/docs/bound_switching.py"]
+                                       + (argv if argv is not None else sys.argv[1:])),
+                   "speed": v, "variants": rows}, fh, indent=1)
+        fh.write("\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
