@@ -179,6 +179,11 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     spec.loader.exec_module(search)
     assert set(bound_schedule.SCHEDULED) == set(bound._ATTR) == set(search.BOX)
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
+    # every packaged schedule sets the searched fields, at its searched commands
+    for name in bound_schedule.PACKAGED:
+        fields, speeds, _ = bound_schedule.load(name)
+        assert set(fields) == set(bound_schedule.SCHEDULED), name
+        assert speeds[0] == 0.5 and 1.5 in speeds, name
 
 
 def test_the_latched_bound_does_not_chatter_where_the_switched_thrust_does():
@@ -232,7 +237,7 @@ def test_a_batch_mixing_dated_and_tick_switching_equals_each_single_run():
     from mjbound.sim.batch import run_batch
 
     configs = [bound_config(duration=1.0, **{"bound.switching": s, "bound.thrust_onset": o})
-               for s, o in (("blended", "graded"), ("tick", "extending"))]
+               for s, o in (("blended", "latched"), ("tick", "extending"))]
     batch = run_batch(configs, nthread=2)
     for c, b in zip(configs, batch):
         single = run(c)

@@ -1,6 +1,6 @@
 """The bound controller against its rows, each group in one batch on the default floor
 from the `bound` scenario's start; writes docs/bound/report.json, docs/bound/tracking.png
-and prints one line per run.
+(for --out report_NAME.json: tracking_NAME.png) and prints one line per run.
 
     python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts limits]
         [--set FIELD=VALUE ...] [--out docs/bound/report.json]
@@ -230,8 +230,10 @@ def main(argv=None) -> int:
             print(group, json.dumps(row), flush=True)
         report[group] = rows
         if group == "tracking":
+            # report.json's figure is tracking.png; report_<name>.json's tracking_<name>.png
+            stem = os.path.splitext(os.path.basename(args.out))[0]
             plot([(x[0], r) for x, r in zip(runs, results)],
-                 os.path.join(out_dir, "tracking.png"))
+                 os.path.join(out_dir, stem.replace("report", "tracking", 1) + ".png"))
     tmp = args.out + ".tmp"
     with open(tmp, "w") as fh:
         json.dump({"command": " ".join(["python scripts/docs/bound_report.py"]

@@ -36,8 +36,7 @@ def main(argv=None) -> int:
         return 2
     import numpy as np
 
-    from mjbound.analysis.periodic import Coordinates, find_periodic, return_map
-    from mjbound.sim.setup import prepare
+    from mjbound.analysis.periodic import find_periodic, scan
     from mjbound.config import RunConfig, apply_overrides, replace
     from mjbound.config.scenarios import SCENARIOS
     from mjbound.sim.batch import run_batch
@@ -49,7 +48,7 @@ def main(argv=None) -> int:
 
     runs = run_batch([config(v) for v in args.speeds] + [RunConfig()], nthread=2,
                      energetics=True)
-    rows, scan = [], None
+    rows, scan_row = [], None
     for v, r in zip(args.speeds, runs):
         row = {"command_mps": v, "status": r.summary["status"],
                "mean_speed_mps": r.summary["mean_speed_mps"],
@@ -62,16 +61,11 @@ def main(argv=None) -> int:
             row["abs_multipliers"] = [float(np.hypot(a, b)) for a, b in
                                       p["floquet_multipliers"]]
             if v == args.scan_speed:
-                c, model = prepare(config(v))
-                co = Coordinates.of(c, model)
-                x = np.array([p["fixed_point"][n] for n in co.names])
-                j = co.names.index("q:rooty")
-                steps = np.linspace(-0.02, 0.02, 41)
-                xs = x + np.outer(steps * co.scale[j], np.eye(len(x))[j])
-                px, times = return_map(c, xs, mode=np.array(p["section_modes"]), nthread=2)
-                scan = {"coordinate": "q:rooty", "steps_of_scale": steps.tolist(),
-                        "residual": np.linalg.norm((px - xs) / co.scale, axis=1).tolist(),
-                        "return_time_s": times.tolist()}
+                sc = scan(config(v), p, nthread=2)
+                sc.pop("returns")
+                scan_row = {"coordinate": sc["coordinate"],
+                            "steps_of_scale": sc["offsets_of_scale"],
+                            "residual": sc["residual"], "return_time_s": sc["return_time_s"]}
         rows.append(row)
         print(json.dumps({k: row.get(k) for k in ("command_mps", "status", "mean_speed_mps",
                                                   "cost_of_transport", "residual",
@@ -109,8 +103,8 @@ def main(argv=None) -> int:
     b.set_xlabel("commanded speed (m/s; open loop: its speed)")
     b.set_ylabel("cost of transport")
     b.legend(fontsize=7)
-    if scan:
-        c3.plot(scan["steps_of_scale"], scan["residual"], ".-")
+    if scan_row:
+        c3.plot(scan_row["steps_of_scale"], scan_row["residual"], ".-")
         c3.set_xlabel(f"pitch offset (scales of 0.01 rad), {args.scan_speed:g} m/s")
         c3.set_ylabel("scaled residual |P(x) - x|")
         c3.set_title("the map jumps within 1e-4 rad", fontsize=9)
@@ -120,7 +114,7 @@ def main(argv=None) -> int:
     with open(args.out, "w") as fh:
         json.dump({"command": " ".join(["python scripts/docs/bound_stability.py"]
                                        + (argv if argv is not None else sys.argv[1:])),
-                   "rows": rows, "open_loop": open_loop, "scan": scan}, fh, indent=1)
+                   "rows": rows, "open_loop": open_loop, "scan": scan_row}, fh, indent=1)
         fh.write("\n")
     return 0
 

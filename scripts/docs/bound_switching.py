@@ -3,8 +3,8 @@ chatter, Newton on the map and a scan of the map along the trunk's pitch, for th
 switching variants at one command; writes docs/bound/switching.json and
 docs/bound/switching.png.
 
-    python scripts/docs/bound_switching.py [--speed 1.5] [--iterations 8]
-        [--out docs/bound/switching.json]
+    python scripts/docs/bound_switching.py [--speed 1.5] [--iterations 12]
+        [--variants tick dated latched] [--nthread 2] [--out docs/bound/switching.json]
 
 Variants (bound fields):
   tick      the default: each mode change acts at the tick that sees it, the thrust
@@ -39,7 +39,9 @@ VARIANTS = {
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, default=1.5)
-    ap.add_argument("--iterations", type=int, default=8)
+    ap.add_argument("--iterations", type=int, default=12)
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--nthread", type=int, default=2)
     ap.add_argument("--out", default="docs/bound/switching.json")
     args = ap.parse_args(argv)
     out_dir = os.path.dirname(os.path.abspath(args.out))
@@ -48,12 +50,11 @@ def main(argv=None) -> int:
         return 2
     import numpy as np
 
-    from mjbound.analysis.periodic import Coordinates, find_periodic, return_map
+    from mjbound.analysis.periodic import find_periodic, scan
     from mjbound.config import RunConfig, replace
     from mjbound.config.scenarios import SCENARIOS
     from mjbound.metrics.chatter import limit_flips
     from mjbound.sim.batch import run_batch
-    from mjbound.sim.setup import prepare
 
     v = args.speed
 
@@ -65,28 +66,21 @@ def main(argv=None) -> int:
                                      "scenario.initial_speed": v,
                                      "scenario.duration": duration})
 
-    runs = run_batch([config(name, 10.0) for name in VARIANTS], nthread=2)
+    n = args.nthread
+    runs = run_batch([config(name, 10.0) for name in args.variants], nthread=n)
     rows = {}
-    for name, r in zip(VARIANTS, runs):
+    for name, r in zip(args.variants, runs):
         s = r.summary
         row = {"status": s["status"], "mean_speed_mps": s["mean_speed_mps"],
                "stride_period_cv": s["stride_period_cv"], "stride_speed_cv": s["stride_speed_cv"],
                "cycles": s["cycles"], "knee_limit_flips": limit_flips(r.log)}
         if s["status"] == "ok":
-            p = find_periodic(config(name), iterations=args.iterations, nthread=2)
+            p = find_periodic(config(name), iterations=args.iterations, nthread=n)
             row.update({k: p[k] for k in ("residual_history", "max_abs_multiplier",
                                           "jacobian_check", "stride_period_s")})
-            c, model = prepare(config(name))
-            co = Coordinates.of(c, model)
-            x = np.array([p["fixed_point"][n] for n in co.names])
-            j = co.names.index("q:rooty")
-            offsets = np.linspace(-0.02, 0.02, 41)
-            xs = x + np.outer(offsets * co.scale[j], np.eye(len(x))[j])
-            px, _ = return_map(c, xs, mode=np.array(p["section_modes"]), nthread=2)
-            residual = np.linalg.norm((px - xs) / co.scale, axis=1)
-            steps = np.linalg.norm(np.diff((px - px[20]) / co.scale, axis=0), axis=1)
-            row["scan"] = {"offsets_of_scale": offsets.tolist(), "residual": residual.tolist(),
-                           "median_step": float(np.nanmedian(steps)),
+            sc = scan(config(name), p, nthread=n)
+            steps = np.linalg.norm(np.diff(sc.pop("returns"), axis=0), axis=1)
+            row["scan"] = {**sc, "median_step": float(np.nanmedian(steps)),
                            "largest_step": float(np.nanmax(steps))}
         rows[name] = row
         print(json.dumps({name: {k: row.get(k) for k in ("status", "knee_limit_flips",

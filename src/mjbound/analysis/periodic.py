@@ -345,6 +345,25 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     }
 
 
+def scan(config: cfg.RunConfig, result: dict, *, coordinate: str = "q:rooty",
+         offsets: np.ndarray | None = None, nthread: int = 0) -> dict:
+    """The map along one coordinate around `find_periodic`'s last point: P(x) at
+    offsets (in scales of the coordinate; default 41 within +-0.02) and the scaled
+    residual and return time at each. Where the map jumps, the residual does."""
+    config, model = prepare(config)
+    co = Coordinates.of(config, model)
+    x = np.array([result["fixed_point"][n] for n in co.names])
+    j = co.names.index(coordinate)
+    offsets = np.linspace(-0.02, 0.02, 41) if offsets is None else np.asarray(offsets)
+    xs = x + np.outer(offsets * co.scale[j], np.eye(len(x))[j])
+    px, times = return_map(config, xs, mode=np.array(result["section_modes"]),
+                           nthread=nthread)
+    return {"coordinate": coordinate, "offsets_of_scale": offsets.tolist(),
+            "returns": (px - xs[len(xs) // 2]) / co.scale,
+            "residual": np.linalg.norm((px - xs) / co.scale, axis=1).tolist(),
+            "return_time_s": times.tolist()}
+
+
 def _jacobian(p0, plus, minus, eps) -> tuple[np.ndarray, int]:
     """Finite-difference Jacobian from +- probes, robust to the map's jumps.
 

@@ -319,17 +319,12 @@ class BoundGains:
     control_period: float = _f(0.0005, "s", "ours: this controller's tick, its PDs are "
                                "evaluated here, not by the model's servos; a run sets "
                                "solver.control_period to it", 1e-5, 0.1)
-    thrust_onset: str = _f("extending", "-", "ours: how the stance knee's thrust follows "
-                           "the spring: 'extending' (while the spring extends: it chatters "
-                           "tick by tick about the spring's turn, since the thrust itself "
-                           "compresses the spring), 'latched' (from the spring's first "
-                           "extension in the stance to its end: Raibert's thrust from "
-                           "maximum compression) or 'graded' (growing with the extension "
-                           "speed, full at thrust_speed)",
-                           choices=("extending", "latched", "graded"))
-    thrust_speed: float = _f(0.02, "m/s", "ours: with thrust_onset 'graded', the thrust "
-                             "grows with the spring's extension speed up to its full value "
-                             "at this speed", 1e-4, 10.0)
+    thrust_onset: str = _f("extending", "-", "ours: when the stance knee's thrust acts: "
+                           "'extending' (while the spring extends: it chatters tick by tick "
+                           "about the spring's turn, since the thrust itself compresses the "
+                           "spring) or 'latched' (from the spring's first extension in the "
+                           "stance to its end: Raibert's thrust from maximum compression)",
+                           choices=("extending", "latched"))
     switching: str = _f("tick", "-", "ours: how a mode change between two ticks acts: "
                         "'blended' (at its event time, interpolated within the tick, the "
                         "tick's impulse made up on the next one, so the stride map is "

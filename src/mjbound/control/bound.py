@@ -154,10 +154,8 @@ class BoundController(SpeedCommanded, Controller):
         self._before.update({name: np.zeros((n, 2), bool) for name in _BEFORE_BOOL})
         self._off_held = np.ones((n, 2))
         self._near_held = np.ones((n, 2))
-        self._graded_rows = np.array([[c.bound.thrust_onset == "graded"] for c in configs])
         self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
-        self.thrust_speed = g("thrust_speed")
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
@@ -314,7 +312,6 @@ class BoundController(SpeedCommanded, Controller):
             # on from the spring's first extension in this stance until its end
             self.thrusting = (mode == STANCE) & ~touchdown & (self.thrusting | extending)
             extending = np.where(self._latch_rows, self.thrusting, extending)
-        graded = np.clip(sprd / self.thrust_speed, 0.0, 1.0)
         if self._blended:
             b, dtc = self._before, dt[:, None]
             # a condition that turned within the tick with no mode change weighs its law
@@ -325,12 +322,9 @@ class BoundController(SpeedCommanded, Controller):
             w_near = switching.weight(knee_near, b["knee_near"], dated * self._near_held)
             w_ext = switching.weight(extending, b["extending"],
                                      dated * switching.crossing(sprd, b["sprd"]).held)
-            if self._graded_rows.any():  # continuous in the state: nothing to date
-                w_ext = np.where(self._graded_rows, graded, w_ext)
         else:
             w_damp, w_near = damp, knee_near
-            w_ext = np.where(self._graded_rows, graded, extending) \
-                if self._graded_rows.any() else extending
+            w_ext = extending
         tau_h, tau_k = self._law(mode == STANCE, w_damp, w_near, w_ext, th, thd, hip, hipd,
                                  knee, kneed, td_vert, vd)
         if self._blended:
@@ -339,8 +333,7 @@ class BoundController(SpeedCommanded, Controller):
                 # last tick it acted past its event
                 old_h, old_k = self._law(
                     old_mode == STANCE, (old_mode == SWING) & (old_since < self.retract),
-                    b["knee_near"], np.where(self._graded_rows, graded, extending), th, thd,
-                    hip, hipd, knee, kneed, old_td_vert, vd)
+                    b["knee_near"], extending, th, thd, hip, hipd, knee, kneed, old_td_vert, vd)
                 gain = np.where(changed, late, 0.0)
                 tau_h = switching.make_up(tau_h, old_h, gain)
                 tau_k = switching.make_up(tau_k, old_k, gain)

@@ -24,26 +24,26 @@ class Timed:
     """A condition (bool array) and the fraction of the last tick it has held, capped
     at 1 (float array of the same shape): below 1 only where it changed within it."""
 
-    __slots__ = ("value", "held")
+    __slots__ = ("held", "value")
 
     def __init__(self, value: np.ndarray, held: np.ndarray):
         self.value = value
         self.held = held
 
-    def __and__(self, other: "Timed") -> "Timed":
+    def __and__(self, other: Timed) -> Timed:
         value = self.value & other.value
         # true: since the later part turned true; false: since the earlier part turned false
         first_false = np.maximum(np.where(self.value, 0.0, self.held),
                                  np.where(other.value, 0.0, other.held))
         return Timed(value, np.where(value, np.minimum(self.held, other.held), first_false))
 
-    def __or__(self, other: "Timed") -> "Timed":
+    def __or__(self, other: Timed) -> Timed:
         value = self.value | other.value
         first_true = np.maximum(np.where(self.value, self.held, 0.0),
                                 np.where(other.value, other.held, 0.0))
         return Timed(value, np.where(value, first_true, np.minimum(self.held, other.held)))
 
-    def __invert__(self) -> "Timed":
+    def __invert__(self) -> Timed:
         return Timed(~self.value, self.held)
 
 
