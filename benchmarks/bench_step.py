@@ -1,7 +1,8 @@
 """Physics steps per second: mjbound's loop (controller, phase detector, logging)
 against bare mujoco.mj_step on the same compiled model, side by side in one run: the
-paper's open loop (200 Hz ticks) and the bound controller (the `bound` scenario, 2 kHz
-ticks, its PDs in Python).
+paper's open loop (200 Hz ticks), the bound controller (the `bound` scenario, 2 kHz
+ticks, its PDs in Python) and its latched variant (`bound-latched`: the same ticks,
+each switch dated within its tick).
 
     python benchmarks/bench_step.py [--seconds 10] [--repeat 3]
 """
@@ -48,7 +49,9 @@ def main() -> None:
     base = load(args.config) if args.config else RunConfig()
     cases = (("open loop", replace(base, {"scenario.duration": args.seconds})),
              ("bound controller", replace(RunConfig(), {**SCENARIOS["bound"],
-                                                        "scenario.duration": args.seconds})))
+                                                        "scenario.duration": args.seconds})),
+             ("bound controller, latched", replace(RunConfig(), {
+                 **SCENARIOS["bound-latched"], "scenario.duration": args.seconds})))
     for label, config in cases:
         config, model = prepare(config)
         rows = []
