@@ -13,6 +13,10 @@ Per leg (0 back, 1 front), modes SWING → STANCE → UNLOAD → SWING:
   measured as the source of its chaotic stride (docs/results.md);
 * UNLOAD (the push is over, the toe still down): the knee folds, the hip as in swing.
 
+Switching (`bound.switching`): 'tick' acts on each change at the tick that sees it;
+'blended' dates it within the tick and makes up the late switch's impulse
+(`switching`), and then only the spring ends a stance and no leg unloads.
+
 Laws, every torque clipped to the limits (the model's servos are off: each PD is
 evaluated here at every tick of `bound.control_period`, so the limits are exact):
 
@@ -25,7 +29,8 @@ evaluated here at every tick of `bound.control_period`, so the limits are exact)
   ±`bound.speed_integral_limit` (a positive hip torque pitches the trunk nose down
   through the reaction; a negative one sweeps the leg back and drives the trunk on);
 * stance knee (thrust): a PD to the touchdown flexion, extended by the thrust while the
-  spring extends; the thrust is set at touchdown from the hip's ballistic apex
+  spring extends (`bound.thrust_onset` 'extending'; 'latched': from its first
+  extension to the stance's end); the thrust is set at touchdown from the hip's ballistic apex
   H = z + z_dot |z_dot| / 2g, thrust = clip(thrust0 + k_H (H_d - H), 0, thrust_limit),
   which regulates each hop's energy;
 * swing: hip PD to the touchdown posture (only damping for `bound.retract_time` after
@@ -239,7 +244,6 @@ class BoundController(SpeedCommanded, Controller):
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
         zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd
-        apex = z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
 
         mode = state.mode
         now = time[:, None]
@@ -272,6 +276,9 @@ class BoundController(SpeedCommanded, Controller):
         elif self._ended:
             state.push_end[:] = 0
         self._ended = bool(end.any())
+        # the hip's ballistic apex: read at a touchdown, and kept for dating the next one
+        apex = (z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
+                if self._blended or touchdown.any() else None)
         if touchdown.any():
             at = switching.back(apex, self._before["apex"], late) if self._blended else apex
             thrust = np.clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
@@ -291,7 +298,7 @@ class BoundController(SpeedCommanded, Controller):
         else:
             state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
 
-        old_mode, old_since = mode.copy(), since
+        old_mode, old_since = (mode.copy(), since) if self._blended else (None, None)
         unloads = end & contact & ~self._blend_rows if self._blended else end & contact
         np.putmask(mode, unloads, UNLOAD)
         np.putmask(mode, end & ~unloads, SWING)
@@ -304,7 +311,8 @@ class BoundController(SpeedCommanded, Controller):
             else since
         old_td_vert, td_vert = td_vert, state.touchdown_angle - self.incline
         swing = mode == SWING
-        near = (phi >= td_vert - self.window) & (since >= self.min_swing)
+        reach = phi - (td_vert - self.window)
+        near = (reach >= 0) & (since >= self.min_swing)
         damp = swing & (since < self.retract)
         knee_near = swing & near
         extending = sprd > 0
@@ -323,8 +331,7 @@ class BoundController(SpeedCommanded, Controller):
             w_ext = switching.weight(extending, b["extending"],
                                      dated * switching.crossing(sprd, b["sprd"]).held)
         else:
-            w_damp, w_near = damp, knee_near
-            w_ext = extending
+            w_damp, w_near, w_ext = damp, knee_near, extending
         tau_h, tau_k = self._law(mode == STANCE, w_damp, w_near, w_ext, th, thd, hip, hipd,
                                  knee, kneed, td_vert, vd)
         if self._blended:
@@ -338,8 +345,8 @@ class BoundController(SpeedCommanded, Controller):
                 tau_h = switching.make_up(tau_h, old_h, gain)
                 tau_k = switching.make_up(tau_k, old_k, gain)
             b.update(apex=apex, placed=placed, damp=damp, knee_near=knee_near,
-                     extending=extending, sprd=sprd, near=near,
-                     reach=phi - (td_vert - self.window), extension=extension,
+                     extending=extending, sprd=sprd, near=near, reach=reach,
+                     extension=extension,
                      touch=detector.touch.copy(), contact=detector.contact.copy())
         ctrl = self._ctrl
         ctrl[:, L.hip_act] = np.clip(tau_h, -self.lim_h, self.lim_h)

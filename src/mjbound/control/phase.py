@@ -66,11 +66,7 @@ class PhaseDetector:
     touchdowns: np.ndarray
     liftoffs: np.ndarray
     cycles: np.ndarray
-    touch: np.ndarray = None  # type: ignore[assignment]
-
-    def __post_init__(self) -> None:
-        if self.touch is None:
-            self.touch = np.full(self.contact.shape, np.nan)
+    touch: np.ndarray
 
     @classmethod
     def create(cls, touch_on, touch_off, min_stance, min_flight, touchdown_debounce,
@@ -83,7 +79,8 @@ class PhaseDetector:
                    col(touchdown_debounce), col(liftoff_debounce), initial_contact.astype(bool).copy(),
                    np.full((nsim, 2), -np.inf), np.full((nsim, 2), np.inf),
                    np.zeros((nsim, 2), bool),
-                   np.zeros((nsim, 2), bool), np.full(nsim, -1, dtype=np.int64))
+                   np.zeros((nsim, 2), bool), np.full(nsim, -1, dtype=np.int64),
+                   np.full((nsim, 2), np.nan))
 
     def update(self, time: np.ndarray, touch: np.ndarray) -> np.ndarray:
         """Advance the filter by one sample.

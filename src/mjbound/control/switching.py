@@ -61,9 +61,8 @@ def timer(since: np.ndarray, limit: np.ndarray, dt: np.ndarray) -> Timed:
     """since >= limit, since the time elapsed from a mode change (s), dt (nsim, 1) the
     last tick's length; exact: a timer's crossing is known."""
     value = since >= limit
-    with np.errstate(divide="ignore", invalid="ignore"):
-        held = np.where(value, (since - limit) / dt, since / dt)
-    return Timed(value, np.where(dt > 0, np.clip(np.nan_to_num(held, nan=1.0), 0.0, 1.0), 1.0))
+    # true: held since the limit was passed; false: since the mode change
+    return Timed(value, held_since(np.where(value, since - limit, since), dt))
 
 
 def held_since(since: np.ndarray, dt: np.ndarray) -> np.ndarray:
