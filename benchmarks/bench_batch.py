@@ -1,7 +1,9 @@
 """Batch throughput, side by side in one run: mjbound's batch engine (controller,
 phase detection, logging, reductions) on 2 and 1 threads, bare `mujoco.rollout` of
 the same models and step count with no controller, and the same configurations one
-by one through `mjbound run`'s code path.
+by one through `mjbound run`'s code path; then the bound controller (2 kHz ticks) in
+a batch against bare rollout of its models, where the batch shares each tick's
+Python work among its simulations.
 
     python benchmarks/bench_batch.py [--nsim 64] [--seconds 2]
 """
@@ -25,6 +27,15 @@ def configs(nsim: int, seconds: float) -> list[RunConfig]:
     springs = np.linspace(3000.0, 4200.0, nsim)
     return [replace(RunConfig(), {"scenario.duration": seconds, "robot.spring_k": float(k)})
             for k in springs]
+
+
+def bound_configs(nsim: int, seconds: float) -> list[RunConfig]:
+    """The `bound` scenario at commands spread over 0.5-1.5 m/s, each from its speed."""
+    from mjbound.config.scenarios import SCENARIOS
+    return [replace(RunConfig(), {**SCENARIOS["bound"], "scenario.duration": seconds,
+                                  "scenario.speed_command": repr(float(v)),
+                                  "scenario.initial_speed": float(v)})
+            for v in np.linspace(0.5, 1.5, nsim)]
 
 
 def bare_rollout(cs: list[RunConfig], nthread: int) -> tuple[float, int]:
@@ -58,6 +69,15 @@ def one_by_one(cs) -> tuple[float, int]:
     return time.perf_counter() - t0, steps
 
 
+def report(rows) -> None:
+    """One line per (name, seconds, steps) row, its ratio to the first (bare) row's."""
+    bare = rows[0][2] / rows[0][1]
+    for name, seconds, steps in rows:
+        sps = steps / seconds
+        print(f"{name:34s} {sps:12,.0f} steps/s  ({seconds:6.2f} s)  ratio to bare "
+              f"{sps / bare:5.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nsim", type=int, default=64)
@@ -70,12 +90,14 @@ def main() -> None:
             ("mjbound run, one by one", *one_by_one(cs))]
     print(f"{args.nsim} simulations x {args.seconds:g} s of the default gait (spring_k "
           f"3000-4200 N/m), {cs[0].solver.timestep * 1e3:g} ms steps")
-    bare = rows[0][2] / rows[0][1]
-    for name, seconds, steps in rows:
-        sps = steps / seconds
-        print(f"{name:34s} {sps:12,.0f} steps/s  ({seconds:6.2f} s)  ratio to bare "
-              f"{sps / bare:5.2f}")
+    report(rows)
     print(f"{'2 threads / 1 thread':34s} {rows[1][2] / rows[1][1] / (rows[2][2] / rows[2][1]):12.2f}")
+    bound = bound_configs(args.nsim, args.seconds)
+    rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2)),
+            ("mjbound batch, bound, 2 threads", *ours(bound, 2))]
+    print(f"{args.nsim} simulations x {args.seconds:g} s of the bound controller (commands "
+          f"0.5-1.5 m/s), control every {bound[0].bound.control_period * 1e3:g} ms")
+    report(rows)
 
 
 if __name__ == "__main__":

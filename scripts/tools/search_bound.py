@@ -4,14 +4,19 @@ scenario's start at the command's speed.
 
     python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
-        [--robust] [--set FIELD=VALUE ...] [--nthread 2]
+        [--robust] [--up-shove] [--starts N] [--band-weight W]
+        [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
 CV + stride speed CV + speed-weight × |mean speed / command − 1| + 0.05 per swing strike
 and per stance knee command flipped between its limits from one tick to the next
 (chatter, metrics/chatter.py) per cycle + the share of cycles that are not a true bound + double-stance-weight per
-unit of double stance above 10 % of the time. The output's "values" are dotted config
+unit of double stance above 10 % of the time + band-weight × the share of counted
+strides (from the 8th; after a shove, not the 6 that follow it) outside ±5 % of the
+command. `--starts N` adds N random starts (forward speed 2/3 to 4/3 of the command,
+pitch rate -1 to 2 rad/s, drawn with `--starts-seed`, 1 by default: the report's
+random starts, seed 0, stay unseen by the search). The output's "values" are dotted config
 fields: `--config`-ready, and the form of the packaged preset bound_gains.json.
 """
 
@@ -76,6 +81,25 @@ def cost(s: dict, command: float, duration: float, speed_weight: float,
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
 
+def band_miss(strides: list, command: float, shove_time: float | None) -> float:
+    """The share of counted strides outside ±5 % of the command (0 when none count)."""
+    counted = strides[7:]
+    if shove_time is not None:
+        after = [i for i, s in enumerate(strides) if s["t_start"] >= shove_time]
+        skip = set(after[:6])
+        counted = [s for i, s in enumerate(strides) if i >= 7 and i not in skip]
+    if not counted:
+        return 0.0
+    return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
+
+
+def random_starts(command: float, n: int, seed: int) -> list[dict]:
+    """n starts about the command: speed 2/3 to 4/3 of it, pitch rate -1 to 2 rad/s."""
+    rng = np.random.default_rng(seed)
+    return [{"scenario.initial_speed": float(rng.uniform(2 / 3, 4 / 3) * command),
+             "scenario.initial_pitch_rate": float(rng.uniform(-1.0, 2.0))} for _ in range(n)]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, required=True, help="the command, m/s")
@@ -96,6 +120,13 @@ def main() -> None:
                     help="cost each candidate over four runs: the plain one, forward shoves "
                          "of +0.5 and -0.5 m/s at 4 s, and a start at 1.2 x the command with "
                          "a 1.5 rad/s pitch rate (the mean of their costs)")
+    ap.add_argument("--up-shove", action="store_true",
+                    help="also an upward shove of 0.3 m/s at 4 s")
+    ap.add_argument("--starts", type=int, default=0,
+                    help="also this many random starts, each run --start-duration s")
+    ap.add_argument("--starts-seed", type=int, default=1)
+    ap.add_argument("--start-duration", type=float, default=6.0)
+    ap.add_argument("--band-weight", type=float, default=0.0)
     ap.add_argument("--out", required=True, help="the search file to write")
     args = ap.parse_args()
     import cma  # after the parse: --help stays instant
@@ -117,6 +148,10 @@ def main() -> None:
                      {"scenario.push_time": 4.0, "scenario.push_speed": -0.5},
                      {"scenario.initial_speed": 1.2 * args.speed,
                       "scenario.initial_pitch_rate": 1.5}]
+    if args.up_shove:
+        variants.append({"scenario.push_time": 4.0, "scenario.push_vertical_speed": 0.3})
+    variants += [{**start, "scenario.duration": args.start_duration}
+                 for start in random_starts(args.speed, args.starts, args.starts_seed)]
     es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -126,8 +161,11 @@ def main() -> None:
         vals = [dict(start, **values_of(np.asarray(u))) for u in us]
         res = run_batch([replace(base, {**v, **w}) for v in vals for w in variants],
                         nthread=args.nthread)
-        each = np.array([cost(r.summary, args.speed, args.duration, args.speed_weight,
-                              args.double_stance_weight, limit_flips(r.log)) for r in res])
+        each = np.array([
+            cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
+                 args.double_stance_weight, limit_flips(r.log))
+            + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
+            for r, w in zip(res, variants * len(vals))])
         cs = list(each.reshape(len(vals), len(variants)).mean(axis=1))
         res = res[::len(variants)]  # the plain runs: the summary kept for the best
         es.tell(us, cs)
