@@ -215,7 +215,7 @@ def test_the_latched_bound_does_not_chatter_where_the_switched_thrust_does():
     assert abs(latched.summary["mean_speed_mps"] - 1.0) < 0.05
 
 
-def test_dated_switching_ends_stances_by_the_spring_alone_and_dates_them_within_ticks():
+def test_dated_switching_ends_stances_by_the_spring_or_its_backstop_within_ticks():
     from mjbound.sim.loop import Loop
     from mjbound.sim.loop import SingleBackend
 
@@ -242,7 +242,40 @@ def test_dated_switching_ends_stances_by_the_spring_alone_and_dates_them_within_
     assert np.all((offsets >= 0) & (offsets <= h + 1e-12))
     assert np.mean((offsets > 1e-9) & (offsets < h - 1e-9)) > 0.5
     assert 2 not in modes  # no UNLOAD: the leg swings from the spring's end on
-    assert ends == {PUSH_END_BIT["spring_extended"]}
+    assert PUSH_END_BIT["spring_extended"] in ends
+    assert ends <= {PUSH_END_BIT["spring_extended"], PUSH_END_BIT["overdue"]}
+
+
+def _stances(log, leg):
+    """(start, end) times of each complete stance of one leg in a log."""
+    t, s = log["time"], (log["leg_mode"][:, leg] == 1).astype(int)
+    d = np.diff(s)
+    on, off = t[1:][d == 1], t[1:][d == -1]
+    off = off[off > on[0]] if len(on) else off
+    n = min(len(on), len(off))
+    return np.column_stack([on[:n], off[:n]])
+
+
+def test_a_dated_stance_the_spring_does_not_end_ends_at_its_backstop():
+    """bound.stance_limit ends a dated stance after that many of the leg's measured
+    stance times, recorded as 'overdue'; 0 never does, and tick switching ignores it."""
+    latched = {"bound.switching": "blended", "bound.thrust_onset": "latched",
+               "bound.schedule": "latched"}
+    tight = run(bound_config(duration=1.5, **latched, **{"bound.stance_limit": 0.6}))
+    off = run(bound_config(duration=1.5, **latched, **{"bound.stance_limit": 0.0}))
+    h = tight.config.bound.control_period
+    ts = tight.log["controller_memory"][:, 1:3]
+    for leg in (0, 1):
+        st = _stances(tight.log, leg)
+        assert len(st) >= 3
+        # the limit is read at the tick, from the stance time filtered before the end
+        limit = 0.6 * np.interp(st[:, 1] - h, tight.log["time"], ts[:, leg])
+        assert np.all(st[:, 1] - st[:, 0] <= limit + 2 * h), (st, limit)
+    overdue = PUSH_END_BIT["overdue"]
+    assert np.any(tight.log["push_end"] & overdue)
+    assert not np.any(off.log["push_end"] & overdue)
+    ticked = run(bound_config(duration=1.0, **{"bound.stance_limit": 0.3}))
+    assert not np.any(ticked.log["push_end"] & overdue)
 
 
 def test_a_batch_mixing_dated_and_tick_switching_equals_each_single_run():

@@ -12,14 +12,18 @@ Variants (bound fields):
   dated     the same gains, each mode change dated within its tick and the late
             switch's impulse made up (switching blended);
   latched   dated, and the thrust latched from the spring's first extension to the
-            stance's end, on its own searched gains (the `bound-latched` scenario).
+            stance's end, on its own searched gains (the `bound-latched` scenario);
+  latched-continuous
+            latched, on a floor whose impedance rises from zero over 1 mm
+            (solver.contact_impedance continuous): not the issue's floor, run to
+            tell the floor's jumps from the controller's.
 
 Per variant: a 10 s run (chatter: the stance knee's flips between +-100 N m from one
 tick to the next, metrics/chatter.py; stride CVs), `find_periodic` from the run's own
 best return (residual history, largest |multiplier|, Jacobian columns agreeing at
-1e-4), and the map's residual along q:rooty at 41 offsets within +-0.02 of its scale
-around Newton's last point (the median and largest step between neighbours: a smooth
-map has steps of one size, a rough one jumps).
+1e-4), and the map's residual along q:rooty at 41 offsets within +-0.02 and within
++-0.0002 of its scale around Newton's last point (the median and largest step between
+neighbours: a smooth map has steps of one size, a rough one jumps).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ VARIANTS = {
     "tick": {},
     "dated": {"bound.switching": "blended"},
     "latched": "bound-latched",
+    "latched-continuous": ("bound-latched", {"solver.contact_impedance": "continuous"}),
 }
 
 
@@ -60,8 +65,12 @@ def main(argv=None) -> int:
 
     def config(variant, duration=20.0):
         extra = VARIANTS[variant]
-        scenario = SCENARIOS[extra] if isinstance(extra, str) else {**SCENARIOS["bound"],
-                                                                     **extra}
+        if isinstance(extra, str):
+            scenario = SCENARIOS[extra]
+        elif isinstance(extra, tuple):
+            scenario = {**SCENARIOS[extra[0]], **extra[1]}
+        else:
+            scenario = {**SCENARIOS["bound"], **extra}
         return replace(RunConfig(), {**scenario, "scenario.speed_command": repr(v),
                                      "scenario.initial_speed": v,
                                      "scenario.duration": duration})
@@ -78,15 +87,17 @@ def main(argv=None) -> int:
             p = find_periodic(config(name), iterations=args.iterations, nthread=n)
             row.update({k: p[k] for k in ("residual_history", "max_abs_multiplier",
                                           "jacobian_check", "stride_period_s")})
-            sc = scan(config(name), p, nthread=n)
-            steps = np.linalg.norm(np.diff(sc.pop("returns"), axis=0), axis=1)
-            row["scan"] = {**sc, "median_step": float(np.nanmedian(steps)),
-                           "largest_step": float(np.nanmax(steps))}
+            for key, span in (("scan", 0.02), ("fine_scan", 0.0002)):
+                sc = scan(config(name), p, offsets=np.linspace(-span, span, 41), nthread=n)
+                steps = np.linalg.norm(np.diff(sc.pop("returns"), axis=0), axis=1)
+                row[key] = {**sc, "median_step": float(np.nanmedian(steps)),
+                            "largest_step": float(np.nanmax(steps))}
         rows[name] = row
         print(json.dumps({name: {k: row.get(k) for k in ("status", "knee_limit_flips",
                                                          "max_abs_multiplier")},
                           "residual": row.get("residual_history", [None])[-1],
-                          "scan_steps": [row.get("scan", {}).get(k)
+                          "scan_steps": [row.get(key, {}).get(k)
+                                         for key in ("scan", "fine_scan")
                                          for k in ("median_step", "largest_step")]}),
               flush=True)
 
@@ -94,15 +105,21 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.6))
+    fig, (a, f, b) = plt.subplots(1, 3, figsize=(15, 3.6))
     for name, row in rows.items():
         if "scan" in row:
             a.plot(row["scan"]["offsets_of_scale"], row["scan"]["residual"], ".-", label=name)
+            fine = np.array(row["fine_scan"]["residual"])
+            f.plot(row["fine_scan"]["offsets_of_scale"], fine - fine[len(fine) // 2], ".-",
+                   label=name)
             b.semilogy(range(1, len(row["residual_history"]) + 1), row["residual_history"],
                        "o-", label=f"{name} ({row['knee_limit_flips']} knee flips in 10 s)")
     a.set_xlabel(f"pitch offset on the section (scales of 0.01 rad), {v:g} m/s")
     a.set_ylabel("scaled residual |P(x) - x|")
     a.legend(fontsize=7)
+    f.set_xlabel("pitch offset, 100x finer (scales of 0.01 rad)")
+    f.set_ylabel("residual - residual at the centre")
+    f.legend(fontsize=7)
     b.axhline(1e-3, color="k", ls="--", lw=0.8)
     b.set_xlabel("Newton iteration")
     b.set_ylabel("scaled residual")

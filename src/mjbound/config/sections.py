@@ -284,6 +284,10 @@ class BoundGains:
     max_touchdown_angle: float = _f(0.6, "rad", "ours: and above at this", -1.2, 1.2)
     min_stance: float = _f(0.04, "s", "ours: shortest stance before its end rule may act",
                            0.0, 1.0)
+    stance_limit: float = _f(1.5, "-", "ours: with bound.switching blended, a stance the "
+                             "spring has not ended ends after this many of the leg's "
+                             "measured stance times (push_end 'overdue'); 0: never",
+                             0.0, 10.0)
     pitch_kp: float = _f(_b("pitch_kp"), "N m/rad", "ours (searched): stance hip torque per "
                          "rad of trunk pitch (the reaction pitches the trunk back)",
                          -500.0, 500.0)
@@ -308,8 +312,9 @@ class BoundGains:
                        "latched thrust's, control/bound_schedule_latched.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")
-    command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
-                             "this fast (a step becomes a ramp)", 0.01, 100.0)
+    command_rate: float = _f(1.0, "m/s^2", "ours: the laws and the schedule follow the "
+                             "command at most this fast, from the speed at the first tick (a "
+                             "step becomes a ramp)", 0.01, 100.0)
     hip_torque_limit: float = _f(50.0, "N m", "ours: the hips' actuator limit this "
                                  "controller runs under (twice the paper's largest stance hip "
                                  "torque; the model's robot.hip_torque_limit is lowered to it)",

@@ -56,7 +56,7 @@ SWING, STANCE, UNLOAD = 0, 1, 2
 #: `ControllerState.push_end` entry (log key `push_end`, strides.csv `*_push_end`) is
 #: set when rule k ended that stance at that tick.
 PUSH_ENDS = ("liftoff_angle", "spring_extended", "other_leg_touchdown", "left_ground",
-             "scuff")
+             "scuff", "overdue")
 PUSH_END_BIT = {name: 1 << k for k, name in enumerate(PUSH_ENDS)}
 
 

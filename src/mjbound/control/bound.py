@@ -15,7 +15,9 @@ Per leg (0 back, 1 front), modes SWING → STANCE → UNLOAD → SWING:
 
 Switching (`bound.switching`): 'tick' acts on each change at the tick that sees it;
 'blended' dates it within the tick and makes up the late switch's impulse
-(`switching`), and then only the spring ends a stance and no leg unloads.
+(`switching`), and then only the spring ends a stance (or, a backstop, the stance
+outlasting `bound.stance_limit` of the leg's measured stance times: ``overdue``) and
+no leg unloads.
 
 Laws, every torque clipped to the limits (the model's servos are off: each PD is
 evaluated here at every tick of `bound.control_period`, so the limits are exact):
@@ -61,6 +63,7 @@ from .base import (
 from .switching import Timed
 
 _SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
+_OVERDUE = PUSH_END_BIT["overdue"]
 
 #: bound field -> (attribute, leg column or None for a per-simulation column)
 _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None),
@@ -120,7 +123,7 @@ class BoundController(SpeedCommanded, Controller):
         self.k_v, self.v_tau = g("speed_gain"), g("speed_filter")[:, 0]
         self.ts0, self.ts_weight = g("stance_time_guess"), g("stance_time_filter")
         self.phi_min, self.phi_max = g("min_touchdown_angle"), g("max_touchdown_angle")
-        self.min_stance = g("min_stance")
+        self.min_stance, self.stance_limit = g("min_stance"), g("stance_limit")
         self.pitch_kp, self.pitch_kd = g("pitch_kp"), g("pitch_kd")
         self.sweep = legs("sweep_torque")
         self.k_s, self.k_i = g("sweep_speed_gain"), g("sweep_integral_gain")
@@ -273,7 +276,7 @@ class BoundController(SpeedCommanded, Controller):
         # each change dated at its event: `late` is the share of the last tick since then
         t_event = now - late * dt[:, None] if self._blended else now
         if end.any():
-            state.push_end[:] = np.where(left & ~done, _LEFT, _SPRING) * end
+            state.push_end[:] = np.where(done, _SPRING, np.where(left, _LEFT, _OVERDUE)) * end
             w = self.ts_weight
             self.ts = np.where(end, (1 - w) * self.ts + w * (t_event - state.t_switch), self.ts)
         elif self._ended:
@@ -379,7 +382,12 @@ class BoundController(SpeedCommanded, Controller):
         # no law)
         left = Timed(in_stance.value & ~contact.value & dwell.value & ~self._blend_rows,
                      (in_stance & ~contact & dwell).held)
-        end = in_stance & (done | left)
+        # the backstop of a dated stance: a spring kept from its free length (a toe
+        # hammering under the thrust) would hold the leg in its stance sweep
+        limit = np.where(self.stance_limit > 0, self.stance_limit * self.ts, np.inf)
+        overdue = switching.timer(since, limit, dt)
+        overdue = Timed(overdue.value & self._blend_rows, overdue.held)
+        end = in_stance & (done | left | overdue)
         lifted = in_unload & ~contact
         late = np.where(touchdown.value, touchdown.held,
                         np.where(end.value, end.held, np.where(lifted.value, lifted.held, 0.0)))
