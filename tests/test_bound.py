@@ -100,18 +100,6 @@ def test_the_speed_feedback_holds_the_command_off_the_design_speed():
     assert abs(on.summary["mean_speed_mps"] / 0.8 - 1) < err_off
 
 
-def test_a_start_off_the_command_ramps_the_laws_from_the_speed_it_starts_at():
-    """From 1.0 m/s under a 1.5 m/s command the laws' command starts at the start's
-    speed and rises at `bound.command_rate` (1 m/s^2), not at once."""
-    r = run(bound_config(1.5, 1.0, **{"scenario.initial_speed": 1.0}))
-    t, ramped = r.log["time"], r.log["controller_memory"][:, 6]
-    assert ramped[1] == pytest.approx(1.0, abs=1e-3)
-    assert np.interp(0.25, t, ramped) == pytest.approx(1.25, abs=2e-3)
-    assert np.all(np.diff(ramped[1:]) <= 1.0 * np.diff(t[1:]) + 1e-12)
-    assert ramped[-1] == pytest.approx(1.5)
-    assert r.log["speed_command"][1] == 1.5  # the command itself is logged as given
-
-
 def test_the_memory_is_logged_restored_and_part_of_the_return_map(bounding, tmp_path):
     from mjbound.analysis.periodic import Coordinates
     from mjbound.control.bound import BoundController

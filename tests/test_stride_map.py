@@ -119,10 +119,10 @@ def test_push_ends_counts_the_events_the_controller_recorded():
     log = {"time": np.arange(6) * 0.005, "push_end": pe}
     ends = push_ends(log)
     assert ends["back"] == {"liftoff_angle": 1, "spring_extended": 0, "other_leg_touchdown": 0,
-                            "left_ground": 1, "scuff": 0, "stances": 2}
+                            "left_ground": 1, "scuff": 0, "overdue": 0, "stances": 2}
     assert ends["front"] == {"liftoff_angle": 0, "spring_extended": 1,
                              "other_leg_touchdown": 1, "left_ground": 0, "scuff": 1,
-                             "stances": 2}
+                             "overdue": 0, "stances": 2}
     assert push_ends(log, after=0.01)["back"]["stances"] == 1
     assert [e[0].tolist() for e in push_end_events(log)] == [[0.005, 0.02], [0.005, 0.025]]
     assert rule_consistency(ends) == 0.5

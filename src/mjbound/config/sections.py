@@ -312,9 +312,8 @@ class BoundGains:
                        "latched thrust's, control/bound_schedule_latched.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")
-    command_rate: float = _f(1.0, "m/s^2", "ours: the laws and the schedule follow the "
-                             "command at most this fast, from the speed at the first tick (a "
-                             "step becomes a ramp)", 0.01, 100.0)
+    command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
+                             "this fast (a step becomes a ramp)", 0.01, 100.0)
     hip_torque_limit: float = _f(50.0, "N m", "ours: the hips' actuator limit this "
                                  "controller runs under (twice the paper's largest stance hip "
                                  "torque; the model's robot.hip_torque_limit is lowered to it)",

@@ -169,12 +169,11 @@ class BoundController(SpeedCommanded, Controller):
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
 
-    def _ramp(self, vd: np.ndarray, dt: np.ndarray, v: np.ndarray) -> None:
-        """Follow the command at most `bound.command_rate` fast, from the forward speed
-        v at the first tick; set the scheduled gains at the ramped command where it
-        moved."""
+    def _ramp(self, vd: np.ndarray, dt: np.ndarray) -> None:
+        """Follow the command at most `bound.command_rate` fast; set the scheduled gains
+        at the ramped command where it moved."""
         step = self.rate * dt
-        self.v_s = np.where(np.isnan(self.v_s), v,
+        self.v_s = np.where(np.isnan(self.v_s), vd,
                             self.v_s + np.clip(vd - self.v_s, -step, step))
         if not self._schedules or np.array_equal(self.v_s, self._applied):
             return
@@ -242,10 +241,8 @@ class BoundController(SpeedCommanded, Controller):
         dt = np.maximum(time - self.t_last, 0.0)
         self.t_last[:] = time
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
-        # the laws follow the ramped command: a start or a step far from the command
-        # asks the gait for no more than `bound.command_rate` of change
-        self._ramp(self.speed_command(time), dt, v)
-        vd = self.v_s
+        vd = self.speed_command(time)
+        self._ramp(vd, dt)
         self.e = np.clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
