@@ -34,9 +34,12 @@ def main(argv=None) -> int:
     ap.add_argument("--nthread", type=int, default=2)
     ap.add_argument("--out", default="docs/bound/basin.json")
     args = ap.parse_args(argv)
-    out_dir = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(out_dir):
-        print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
+    from mjbound.config.paths import check_output_file
+    from mjbound.errors import UsageError
+    try:
+        out_dir = str(check_output_file(args.out, "--out").parent)
+    except UsageError as err:  # a bad --out is refused before any run
+        print(err, file=sys.stderr)
         return 2
     import numpy as np
 
@@ -108,6 +111,7 @@ def main(argv=None) -> int:
     fig.suptitle(f"The bound at {v:g} m/s: starts and gains that run, default and latched",
                  fontsize=10)
     fig.tight_layout()
+    os.makedirs(out_dir, exist_ok=True)  # --out was checked: its folder can be made
     fig.savefig(os.path.join(out_dir, "basin.png"), dpi=110)
     plt.close(fig)
     tmp = args.out + ".tmp"
