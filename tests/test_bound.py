@@ -234,6 +234,32 @@ def test_dated_switching_ends_stances_by_the_spring_or_its_backstop_within_ticks
     assert ends <= {PUSH_END_BIT["spring_extended"], PUSH_END_BIT["overdue"]}
 
 
+def test_the_latched_bound_keeps_its_gait_under_small_gain_changes():
+    """The latched variant at 1.5 m/s on its schedule's gains, bound.speed_gain moved by
+    up to +-0.002 (the scale at which the chattering default's fate flips,
+    docs/bound.md): every run bounds on at the command with the same regularity."""
+    from mjbound.control import bound_schedule
+    from mjbound.sim.batch import run_batch
+
+    fields, at, values = bound_schedule.load("latched")
+    held = {f"bound.{f}": float(x)
+            for f, x in zip(fields, bound_schedule.interpolate(at, values, np.array([1.5]))[0])}
+    k0 = held["bound.speed_gain"]
+    configs = [bound_config(1.5, 6.0, **{"bound.switching": "blended",
+                                         "bound.thrust_onset": "latched", **held,
+                                         "bound.schedule": "none",
+                                         "bound.speed_gain": k0 + d})
+               for d in (-0.002, -0.0007, 0.0007, 0.002)]
+    results = run_batch(configs, nthread=2)
+    speeds = []
+    for r in results:
+        assert r.summary["status"] == "ok"
+        late = np.array([x["mean_speed_mps"] for x in r.strides[7:]])  # from the 8th
+        assert len(late) >= 6 and late.std() / late.mean() < 0.01, late
+        speeds.append(late.mean())
+    assert np.ptp(speeds) < 0.01 and abs(np.mean(speeds) - 1.5) < 0.02
+
+
 def _stances(log, leg):
     """(start, end) times of each complete stance of one leg in a log."""
     t, s = log["time"], (log["leg_mode"][:, leg] == 1).astype(int)

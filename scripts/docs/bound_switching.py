@@ -4,7 +4,8 @@ switching variants at one command; writes docs/bound/switching.json and
 docs/bound/switching.png.
 
     python scripts/docs/bound_switching.py [--speed 1.5] [--iterations 12]
-        [--variants tick dated latched] [--nthread 2] [--out docs/bound/switching.json]
+        [--variants tick dated latched latched-continuous] [--nthread 2]
+        [--out docs/bound/switching.json] [--replot]
 
 Variants (bound fields):
   tick      the default: each mode change acts at the tick that sees it, the thrust
@@ -41,6 +42,37 @@ VARIANTS = {
 }
 
 
+def plot(rows: dict, v: float, path: str) -> None:
+    """The coarse and the fine scan's residuals and Newton's residuals, per variant."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, (a, f, b) = plt.subplots(1, 3, figsize=(15, 3.6))
+    for name, row in rows.items():
+        if "scan" in row:
+            a.plot(row["scan"]["offsets_of_scale"], row["scan"]["residual"], ".-", label=name)
+            fine = np.array(row["fine_scan"]["residual"])
+            f.plot(1e4 * np.array(row["fine_scan"]["offsets_of_scale"]),
+                   fine - fine[len(fine) // 2], ".-", label=name)
+            b.semilogy(range(1, len(row["residual_history"]) + 1), row["residual_history"],
+                       "o-", label=f"{name} ({row['knee_limit_flips']} knee flips in 10 s)")
+    a.set_xlabel(f"pitch offset on the section (scales of 0.01 rad), {v:g} m/s")
+    a.set_ylabel("scaled residual |P(x) - x|")
+    a.legend(fontsize=7)
+    f.set_xlabel("pitch offset, 100x finer (1e-4 of the scale)")
+    f.set_ylabel("residual - residual at the centre")
+    f.legend(fontsize=7)
+    b.axhline(1e-3, color="k", ls="--", lw=0.8)
+    b.set_xlabel("Newton iteration")
+    b.set_ylabel("scaled residual")
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, default=1.5)
@@ -48,11 +80,18 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--nthread", type=int, default=2)
     ap.add_argument("--out", default="docs/bound/switching.json")
+    ap.add_argument("--replot", action="store_true",
+                    help="redraw switching.png from --out's JSON and stop")
     args = ap.parse_args(argv)
     out_dir = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(out_dir):
         print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
         return 2
+    if args.replot:
+        with open(args.out) as fh:
+            done = json.load(fh)
+        plot(done["variants"], done["speed"], os.path.join(out_dir, "switching.png"))
+        return 0
     import numpy as np
 
     from mjbound.analysis.periodic import find_periodic, scan
@@ -101,32 +140,7 @@ def main(argv=None) -> int:
                                          for k in ("median_step", "largest_step")]}),
               flush=True)
 
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (a, f, b) = plt.subplots(1, 3, figsize=(15, 3.6))
-    for name, row in rows.items():
-        if "scan" in row:
-            a.plot(row["scan"]["offsets_of_scale"], row["scan"]["residual"], ".-", label=name)
-            fine = np.array(row["fine_scan"]["residual"])
-            f.plot(row["fine_scan"]["offsets_of_scale"], fine - fine[len(fine) // 2], ".-",
-                   label=name)
-            b.semilogy(range(1, len(row["residual_history"]) + 1), row["residual_history"],
-                       "o-", label=f"{name} ({row['knee_limit_flips']} knee flips in 10 s)")
-    a.set_xlabel(f"pitch offset on the section (scales of 0.01 rad), {v:g} m/s")
-    a.set_ylabel("scaled residual |P(x) - x|")
-    a.legend(fontsize=7)
-    f.set_xlabel("pitch offset, 100x finer (scales of 0.01 rad)")
-    f.set_ylabel("residual - residual at the centre")
-    f.legend(fontsize=7)
-    b.axhline(1e-3, color="k", ls="--", lw=0.8)
-    b.set_xlabel("Newton iteration")
-    b.set_ylabel("scaled residual")
-    b.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "switching.png"), dpi=110)
-    plt.close(fig)
+    plot(rows, v, os.path.join(out_dir, "switching.png"))
     with open(args.out, "w") as fh:
         json.dump({"command": " ".join(["python scripts/docs/bound_switching.py"]
                                        + (argv if argv is not None else sys.argv[1:])),
