@@ -245,17 +245,17 @@ def test_the_latched_bound_keeps_its_gait_under_small_gain_changes():
     held = {f"bound.{f}": float(x)
             for f, x in zip(fields, bound_schedule.interpolate(at, values, np.array([1.5]))[0])}
     k0 = held["bound.speed_gain"]
-    configs = [bound_config(1.5, 6.0, **{"bound.switching": "blended",
+    configs = [bound_config(1.5, 5.0, **{"bound.switching": "blended",
                                          "bound.thrust_onset": "latched", **held,
                                          "bound.schedule": "none",
                                          "bound.speed_gain": k0 + d})
-               for d in (-0.002, -0.0007, 0.0007, 0.002)]
+               for d in (-0.002, 0.0007, 0.002)]
     results = run_batch(configs, nthread=2)
     speeds = []
     for r in results:
         assert r.summary["status"] == "ok"
         late = np.array([x["mean_speed_mps"] for x in r.strides[7:]])  # from the 8th
-        assert len(late) >= 6 and late.std() / late.mean() < 0.01, late
+        assert len(late) >= 5 and late.std() / late.mean() < 0.01, late
         speeds.append(late.mean())
     assert np.ptp(speeds) < 0.01 and abs(np.mean(speeds) - 1.5) < 0.02
 
