@@ -4,7 +4,7 @@ scenario's start at the command's speed.
 
     python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
-        [--robust] [--up-shove] [--starts N] [--band-weight W]
+        [--robust] [--up-shove] [--starts N] [--band-weight W] [--plain-weight W]
         [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
@@ -127,6 +127,9 @@ def main() -> None:
     ap.add_argument("--starts-seed", type=int, default=1)
     ap.add_argument("--start-duration", type=float, default=6.0)
     ap.add_argument("--band-weight", type=float, default=0.0)
+    ap.add_argument("--plain-weight", type=float, default=1.0,
+                    help="the plain run's weight in a candidate's mean cost (the other "
+                         "runs weigh 1 each)")
     ap.add_argument("--out", required=True, help="the search file to write")
     args = ap.parse_args()
     import cma  # after the parse: --help stays instant
@@ -166,7 +169,8 @@ def main() -> None:
                  args.double_stance_weight, limit_flips(r.log))
             + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
             for r, w in zip(res, variants * len(vals))])
-        cs = list(each.reshape(len(vals), len(variants)).mean(axis=1))
+        weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
+        cs = list(each.reshape(len(vals), len(variants)) @ weights / weights.sum())
         res = res[::len(variants)]  # the plain runs: the summary kept for the best
         es.tell(us, cs)
         k = int(np.argmin(cs))
