@@ -167,16 +167,42 @@ def test_the_builtin_schedule_bounds_regularly_at_its_slowest_point():
     assert r.summary["swing_strikes"] == 0 and r.summary["bound_cycle_fraction"] == 1.0
 
 
-def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
+def _search_tool():
     import importlib.util
     from pathlib import Path
-
-    from mjbound.control import bound, bound_schedule
 
     path = Path(__file__).resolve().parents[1] / "scripts" / "tools" / "search_bound.py"
     spec = importlib.util.spec_from_file_location("search_bound", path)
     search = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(search)
+    return search
+
+
+def test_the_search_counts_strides_off_the_band_and_draws_unseen_starts():
+    search = _search_tool()
+    # 20 strides of 1 s, at the command but for strides 3, 10 and 11 (0-based)
+    speeds = np.full(20, 1.5)
+    speeds[[3, 10, 11]] = [1.2, 1.7, 1.3]
+    strides = [{"t_start": float(i), "mean_speed_mps": float(v)} for i, v in enumerate(speeds)]
+    assert search.band_miss(strides, 1.5, None) == pytest.approx(2 / 13)  # from the 8th
+    # a shove at 9 s: the 6 strides from it (9-14) do not count
+    assert search.band_miss(strides, 1.5, 9.0) == 0.0
+    assert search.band_miss(strides[:5], 1.5, None) == 0.0
+    starts = search.random_starts(1.5, 8, seed=1)
+    assert starts == search.random_starts(1.5, 8, seed=1)
+    speed = np.array([s["scenario.initial_speed"] for s in starts])
+    rate = np.array([s["scenario.initial_pitch_rate"] for s in starts])
+    assert np.all((speed >= 1.0) & (speed <= 2.0)) and np.all((rate >= -1) & (rate <= 2))
+    # the report's draws (seed 0, as scripts/tools/robustness.py) are not the search's
+    rng = np.random.default_rng(0)
+    report = [float(rng.uniform(1.0, 2.0)) for _ in range(1)]
+    assert not np.isclose(speed[0], report[0])
+
+
+def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
+    from mjbound.control import bound, bound_schedule
+
+    search = _search_tool()
     assert set(bound_schedule.SCHEDULED) == set(bound._ATTR) == set(search.BOX)
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
     # every packaged schedule sets the searched fields, at its searched commands
