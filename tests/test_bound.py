@@ -140,6 +140,8 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
     assert fields == ("back_thrust", "pitch_kp")
     table = bound_schedule.interpolate(speeds, values, np.array([0.0, 1.0, 2.0]))
     assert np.allclose(table, [[0.2, 10.0], [0.3, 20.0], [0.4, 30.0]])
+    assert bound_schedule.values_at(str(path), 1.0) == pytest.approx(
+        {"bound.back_thrust": 0.3, "bound.pitch_kp": 20.0})
     # in a run, the controller's gains follow the ramped command
     from mjbound.sim.loop import SingleBackend, Loop
     config, model = prepare(bound_config(1.0, 0.01, **{"bound.schedule": str(path)}))
@@ -267,9 +269,7 @@ def test_the_latched_bound_keeps_its_gait_under_small_gain_changes():
     from mjbound.control import bound_schedule
     from mjbound.sim.batch import run_batch
 
-    fields, at, values = bound_schedule.load("latched")
-    held = {f"bound.{f}": float(x)
-            for f, x in zip(fields, bound_schedule.interpolate(at, values, np.array([1.5]))[0])}
+    held = bound_schedule.values_at("latched", 1.5)
     k0 = held["bound.speed_gain"]
     configs = [bound_config(1.5, 5.0, **{"bound.switching": "blended",
                                          "bound.thrust_onset": "latched", **held,

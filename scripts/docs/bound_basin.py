@@ -56,10 +56,7 @@ def main(argv=None) -> int:
     for name, scenario in VARIANTS.items():
         base = replace(RunConfig(), {**SCENARIOS[scenario], "scenario.speed_command": repr(v),
                                      "scenario.initial_speed": v})
-        fields, at, values = bound_schedule.load(base.bound.schedule)
-        held = dict(zip((f"bound.{f}" for f in fields),
-                        map(float, bound_schedule.interpolate(at, values, np.array([v]))[0])))
-        held["bound.schedule"] = "none"
+        held = {**bound_schedule.values_at(base.bound.schedule, v), "bound.schedule": "none"}
         k0 = held["bound.speed_gain"]
         starts = [replace(base, {"scenario.duration": 8.0, "scenario.initial_speed": float(s),
                                  "scenario.initial_pitch_rate": float(w)})

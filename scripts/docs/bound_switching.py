@@ -34,10 +34,11 @@ import json
 import os
 import sys
 
+#: variant -> (scenario, fields set over it)
 VARIANTS = {
-    "tick": {},
-    "dated": {"bound.switching": "blended"},
-    "latched": "bound-latched",
+    "tick": ("bound", {}),
+    "dated": ("bound", {"bound.switching": "blended"}),
+    "latched": ("bound-latched", {}),
     "latched-continuous": ("bound-latched", {"solver.contact_impedance": "continuous"}),
 }
 
@@ -103,14 +104,9 @@ def main(argv=None) -> int:
     v = args.speed
 
     def config(variant, duration=20.0):
-        extra = VARIANTS[variant]
-        if isinstance(extra, str):
-            scenario = SCENARIOS[extra]
-        elif isinstance(extra, tuple):
-            scenario = {**SCENARIOS[extra[0]], **extra[1]}
-        else:
-            scenario = {**SCENARIOS["bound"], **extra}
-        return replace(RunConfig(), {**scenario, "scenario.speed_command": repr(v),
+        scenario, extra = VARIANTS[variant]
+        return replace(RunConfig(), {**SCENARIOS[scenario], **extra,
+                                     "scenario.speed_command": repr(v),
                                      "scenario.initial_speed": v,
                                      "scenario.duration": duration})
 

@@ -83,11 +83,10 @@ def cost(s: dict, command: float, duration: float, speed_weight: float,
 
 def band_miss(strides: list, command: float, shove_time: float | None) -> float:
     """The share of counted strides outside ±5 % of the command (0 when none count)."""
-    counted = strides[7:]
-    if shove_time is not None:
-        after = [i for i, s in enumerate(strides) if s["t_start"] >= shove_time]
-        skip = set(after[:6])
-        counted = [s for i, s in enumerate(strides) if i >= 7 and i not in skip]
+    after = [] if shove_time is None else [
+        i for i, s in enumerate(strides) if s["t_start"] >= shove_time]
+    skip = set(after[:6])
+    counted = [s for i, s in enumerate(strides) if i >= 7 and i not in skip]
     if not counted:
         return 0.0
     return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
@@ -119,7 +118,8 @@ def main() -> None:
     ap.add_argument("--robust", action="store_true",
                     help="cost each candidate over four runs: the plain one, forward shoves "
                          "of +0.5 and -0.5 m/s at 4 s, and a start at 1.2 x the command with "
-                         "a 1.5 rad/s pitch rate (the mean of their costs)")
+                         "a 1.5 rad/s pitch rate (the mean of their costs, the plain run's "
+                         "weighted by --plain-weight)")
     ap.add_argument("--up-shove", action="store_true",
                     help="also an upward shove of 0.3 m/s at 4 s")
     ap.add_argument("--starts", type=int, default=0,
@@ -153,8 +153,8 @@ def main() -> None:
                       "scenario.initial_pitch_rate": 1.5}]
     if args.up_shove:
         variants.append({"scenario.push_time": 4.0, "scenario.push_vertical_speed": 0.3})
-    variants += [{**start, "scenario.duration": args.start_duration}
-                 for start in random_starts(args.speed, args.starts, args.starts_seed)]
+    variants += [{**draw, "scenario.duration": args.start_duration}
+                 for draw in random_starts(args.speed, args.starts, args.starts_seed)]
     es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})

@@ -81,3 +81,11 @@ def interpolate(speeds: np.ndarray, values: np.ndarray, v: np.ndarray) -> np.nda
     i = np.clip(np.searchsorted(speeds, v, side="right") - 1, 0, len(speeds) - 2)
     w = np.clip((v - speeds[i]) / (speeds[i + 1] - speeds[i]), 0.0, 1.0)[:, None]
     return values[i] * (1 - w) + values[i + 1] * w
+
+
+def values_at(name: str, speed: float) -> dict[str, float]:
+    """A schedule's fields at one command, as dotted config values ("bound.<field>"):
+    what the controller runs at a constant command, to hold with bound.schedule none."""
+    fields, speeds, values = load(name)
+    row = interpolate(speeds, values, np.array([float(speed)]))[0]
+    return {f"bound.{f}": float(x) for f, x in zip(fields, row)}
