@@ -77,3 +77,15 @@ def test_every_tools_script_is_in_the_readme():
     for script in sorted((SCRIPTS / "tools").iterdir()):
         if script.suffix in (".py", ".sh"):
             assert script.name in readme, f"{_name(script)} is not in scripts/README.md"
+
+
+@pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py"])
+def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
+    """A folder given as --out: exit 2 and one line naming it, before the search or
+    the runs begin."""
+    args = ["--speed", "1.5"] if "search" in script else []
+    out = subprocess.run([sys.executable, str(SCRIPTS / script), *args, "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=30, cwd=ROOT, check=False)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(tmp_path) in lines[0] and "is a folder" in lines[0]

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 
@@ -132,6 +133,13 @@ def main() -> None:
                          "runs weigh 1 each)")
     ap.add_argument("--out", required=True, help="the search file to write")
     args = ap.parse_args()
+    from mjbound.config.paths import check_output_file
+    from mjbound.errors import UsageError
+    try:
+        check_output_file(args.out, "--out")  # refused before the search, not after it
+    except UsageError as err:
+        print(err, file=sys.stderr)
+        raise SystemExit(2) from None
     import cma  # after the parse: --help stays instant
 
     from mjbound.config import apply_overrides, presets, replace
@@ -184,6 +192,7 @@ def main() -> None:
            "fixed": args.set,
            "best_cost": best[0], "values": best[1], "best_summary": best[2],
            "generation_best": history}
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as fh:
         json.dump(out, fh, indent=1)
         fh.write("\n")
