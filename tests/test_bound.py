@@ -328,3 +328,34 @@ def test_a_batch_mixing_dated_and_tick_switching_equals_each_single_run():
         single = run(c)
         for key in ("qpos", "qvel", "ctrl", "leg_mode"):
             assert np.array_equal(single.log[key], b.log[key]), key
+
+
+def test_the_latched_bound_clips_its_speed_integral_so_a_shove_does_not_wind_it_up():
+    """A backward shove of 0.5 m/s at 1.5 m/s: with the integral clipped as the
+    bound-latched scenario clips it (10 % above its steady value), the strides after
+    the recovery stay within 5 % of the command; unclipped (1 m) the integral fills
+    to several times its steady value and the strides overshoot by more than 10 %."""
+    from mjbound.control.bound import BoundController
+    from mjbound.sim.batch import run_batch
+
+    e_col = BoundController.memory_names.index("speed_integral")
+    base = cfg.replace(cfg.RunConfig(), {
+        **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
+        "scenario.initial_speed": 1.5, "scenario.duration": 9.0,
+        "scenario.push_time": 4.0, "scenario.push_speed": -0.5})
+    clip = base.bound.speed_integral_limit
+    assert 0.1 < clip < 0.2
+    clipped, wound = run_batch([base, cfg.replace(base, {"bound.speed_integral_limit": 1.0})],
+                               nthread=2)
+    after = {}
+    for name, r in (("clipped", clipped), ("wound", wound)):
+        assert r.summary["status"] == "ok"
+        after[name] = np.array([x["mean_speed_mps"] for x in r.strides if x["t_start"] >= 4.0])
+        assert len(after[name]) >= 10
+    assert after["clipped"][0] < 0.8 * 1.5 and after["wound"][0] < 0.8 * 1.5  # the shove
+    assert np.all(np.abs(after["clipped"][3:] / 1.5 - 1) <= 0.05), after["clipped"]
+    assert after["wound"].max() > 1.10 * 1.5, after["wound"]
+    e_clipped = clipped.log["controller_memory"][:, e_col]
+    e_wound = wound.log["controller_memory"][:, e_col]
+    assert e_clipped.min() >= -clip - 1e-12
+    assert e_wound.min() < -3 * clip
