@@ -132,6 +132,10 @@ def plot(report: dict, path: str) -> None:
     ax2.plot(lim, -lim, "r--", lw=1, label="-limit")
     ax2.axhline(-e_ss, color="0.5", ls=":", label="steady integral (plain run)")
     ax2.set_xscale("log")
+    for a in (ax, ax2):
+        ticks = [x for x in lim if x in (0.08, 0.1, 0.12, 0.15, 0.2, 0.5, 1.0)] or lim
+        a.set_xticks(ticks, [f"{x:g}" for x in ticks], fontsize=7)
+        a.minorticks_off()
     ax2.set_xlabel("bound.speed_integral_limit (m)")
     ax2.set_ylabel("lowest integral in each shove run (m)")
     ax2.legend(fontsize=7)
