@@ -20,8 +20,9 @@ SCENARIOS: dict[str, dict[str, object]] = {
 }
 #: The bound with its switching dated within the tick and the thrust latched from the
 #: spring's first extension (no chatter of the stance knee), on its own schedule; its
-#: speed integral clipped 10 % above its steady value at 1.5 m/s (0.108 m), so that a
-#: shove cannot wind it up (scripts/docs/bound_windup.py, docs/bound.md).
+#: speed integral clipped just above the 0.10-0.11 m it settles at on the 1.5 m/s
+#: orbit, so that a shove cannot wind it up (scripts/docs/bound_windup.py,
+#: docs/bound.md).
 SCENARIOS["bound-latched"] = {**SCENARIOS["bound"], "scenario.name": "bound-latched",
                               "bound.switching": "blended", "bound.thrust_onset": "latched",
                               "bound.schedule": "latched", "bound.speed_integral_limit": 0.12}
