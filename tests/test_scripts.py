@@ -79,7 +79,8 @@ def test_every_tools_script_is_in_the_readme():
             assert script.name in readme, f"{_name(script)} is not in scripts/README.md"
 
 
-@pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py"])
+@pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py",
+                                    "docs/bound_windup.py"])
 def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     """A folder given as --out: exit 2 and one line naming it, before the search or
     the runs begin."""
@@ -89,3 +90,14 @@ def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     assert out.returncode == 2, out.stderr
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and str(tmp_path) in lines[0] and "is a folder" in lines[0]
+
+
+def test_the_windup_scan_refuses_to_replot_a_missing_file(tmp_path):
+    missing = tmp_path / "windup.json"
+    out = subprocess.run([sys.executable, str(SCRIPTS / "docs/bound_windup.py"), "--replot",
+                          "--out", str(missing)],
+                         capture_output=True, text=True, timeout=30, cwd=ROOT, check=False)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "windup.json" in lines[0] and "no such file" in lines[0]
+    assert not missing.exists()

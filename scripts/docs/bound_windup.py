@@ -162,6 +162,9 @@ def main(argv=None) -> int:
         return 2
     figure = os.path.splitext(str(out))[0] + ".png"
     if args.replot:
+        if not out.is_file():
+            print(f"--out {args.out!r}: no such file to replot", file=sys.stderr)
+            return 2
         with open(out) as fh:
             plot(json.load(fh), figure)
         return 0
