@@ -37,15 +37,17 @@ LIMITS = (0.08, 0.1, 0.11, 0.12, 0.13, 0.15, 0.2, 0.5, 1.0)
 
 
 def _counted(strides, at, v):
-    """(within ±5 %, counted) of the strides from the 8th (at None) or from the 6th
-    after time at."""
-    picked = strides[7:] if at is None else [s for s in strides if s["t_start"] >= at][5:]
-    within = sum(abs(s["mean_speed_mps"] / v - 1) <= 0.05 for s in picked)
-    return int(within), len(picked)
+    """(within ±5 %, counted) of the strides the report counts: from the 8th (at None)
+    or from the 6th after time at."""
+    import bound_report  # this folder's
+
+    idx = (bound_report.from_nth(8) if at is None else bound_report.after(at, 6))(strides)
+    within = sum(abs(strides[i]["mean_speed_mps"] / v - 1) <= 0.05 for i in idx)
+    return int(within), len(idx)
 
 
 def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:
-    import numpy as np
+    import bound_report  # this folder's: the report's random starts
 
     from mjbound.config import RunConfig, replace
     from mjbound.config.scenarios import SCENARIOS
@@ -55,15 +57,14 @@ def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:
     e_col = BoundController.memory_names.index("speed_integral")
     base = replace(RunConfig(), {**SCENARIOS[scenario], "scenario.speed_command": repr(v),
                                  "scenario.initial_speed": v, "scenario.duration": 30.0})
-    rng = np.random.default_rng(0)  # the report's draws (scripts/docs/bound_report.py)
-    draws = [(float(rng.uniform(1.0, 2.0)), float(rng.uniform(-1.0, 2.0))) for _ in range(16)]
+    draws = [extra for _, _, extra, _, _ in bound_report.cases("starts")]
     cases = [("plain", "plain", None, {})]
     cases += [("chosen", lab, at, {"scenario.push_time": at, **push}) for lab, at, push in CHOSEN]
     cases += [("held out", lab, at, {"scenario.push_time": at, **push})
               for lab, at, push in HELD_OUT]
-    cases += [("starts", f"v0={s:.2f} w0={w:.2f}", None,
-               {"scenario.duration": 20.0, "scenario.initial_speed": s,
-                "scenario.initial_pitch_rate": w}) for s, w in draws]
+    cases += [("starts", (f"v0={x['scenario.initial_speed']:.2f} "
+                          f"w0={x['scenario.initial_pitch_rate']:.2f}"), None,
+               {**x, "scenario.duration": 20.0}) for x in draws]
     configs = [replace(base, {**extra, "bound.speed_integral_limit": float(lim)})
                for lim in limits for _, _, _, extra in cases]
     results = run_batch(configs, nthread=nthread)
