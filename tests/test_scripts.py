@@ -92,12 +92,13 @@ def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     assert len(lines) == 1 and str(tmp_path) in lines[0] and "is a folder" in lines[0]
 
 
-def test_the_windup_scan_refuses_to_replot_a_missing_file(tmp_path):
-    missing = tmp_path / "windup.json"
-    out = subprocess.run([sys.executable, str(SCRIPTS / "docs/bound_windup.py"), "--replot",
+@pytest.mark.parametrize("script", ["docs/bound_windup.py", "docs/bound_switching.py"])
+def test_a_replot_of_a_missing_file_is_refused(script, tmp_path):
+    missing = tmp_path / "scan.json"
+    out = subprocess.run([sys.executable, str(SCRIPTS / script), "--replot",
                           "--out", str(missing)],
                          capture_output=True, text=True, timeout=30, cwd=ROOT, check=False)
     assert out.returncode == 2, out.stderr
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "windup.json" in lines[0] and "no such file" in lines[0]
+    assert len(lines) == 1 and "scan.json" in lines[0] and "no such file" in lines[0]
     assert not missing.exists()

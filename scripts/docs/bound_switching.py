@@ -89,6 +89,9 @@ def main(argv=None) -> int:
         print(f"--out {args.out!r}: no directory {out_dir!r}", file=sys.stderr)
         return 2
     if args.replot:
+        if not os.path.isfile(args.out):
+            print(f"--out {args.out!r}: no such file to replot", file=sys.stderr)
+            return 2
         with open(args.out) as fh:
             done = json.load(fh)
         plot(done["variants"], done["speed"], os.path.join(out_dir, "switching.png"))
