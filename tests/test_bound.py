@@ -359,3 +359,52 @@ def test_the_latched_bound_clips_its_speed_integral_so_a_shove_does_not_wind_it_
     e_wound = wound.log["controller_memory"][:, e_col]
     assert e_clipped.min() >= -clip - 1e-12
     assert e_wound.min() < -3 * clip
+
+
+@pytest.mark.parametrize("mode", [0, 1])  # swing (toes 1 cm up), stance (pressed 4 mm in)
+def test_with_its_pds_in_the_servos_each_joint_feels_the_law_s_torque_at_the_tick(mode):
+    """The same first tick from the same state, its PDs held or carried by the servos:
+    the torque each joint feels (the motor's command less the servo's share) is the
+    same, and a servo carries it."""
+    import mujoco
+
+    from mjbound.robot.model import initial_state
+    from mjbound.sim.loop import Loop, SingleBackend
+
+    felt, shares = {}, {}
+    for pds in ("controller", "servos"):
+        config, model = prepare(bound_config(**{
+            **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
+            "bound.joint_pds": pds, "gait.servo_frequency": 40.0}))
+        ly = Layout.of(model)
+        qpos, qvel = initial_state(model, config)
+        qpos[ly.rootz] -= 0.014 * mode
+        loop = Loop([config], SingleBackend(model), model,
+                    initial=[(qpos, qvel, np.full(2, mode))])
+        loop.state.t_switch[:] = 0.0  # the mode just began: no stance end is due
+        loop.tick(step=False)
+        data = loop.backend.data
+        mujoco.mj_forward(model, data)
+        felt[pds] = data.qfrc_actuator[np.r_[ly.hip_dof, ly.knee_dof]].copy()
+        shares[pds] = data.ctrl[np.r_[ly.hip_servo, ly.knee_servo]].copy()
+        assert (loop.state.mode == mode).all()
+    assert np.abs(felt["controller"]).max() > 1.0
+    assert np.allclose(felt["servos"], felt["controller"], rtol=0, atol=1e-9)
+    assert np.all(shares["controller"] == 0.0)
+    assert np.all((shares["servos"] >= 0) & (shares["servos"] <= 1))
+    assert shares["servos"][2:].min() > 0.01  # the knees' PDs are carried
+
+
+def test_with_its_pds_in_the_servos_the_motor_command_stays_inside_its_range():
+    config, model = prepare(bound_config(**{
+        **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
+        "scenario.initial_speed": 1.5, "scenario.duration": 1.5, "bound.joint_pds": "servos",
+        "bound.control_period": 0.005, "gait.servo_frequency": 40.0}))
+    r = run(config)
+    names = list(r.log["actuator_names"])
+    motors = [i for i, n in enumerate(names) if n.endswith(("_hip", "_knee"))]
+    servos = [i for i, n in enumerate(names) if "servo" in n]
+    ctrl = r.log["ctrl"]
+    assert np.abs(ctrl[:, motors]).max() <= 0.95 * 2000 + 1e-9
+    assert ctrl[:, servos].min() >= 0 and ctrl[:, servos].max() <= 1
+    assert (ctrl[:, servos] > 0).mean() > 0.5

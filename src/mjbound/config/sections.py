@@ -320,9 +320,9 @@ class BoundGains:
                                  1.0, 1000.0)
     knee_torque_limit: float = _f(100.0, "N m", "ours: the same for the knees (twice the "
                                   "paper's largest stance knee torque)", 1.0, 1000.0)
-    control_period: float = _f(0.0005, "s", "ours: this controller's tick, its PDs are "
-                               "evaluated here, not by the model's servos; a run sets "
-                               "solver.control_period to it", 1e-5, 0.1)
+    control_period: float = _f(0.0005, "s", "ours: this controller's tick, where its laws are "
+                               "evaluated (bound.joint_pds: what acts between ticks); a "
+                               "run sets solver.control_period to it", 1e-5, 0.1)
     thrust_onset: str = _f("extending", "-", "ours: when the stance knee's thrust acts: "
                            "'extending' (while the spring extends: it chatters tick by tick "
                            "about the spring's turn, since the thrust itself compresses the "
@@ -334,6 +334,12 @@ class BoundGains:
                         "tick's impulse made up on the next one, so the stride map is "
                         "continuous) or 'tick' (at the tick that sees it)",
                         choices=("blended", "tick"))
+    joint_pds: str = _f("controller", "-", "ours: where the joints' PDs act between two "
+                        "ticks: 'controller' (each torque held from its tick) or 'servos' "
+                        "(each torque exact at its tick, its change with the joint's angle "
+                        "and rate since then carried by the model's servos, up to their "
+                        "gains and the motor's control range: a slow tick keeps the joints "
+                        "stiff)", choices=("controller", "servos"))
 
 
 @dataclass(frozen=True)

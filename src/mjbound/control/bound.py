@@ -19,8 +19,11 @@ Switching (`bound.switching`): 'tick' acts on each change at the tick that sees 
 outlasting `bound.stance_limit` of the leg's measured stance times: ``overdue``) and
 no leg unloads.
 
-Laws, every torque clipped to the limits (the model's servos are off: each PD is
-evaluated here at every tick of `bound.control_period`, so the limits are exact):
+Laws, every torque clipped to the limits and evaluated at every tick of
+`bound.control_period`. Between ticks (`bound.joint_pds`) each torque is held
+('controller', the model's servos off), or its joint PD's change with the joint's angle
+and rate is carried by the model's servos ('servos', `_carry`: a slow tick keeps the
+joints stiff); either way the limits are the model's `actuatorfrcrange`, so exact:
 
 * foot placement, through swing until the leg nears touchdown (Raibert's neutral point):
   phi_td = asin((v_f T_s / 2 + k_v (v_f - v_d)) / r_td), v_f the forward speed
@@ -47,7 +50,7 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig, replace
-from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach
+from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach, servo_damping_per_stiffness
 from . import bound_schedule, switching
 from .base import (
     PUSH_END_BIT,
@@ -60,7 +63,7 @@ from .base import (
     column,
     per_leg,
 )
-from .switching import Timed
+from .switching import Timed, clip
 
 _SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
 _OVERDUE = PUSH_END_BIT["overdue"]
@@ -164,6 +167,12 @@ class BoundController(SpeedCommanded, Controller):
         self._near_held = np.ones((n, 2))
         self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
+        # servos: each joint's model servo (kp, kd) [sim, leg, (hip, knee)]
+        self._servo_rows = np.array([[[c.bound.joint_pds == "servos"]] for c in configs])
+        self._servos = bool(self._servo_rows.any())
+        ratio = np.array([servo_damping_per_stiffness(c) for c in configs])
+        self.servo_kp, self.servo_kd = kp, kp * ratio[:, None, None]
+        self.motor_room = 0.95 * layout.motor_range
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
@@ -174,7 +183,7 @@ class BoundController(SpeedCommanded, Controller):
         at the ramped command where it moved."""
         step = self.rate * dt
         self.v_s = np.where(np.isnan(self.v_s), vd,
-                            self.v_s + np.clip(vd - self.v_s, -step, step))
+                            self.v_s + clip(vd - self.v_s, -step, step))
         if not self._schedules or np.array_equal(self.v_s, self._applied):
             return
         self._applied = self.v_s.copy()
@@ -243,7 +252,7 @@ class BoundController(SpeedCommanded, Controller):
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
         vd = self.speed_command(time)
         self._ramp(vd, dt)
-        self.e = np.clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
+        self.e = clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
         zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd
@@ -284,12 +293,12 @@ class BoundController(SpeedCommanded, Controller):
                 if self._blended or touchdown.any() else None)
         if touchdown.any():
             at = switching.back(apex, self._before["apex"], late) if self._blended else apex
-            thrust = np.clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
+            thrust = clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
                              0.0, self.thrust_limit)
             self.thrust = np.where(touchdown, thrust, self.thrust)
         # neutral-point placement, followed through swing, frozen as the leg nears touchdown
         x = self.v_f[:, None] * self.ts / 2 + self.k_v * (self.v_f[:, None] - vd[:, None])
-        placed = np.clip(np.arcsin(np.clip(x / self.r_td, -0.9, 0.9)), self.phi_min, self.phi_max)
+        placed = clip(np.arcsin(clip(x / self.r_td, -0.9, 0.9)), self.phi_min, self.phi_max)
         follow = (swing & ~near) | end | unload
         if self._blended:
             # a leg that came near within the tick holds the placement of that moment
@@ -352,11 +361,35 @@ class BoundController(SpeedCommanded, Controller):
                      extension=extension,
                      touch=detector.touch.copy(), contact=detector.contact.copy())
         ctrl = self._ctrl
-        ctrl[:, L.hip_act] = np.clip(tau_h, -self.lim_h, self.lim_h)
-        ctrl[:, L.knee_act] = np.clip(tau_k, -self.lim_k, self.lim_k)
+        ctrl[:, L.hip_act] = clip(tau_h, -self.lim_h, self.lim_h)
+        ctrl[:, L.knee_act] = clip(tau_k, -self.lim_k, self.lim_k)
         ctrl[:, L.hip_servo] = 0.0
         ctrl[:, L.knee_servo] = 0.0
+        if self._servos:
+            self._carry(ctrl, mode == STANCE, w_damp, hip, hipd, knee, kneed)
         return ctrl
+
+    def _carry(self, ctrl, stance, w_damp, hip, hipd, knee, kneed) -> None:
+        """Hand each joint PD's change between ticks to the model's servo: with the
+        servo on at a share s of its gains, the motor adds back what the servo takes
+        at this state, so the torque is the law's at the tick and follows the joint's
+        angle and rate at s (kp, kd) of the servo until the next. s matches the law's
+        stiffness, capped where the motor channel's range would clip the sum."""
+        L = self.layout
+        retract = 1.0 - np.asarray(w_damp, dtype=float)  # the hip only damps: no stiffness
+        stiffness = np.stack([np.where(stance, 0.0, self.sw_kp_h * retract),
+                              np.where(stance, self.st_kp_k, self.sw_kp_k)], axis=2)
+        q = np.stack([hip, knee], axis=2)
+        qd = np.stack([hipd, kneed], axis=2)
+        tau = np.stack([ctrl[:, L.hip_act], ctrl[:, L.knee_act]], axis=2)
+        taken = self.servo_kp * q + self.servo_kd * qd
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(taken != 0, (self.motor_room - np.abs(tau)) / np.abs(taken), 1.0)
+            share = clip(np.minimum(stiffness / self.servo_kp, room), 0.0, 1.0)
+        share = np.where(self._servo_rows, share, 0.0)
+        motor = tau + share * taken
+        ctrl[:, L.hip_act], ctrl[:, L.knee_act] = motor[..., 0], motor[..., 1]
+        ctrl[:, L.hip_servo], ctrl[:, L.knee_servo] = share[..., 0], share[..., 1]
 
     def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, unload):
         """The mode changes of this tick, each dated within it (`switching`): the share
@@ -399,12 +432,13 @@ class BoundController(SpeedCommanded, Controller):
         on, off = detector.touch_on, detector.touch_off
         fell = (b["touch"] >= off) & (f < off)
         with np.errstate(divide="ignore", invalid="ignore"):
-            self._off_held = np.where(fell, np.clip((off - f) / (b["touch"] - f), 0, 1),
+            self._off_held = np.where(fell, clip((off - f) / (b["touch"] - f), 0, 1),
                                       self._off_held)
-            on_held = np.clip((f - on) / (f - b["touch"]), 0.0, 1.0)
+            on_held = clip((f - on) / (f - b["touch"]), 0.0, 1.0)
+        on_held[np.isnan(on_held)] = 0.0
         turned_on = c & ~b["contact"]
         turned_off = ~c & b["contact"]
-        held = np.where(turned_on, np.nan_to_num(on_held, nan=0.0),
+        held = np.where(turned_on, on_held,
                         np.where(turned_off, self._off_held, 1.0))
         return Timed(c.copy(), held)
 

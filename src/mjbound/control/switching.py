@@ -47,13 +47,19 @@ class Timed:
         return Timed(~self.value, self.held)
 
 
+def clip(x: np.ndarray, lo, hi) -> np.ndarray:
+    """np.clip(x, lo, hi) for lo <= hi, without its dispatch: on the controllers' few
+    numbers a tick, np.clip's overhead is most of its cost."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 def crossing(g: np.ndarray, g_before: np.ndarray) -> Timed:
     """g >= 0, dated by linear interpolation of g between the last tick (g_before, NaN:
     none) and this one."""
     value = g >= 0
     flipped = value != (g_before >= 0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        frac = np.clip(g / (g - g_before), 0.0, 1.0)
+        frac = clip(g / (g - g_before), 0.0, 1.0)
     return Timed(value, np.where(flipped & np.isfinite(frac), frac, 1.0))
 
 
@@ -68,7 +74,9 @@ def timer(since: np.ndarray, limit: np.ndarray, dt: np.ndarray) -> Timed:
 def held_since(since: np.ndarray, dt: np.ndarray) -> np.ndarray:
     """The fraction of the last tick since a mode change `since` s ago (capped at 1)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(dt > 0, np.clip(np.nan_to_num(since / dt, nan=1.0), 0.0, 1.0), 1.0)
+        share = since / dt
+    share[np.isnan(share)] = 1.0
+    return np.where(dt > 0, clip(share, 0.0, 1.0), 1.0)
 
 
 def back(x: np.ndarray, x_before: np.ndarray, held: np.ndarray) -> np.ndarray:

@@ -158,6 +158,11 @@ def set_servo_gains(model: mujoco.MjModel, config: RunConfig) -> None:
         model.actuator_gainprm[ids, 2] = -2 * z * inertia[:, joint] * w
 
 
+def servo_damping_per_stiffness(config: RunConfig) -> float:
+    """The servo's kd / kp (s) = 2 z / w, alike for every joint (`set_servo_gains`)."""
+    return 2 * config.gait.servo_damping_ratio / (2 * np.pi * config.gait.servo_frequency)
+
+
 def servo_gains(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
     """(kp, kd), each (2, 2) [leg, (hip, knee)], as the model's servo actuators hold them."""
     layout = Layout.of(model)
@@ -192,6 +197,7 @@ class Layout:
     nu: int
     trunk_height0: float  # m, trunk height above the ground at rootz = 0
     torque_limit: np.ndarray  # (2, 2) N m, [leg, (hip, knee)] motor torque limit
+    motor_range: np.ndarray  # (2, 2) N m, [leg, (hip, knee)] the motor channel's ctrlrange
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> "Layout":
@@ -206,6 +212,9 @@ class Layout:
 
         def per_leg(fn, part):
             return np.array([fn(f"{leg}_{part}") for leg in LEGS])
+
+        def act(name):
+            return model.actuator(name).id
 
         return cls(
             rootx=qadr("rootx"), rootz=qadr("rootz"), pitch=qadr("rooty"),
@@ -222,6 +231,8 @@ class Layout:
             trunk_height0=float(model.body("trunk").pos[2]),
             torque_limit=np.stack([model.jnt_actfrcrange[per_leg(qid, "hip"), 1],
                                    model.jnt_actfrcrange[per_leg(qid, "knee"), 1]], axis=1),
+            motor_range=np.stack([model.actuator_ctrlrange[per_leg(act, "hip"), 1],
+                                  model.actuator_ctrlrange[per_leg(act, "knee"), 1]], axis=1),
         )
 
 
