@@ -408,3 +408,47 @@ def test_with_its_pds_in_the_servos_the_motor_command_stays_inside_its_range():
     assert np.abs(ctrl[:, motors]).max() <= 0.95 * 2000 + 1e-9
     assert ctrl[:, servos].min() >= 0 and ctrl[:, servos].max() <= 1
     assert (ctrl[:, servos] > 0).mean() > 0.5
+
+
+def _touchdown_errors(dating: str, duration: float = 3.0) -> np.ndarray:
+    """|dated - true| touchdown times (s) at a 5 ms tick: each touchdown's true time
+    found by replaying the tick it happened in one physics step at a time."""
+    import mujoco
+
+    from mjbound.sim.loop import Loop, SingleBackend
+
+    config, model = prepare(bound_config(1.5, duration, **{
+        **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
+        "bound.control_period": 0.005, "bound.touchdown_dating": dating}))
+    loop = Loop([config], SingleBackend(model), model, record=False)
+    data, ly = loop.backend.data, loop.layout
+    on = config.gait.touch_on
+    last, last_ctrl, errors = None, None, []
+    while loop.k < loop.nticks:
+        start = mujoco.MjData(model)
+        mujoco.mj_copyData(start, model, data)
+        mode = loop.state.mode[0].copy()
+        if not loop.tick():
+            break
+        # a touchdown seen at this tick happened in the last one: replay that tick
+        landed = (loop.state.mode[0] == 1) & (mode == 0)
+        if landed.any() and last is not None:
+            last.ctrl[:] = last_ctrl
+            for _ in range(config.substeps):
+                mujoco.mj_step(model, last)
+                for leg in np.flatnonzero(landed & (last.sensordata[ly.touch] > on)):
+                    errors.append(abs(loop.state.t_switch[0, leg] - last.time))
+                    landed[leg] = False
+        last, last_ctrl = start, data.ctrl.copy()
+    return np.array(errors)
+
+
+def test_at_a_slow_tick_the_toe_dates_a_touchdown_closer_than_the_force():
+    """The touch force jumps from 0 to kN within a physics step or two, so its crossing
+    dates a touchdown only to the tick (errors up to its 5 ms); the toe's height,
+    extrapolated from the last two ticks, dates most within a millisecond (a toe that
+    grazed the ground the tick before falls back to the force)."""
+    force, toe = _touchdown_errors("force"), _touchdown_errors("toe")
+    assert len(force) >= 10 and len(toe) >= 10
+    assert np.median(toe) <= 0.0015, toe
+    assert np.median(force) >= 2 * np.median(toe), (force, toe)

@@ -26,3 +26,10 @@ SCENARIOS: dict[str, dict[str, object]] = {
 SCENARIOS["bound-latched"] = {**SCENARIOS["bound"], "scenario.name": "bound-latched",
                               "bound.switching": "blended", "bound.thrust_onset": "latched",
                               "bound.schedule": "latched", "bound.speed_integral_limit": 0.12}
+#: The latched bound at the paper's 200 Hz tick: each joint PD's change between ticks
+#: carried by the model's servos (`bound.joint_pds`), stiffened to 40 Hz so that they
+#: can carry the stance knee's stiffness, on its own schedule searched at this tick
+#: (docs/bound.md, "A bound at 200 Hz").
+SCENARIOS["bound-200hz"] = {**SCENARIOS["bound-latched"], "scenario.name": "bound-200hz",
+                            "bound.control_period": 0.005, "bound.joint_pds": "servos",
+                            "gait.servo_frequency": 40.0, "bound.schedule": "200hz"}

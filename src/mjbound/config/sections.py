@@ -309,7 +309,8 @@ class BoundGains:
                                      "excess (anti-windup)", 0.0, 10.0)
     schedule: str = _f("builtin", "-", "ours: gain schedule, 'none' (the fields here, at every "
                        "command), 'builtin' (control/bound_schedule.json), 'latched' (the "
-                       "latched thrust's, control/bound_schedule_latched.json) or a path: the "
+                       "latched thrust's, control/bound_schedule_latched.json), '200hz' (that at a "
+                       "200 Hz tick, control/bound_schedule_200hz.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")
     command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
@@ -334,6 +335,12 @@ class BoundGains:
                         "tick's impulse made up on the next one, so the stride map is "
                         "continuous) or 'tick' (at the tick that sees it)",
                         choices=("blended", "tick"))
+    touchdown_dating: str = _f("force", "-", "ours: with bound.switching blended, how a "
+                               "touchdown is dated within its tick: 'force' (the touch "
+                               "force's crossing of gait.touch_on, interpolated; the force "
+                               "jumps within a tick) or 'toe' (the toe's height, extrapolated "
+                               "from the last two ticks to the ground)",
+                               choices=("force", "toe"))
     joint_pds: str = _f("controller", "-", "ours: where the joints' PDs act between two "
                         "ticks: 'controller' (each torque held from its tick) or 'servos' "
                         "(each torque exact at its tick, its change with the joint's angle "

@@ -50,7 +50,14 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig, replace
-from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach, servo_damping_per_stiffness
+from ..robot.model import (
+    GRAVITY,
+    TOE_RADIUS,
+    Layout,
+    leg_offset,
+    leg_reach,
+    servo_damping_per_stiffness,
+)
 from . import bound_schedule, switching
 from .base import (
     PUSH_END_BIT,
@@ -83,7 +90,8 @@ _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None)
 
 #: What the blended switching keeps from the last tick (`switching`): the quantities
 #: whose crossings date events, and the conditions whose changes weigh the laws.
-_BEFORE_FLOAT = ("apex", "placed", "sprd", "reach", "extension", "touch")
+_BEFORE_FLOAT = ("apex", "placed", "sprd", "reach", "extension", "touch", "clearance",
+                 "descent")
 _BEFORE_BOOL = ("damp", "knee_near", "extending", "near", "contact")
 
 
@@ -167,8 +175,10 @@ class BoundController(SpeedCommanded, Controller):
         self._near_held = np.ones((n, 2))
         self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
+        self._toe_rows = np.array([[c.bound.touchdown_dating == "toe"] for c in configs])
+        self._toe_dated = bool((self._toe_rows & self._blend_rows).any())
         # servos: each joint's model servo (kp, kd) [sim, leg, (hip, knee)]
-        self._servo_rows = np.array([[[c.bound.joint_pds == "servos"]] for c in configs])
+        self._servo_rows = np.array([[c.bound.joint_pds == "servos"] for c in configs])
         self._servos = bool(self._servo_rows.any())
         ratio = np.array([servo_damping_per_stiffness(c) for c in configs])
         self.servo_kp, self.servo_kd = kp, kp * ratio[:, None, None]
@@ -206,9 +216,12 @@ class BoundController(SpeedCommanded, Controller):
         state.restart_rows(ids, time, detector.contact, np.full((self.nsim, 2), 0.1))
 
     def memory(self) -> np.ndarray:
-        return np.column_stack([self.v_f, self.ts, self.thrust, self.e, self.v_s,
-                                self._state.touchdown_angle if self._state is not None
-                                else np.full((self.nsim, 2), np.nan), self.thrusting])
+        m = np.empty((self.nsim, len(self.memory_names)))
+        m[:, 0], m[:, 1:3], m[:, 3:5] = self.v_f, self.ts, self.thrust
+        m[:, 5], m[:, 6] = self.e, self.v_s
+        m[:, 7:9] = self._state.touchdown_angle if self._state is not None else np.nan
+        m[:, 9:11] = self.thrusting
+        return m
 
     def set_memory(self, ids, values) -> None:
         values = np.asarray(values, dtype=float)
@@ -244,9 +257,11 @@ class BoundController(SpeedCommanded, Controller):
         phi = th + hip + leg_offset(knee, self.thigh, lower)
         v = qvel[:, L.rootx_dof]
         new = np.isnan(self.v_f)
-        self.v_f[new] = v[new]
+        if new.any():
+            self.v_f[new] = v[new]
         fresh = np.isnan(self.t_last)
-        self.t_last[fresh] = time[fresh]
+        if fresh.any():
+            self.t_last[fresh] = time[fresh]
         dt = np.maximum(time - self.t_last, 0.0)
         self.t_last[:] = time
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
@@ -265,6 +280,9 @@ class BoundController(SpeedCommanded, Controller):
         td_vert = state.touchdown_angle - self.incline  # from the ground normal
         reach = phi - (td_vert - self.window)  # >= 0: the leg is within the window
         extension = lower - self.free
+        if self._toe_dated:
+            r = leg_reach(knee, self.thigh, lower)
+            self._clearance = z_hip - r * np.cos(phi) - TOE_RADIUS
         if self._blended:
             late, ev = self._events(detector, dt[:, None], since, reach, extension, sprd,
                                     swing, stance, unload)
@@ -356,6 +374,10 @@ class BoundController(SpeedCommanded, Controller):
                 gain = np.where(changed, late, 0.0)
                 tau_h = switching.make_up(tau_h, old_h, gain)
                 tau_k = switching.make_up(tau_k, old_k, gain)
+            if self._toe_dated:
+                with np.errstate(invalid="ignore"):
+                    b["descent"] = (b["clearance"] - self._clearance) / dtc
+                b["clearance"] = self._clearance
             b.update(apex=apex, placed=placed, damp=damp, knee_near=knee_near,
                      extending=extending, sprd=sprd, near=near, reach=reach,
                      extension=extension,
@@ -377,25 +399,27 @@ class BoundController(SpeedCommanded, Controller):
         stiffness, capped where the motor channel's range would clip the sum."""
         L = self.layout
         retract = 1.0 - np.asarray(w_damp, dtype=float)  # the hip only damps: no stiffness
-        stiffness = np.stack([np.where(stance, 0.0, self.sw_kp_h * retract),
-                              np.where(stance, self.st_kp_k, self.sw_kp_k)], axis=2)
-        q = np.stack([hip, knee], axis=2)
-        qd = np.stack([hipd, kneed], axis=2)
-        tau = np.stack([ctrl[:, L.hip_act], ctrl[:, L.knee_act]], axis=2)
-        taken = self.servo_kp * q + self.servo_kd * qd
-        with np.errstate(divide="ignore", invalid="ignore"):
-            room = np.where(taken != 0, (self.motor_room - np.abs(tau)) / np.abs(taken), 1.0)
-            share = clip(np.minimum(stiffness / self.servo_kp, room), 0.0, 1.0)
-        share = np.where(self._servo_rows, share, 0.0)
-        motor = tau + share * taken
-        ctrl[:, L.hip_act], ctrl[:, L.knee_act] = motor[..., 0], motor[..., 1]
-        ctrl[:, L.hip_servo], ctrl[:, L.knee_servo] = share[..., 0], share[..., 1]
+        joints = ((L.hip_act, L.hip_servo, 0, np.where(stance, 0.0, self.sw_kp_h * retract),
+                   hip, hipd),
+                  (L.knee_act, L.knee_servo, 1, np.where(stance, self.st_kp_k, self.sw_kp_k),
+                   knee, kneed))
+        for act, servo, j, stiffness, q, qd in joints:
+            kp, tau = self.servo_kp[:, :, j], ctrl[:, act]
+            taken = kp * q + self.servo_kd[:, :, j] * qd
+            with np.errstate(divide="ignore", invalid="ignore"):
+                room = np.where(taken != 0,
+                                (self.motor_room[:, j] - np.abs(tau)) / np.abs(taken), 1.0)
+            share = clip(np.minimum(stiffness / kp, room), 0.0, 1.0)
+            share = np.where(self._servo_rows, share, 0.0)
+            ctrl[:, act] = tau + share * taken
+            ctrl[:, servo] = share
 
     def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, unload):
         """The mode changes of this tick, each dated within it (`switching`): the share
         of the tick since the touchdown, stance end or lift-off each leg had, and the
         conditions (touchdown, end, lifted, done, left, near)."""
         b = self._before
+        self._dt = dt
         contact = self._contact_timed(detector)
         in_swing = Timed(swing, switching.held_since(since, dt))
         in_stance = Timed(stance, in_swing.held)
@@ -438,6 +462,14 @@ class BoundController(SpeedCommanded, Controller):
         on_held[np.isnan(on_held)] = 0.0
         turned_on = c & ~b["contact"]
         turned_off = ~c & b["contact"]
+        if self._toe_dated:
+            # the toe's flight from the last tick's height and descent: the force, which
+            # jumps within a tick, dates a touchdown only to the tick
+            dt = self._dt
+            with np.errstate(divide="ignore", invalid="ignore"):
+                toe_held = clip(1.0 - b["clearance"] / (b["descent"] * dt), 0.0, 1.0)
+            usable = self._toe_rows & (b["descent"] > 0) & (b["clearance"] >= 0)
+            on_held = np.where(usable, toe_held, on_held)
         held = np.where(turned_on, on_held,
                         np.where(turned_off, self._off_held, 1.0))
         return Timed(c.copy(), held)

@@ -22,9 +22,11 @@ from ..config.io import read_json
 from ..errors import ConfigError
 
 BUILTIN = Path(__file__).with_name("bound_schedule.json")
-#: Packaged schedules by name: the default's, and the latched thrust's (searched with
-#: dated switching and the thrust latched, the `bound-latched` scenario).
-PACKAGED = {"builtin": BUILTIN, "latched": Path(__file__).with_name("bound_schedule_latched.json")}
+#: Packaged schedules by name: the default's, the latched thrust's (searched with
+#: dated switching and the thrust latched, the `bound-latched` scenario), and that
+#: variant's at a 200 Hz tick with its PDs in the servos (`bound-200hz`).
+PACKAGED = {"builtin": BUILTIN, "latched": Path(__file__).with_name("bound_schedule_latched.json"),
+            "200hz": Path(__file__).with_name("bound_schedule_200hz.json")}
 
 #: The bound fields a schedule may set: the searched ones (scripts/tools/search_bound.py).
 SCHEDULED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "retract_time",
@@ -41,7 +43,7 @@ def _where(name: str) -> str:
 @lru_cache(maxsize=16)
 def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """(fields, speeds (K,), values (K, len(fields))) of a schedule, sorted by speed,
-    fields without their "bound." prefix; name: a packaged one ("builtin", "latched") or
+    fields without their "bound." prefix; name: a packaged one ("builtin", "latched", "200hz") or
     a path to a schedule file."""
     from ..config.sections import BoundGains  # here: the config layer imports control
 
