@@ -452,3 +452,22 @@ def test_at_a_slow_tick_the_toe_dates_a_touchdown_closer_than_the_force():
     assert len(force) >= 10 and len(toe) >= 10
     assert np.median(toe) <= 0.0015, toe
     assert np.median(force) >= 2 * np.median(toe), (force, toe)
+
+
+def test_at_200_hz_with_its_pds_in_the_servos_it_bounds_regularly_on_command():
+    """The bound-200hz scenario at its 1.5 m/s point: the short version of its row."""
+    config = cfg.replace(cfg.RunConfig(), {
+        **SCENARIOS["bound-200hz"], "scenario.speed_command": "1.5",
+        "scenario.initial_speed": 1.5, "scenario.duration": 12.0})
+    r = run(config)
+    assert r.config.solver.control_period == 0.005 and r.config.substeps == 20
+    s = r.summary
+    assert s["status"] == "ok"
+    late = np.array([x["mean_speed_mps"] for x in r.strides])[7:]
+    period = np.array([x["duration_s"] for x in r.strides])[7:]
+    assert len(late) >= 15
+    assert np.all(np.abs(late / 1.5 - 1) <= 0.05), late
+    assert abs(late.mean() / 1.5 - 1) <= 0.02
+    assert period.std() / period.mean() <= 0.02 and late.std() / late.mean() <= 0.02
+    assert s["swing_strikes"] == 0 and s["bound_cycle_fraction"] == 1.0
+    assert s["median_swing_clearance_m"] >= 0.02

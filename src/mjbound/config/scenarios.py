@@ -28,8 +28,9 @@ SCENARIOS["bound-latched"] = {**SCENARIOS["bound"], "scenario.name": "bound-latc
                               "bound.schedule": "latched", "bound.speed_integral_limit": 0.12}
 #: The latched bound at the paper's 200 Hz tick: each joint PD's change between ticks
 #: carried by the model's servos (`bound.joint_pds`), stiffened to 40 Hz so that they
-#: can carry the stance knee's stiffness, on its own schedule searched at this tick
-#: (docs/bound.md, "A bound at 200 Hz").
+#: can carry the stance knee's stiffness, each touchdown dated by the toe's height, on
+#: its own schedule searched at this tick (docs/bound.md, "A bound at 200 Hz").
 SCENARIOS["bound-200hz"] = {**SCENARIOS["bound-latched"], "scenario.name": "bound-200hz",
                             "bound.control_period": 0.005, "bound.joint_pds": "servos",
-                            "gait.servo_frequency": 40.0, "bound.schedule": "200hz"}
+                            "gait.servo_frequency": 40.0, "bound.touchdown_dating": "toe",
+                            "bound.schedule": "200hz"}

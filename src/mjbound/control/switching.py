@@ -33,14 +33,12 @@ class Timed:
     def __and__(self, other: Timed) -> Timed:
         value = self.value & other.value
         # true: since the later part turned true; false: since the earlier part turned false
-        first_false = np.maximum(np.where(self.value, 0.0, self.held),
-                                 np.where(other.value, 0.0, other.held))
+        first_false = np.maximum(self.held * ~self.value, other.held * ~other.value)
         return Timed(value, np.where(value, np.minimum(self.held, other.held), first_false))
 
     def __or__(self, other: Timed) -> Timed:
         value = self.value | other.value
-        first_true = np.maximum(np.where(self.value, self.held, 0.0),
-                                np.where(other.value, other.held, 0.0))
+        first_true = np.maximum(self.held * self.value, other.held * other.value)
         return Timed(value, np.where(value, first_true, np.minimum(self.held, other.held)))
 
     def __invert__(self) -> Timed:
