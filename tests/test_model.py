@@ -177,3 +177,28 @@ def test_the_lower_links_travel_limit_is_a_config_field():
         assert default.jnt_range[j][0] == pytest.approx(0.125 - l2)
         assert longer.jnt_range[j][0] == pytest.approx(0.05 - l2)
         assert longer.jnt_range[j][1] == default.jnt_range[j][1]
+
+
+def test_joint_torques_from_a_log_are_what_mujoco_applies(model):
+    """Motor commands beyond the control range, servo shares between 0 and 1, and sums
+    beyond the joint's limit: each joint's torque is MuJoCo's own qfrc_actuator."""
+    from mjbound.robot.model import Layout, joint_torques
+
+    ly = Layout.of(model)
+    d = mujoco.MjData(model)
+    rng = np.random.default_rng(1)
+    rows = []
+    for k in range(20):
+        mujoco.mj_resetDataKeyframe(model, d, 0)
+        d.qpos[ly.hip] += rng.uniform(-0.5, 0.5, 2)
+        d.qvel[:] = rng.uniform(-3, 3, model.nv)
+        big = 2500 if k % 4 == 0 else 100
+        d.ctrl[ly.hip_act] = rng.uniform(-big, big, 2)
+        d.ctrl[ly.knee_act] = rng.uniform(-100, 100, 2)
+        d.ctrl[np.r_[ly.hip_servo, ly.knee_servo]] = rng.uniform(0, 1, 4)
+        mujoco.mj_forward(model, d)
+        felt = joint_torques(model, d.qpos[None], d.qvel[None], d.ctrl[None])[0]
+        applied = np.stack([d.qfrc_actuator[ly.hip_dof], d.qfrc_actuator[ly.knee_dof]], axis=1)
+        rows.append(np.abs(applied).max() >= ly.torque_limit.max() - 1e-9)
+        assert np.allclose(felt, applied, rtol=0, atol=1e-9)
+    assert any(rows) and not all(rows)  # some sums at the limit, some inside it

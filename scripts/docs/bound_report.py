@@ -67,14 +67,18 @@ def measure(result, command, counted_from) -> dict:
 
 
 def saturation(result) -> dict:
-    """Share of ticks with each joint's command at its limit, by leg and mode."""
+    """Share of ticks with each joint's torque at its limit, by leg and mode (the torque
+    the joint feels at the tick: with the PDs in the servos the motor's command is not
+    the torque)."""
+    from mjbound.robot.model import build_model, joint_torques
+
     log = result.log
-    names = [str(n) for n in log["actuator_names"]]
+    torque = joint_torques(build_model(result.config), log["qpos"], log["qvel"], log["ctrl"])
     out = {}
     for k, leg in enumerate(("back", "front")):
         stance = log["leg_mode"][:, k] == 1
-        for joint, limit in (("hip", 50.0), ("knee", 100.0)):
-            at = np.abs(log["ctrl"][:, names.index(f"{leg}_{joint}")]) >= limit - 1e-9
+        for j, (joint, limit) in enumerate((("hip", 50.0), ("knee", 100.0))):
+            at = np.abs(torque[:, k, j]) >= limit - 1e-9
             out[f"{leg}_{joint}_stance"] = float(at[stance].mean()) if stance.any() else None
             out[f"{leg}_{joint}_swing"] = float(at[~stance].mean()) if (~stance).any() else None
     return out

@@ -173,6 +173,7 @@ class BoundController(SpeedCommanded, Controller):
         self._before.update({name: np.zeros((n, 2), bool) for name in _BEFORE_BOOL})
         self._off_held = np.ones((n, 2))
         self._near_held = np.ones((n, 2))
+        self._ones = np.ones((n, 2))
         self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
         self._toe_rows = np.array([[c.bound.touchdown_dating == "toe"] for c in configs])
@@ -182,7 +183,12 @@ class BoundController(SpeedCommanded, Controller):
         self._servos = bool(self._servo_rows.any())
         ratio = np.array([servo_damping_per_stiffness(c) for c in configs])
         self.servo_kp, self.servo_kd = kp, kp * ratio[:, None, None]
-        self.motor_room = 0.95 * layout.motor_range
+        # the same per joint, flat [back, front hip, back, front knee], as _carry reads them
+        self._carry_act = np.r_[layout.hip_act, layout.knee_act]
+        self._carry_servo = np.r_[layout.hip_servo, layout.knee_servo]
+        flat = lambda a: np.concatenate([a[..., 0], a[..., 1]], axis=-1)  # noqa: E731
+        self._carry_kp, self._carry_kd = flat(self.servo_kp), flat(self.servo_kd)
+        self._carry_room = flat(0.95 * layout.motor_range)
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
@@ -320,11 +326,12 @@ class BoundController(SpeedCommanded, Controller):
         follow = (swing & ~near) | end | unload
         if self._blended:
             # a leg that came near within the tick holds the placement of that moment
-            froze = swing & near & ~self._before["near"]
-            frozen = switching.back(placed, self._before["placed"], self._near_held)
-            state.touchdown_angle[:] = np.where(
-                follow, placed, np.where(froze & self._blend_rows, frozen,
-                                         state.touchdown_angle))
+            froze = swing & near & ~self._before["near"] & self._blend_rows
+            held = state.touchdown_angle
+            if froze.any():
+                frozen = switching.back(placed, self._before["placed"], self._near_held)
+                held = np.where(froze, frozen, held)
+            state.touchdown_angle[:] = np.where(follow, placed, held)
         else:
             state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
 
@@ -355,11 +362,14 @@ class BoundController(SpeedCommanded, Controller):
             # a condition that turned within the tick with no mode change weighs its law
             # by when it turned (switching.weight); a mode change is made up below
             dated = self._blend_rows & ~changed
+            # (a condition that did not turn reads no date: its weight is 1 or 0 alike)
+            ones = self._ones
             w_damp = switching.weight(damp, b["damp"], dated * switching.held_since(
-                since - self.retract, dtc))
-            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near_held)
-            w_ext = switching.weight(extending, b["extending"],
-                                     dated * switching.crossing(sprd, b["sprd"]).held)
+                since - self.retract, dtc) if (damp != b["damp"]).any() else ones)
+            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near_held
+                                      if (knee_near != b["knee_near"]).any() else ones)
+            w_ext = switching.weight(extending, b["extending"], dated * switching.crossing(
+                sprd, b["sprd"]).held if (extending != b["extending"]).any() else ones)
         else:
             w_damp, w_near, w_ext = damp, knee_near, extending
         tau_h, tau_k = self._law(mode == STANCE, w_damp, w_near, w_ext, th, thd, hip, hipd,
@@ -397,22 +407,19 @@ class BoundController(SpeedCommanded, Controller):
         at this state, so the torque is the law's at the tick and follows the joint's
         angle and rate at s (kp, kd) of the servo until the next. s matches the law's
         stiffness, capped where the motor channel's range would clip the sum."""
-        L = self.layout
+        act, servo = self._carry_act, self._carry_servo  # [back, front hip, back, front knee]
         retract = 1.0 - np.asarray(w_damp, dtype=float)  # the hip only damps: no stiffness
-        joints = ((L.hip_act, L.hip_servo, 0, np.where(stance, 0.0, self.sw_kp_h * retract),
-                   hip, hipd),
-                  (L.knee_act, L.knee_servo, 1, np.where(stance, self.st_kp_k, self.sw_kp_k),
-                   knee, kneed))
-        for act, servo, j, stiffness, q, qd in joints:
-            kp, tau = self.servo_kp[:, :, j], ctrl[:, act]
-            taken = kp * q + self.servo_kd[:, :, j] * qd
-            with np.errstate(divide="ignore", invalid="ignore"):
-                room = np.where(taken != 0,
-                                (self.motor_room[:, j] - np.abs(tau)) / np.abs(taken), 1.0)
-            share = clip(np.minimum(stiffness / kp, room), 0.0, 1.0)
-            share = np.where(self._servo_rows, share, 0.0)
-            ctrl[:, act] = tau + share * taken
-            ctrl[:, servo] = share
+        stiffness = np.concatenate([np.where(stance, 0.0, self.sw_kp_h * retract),
+                                    np.where(stance, self.st_kp_k, self.sw_kp_k)], axis=1)
+        tau = ctrl[:, act]
+        taken = (self._carry_kp * np.concatenate([hip, knee], axis=1)
+                 + self._carry_kd * np.concatenate([hipd, kneed], axis=1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(taken != 0, (self._carry_room - np.abs(tau)) / np.abs(taken), 1.0)
+        share = clip(np.minimum(stiffness / self._carry_kp, room), 0.0, 1.0)
+        share = np.where(self._servo_rows, share, 0.0)
+        ctrl[:, act] = tau + share * taken
+        ctrl[:, servo] = share
 
     def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, unload):
         """The mode changes of this tick, each dated within it (`switching`): the share
@@ -421,11 +428,21 @@ class BoundController(SpeedCommanded, Controller):
         b = self._before
         self._dt = dt
         contact = self._contact_timed(detector)
+        near = switching.crossing(reach, b["reach"]) & switching.timer(since, self.min_swing, dt)
+        self._near_held = near.held
+        limit = np.where(self.stance_limit > 0, self.stance_limit * self.ts, np.inf)
+        # most ticks change no mode: their conditions' values suffice (no date is read)
+        c, dwelt = contact.value, since >= self.min_stance
+        touchdown = swing & c & (since >= self.min_flight) & near.value
+        done = (extension >= 0) & (sprd > 0) & dwelt
+        left = stance & ~c & dwelt & ~self._blend_rows
+        end = stance & (done | left | ((since >= limit) & self._blend_rows))
+        lifted = unload & ~c
+        if not (touchdown | end | lifted).any():
+            return np.zeros_like(reach), (touchdown, end, lifted, done, left, near.value)
         in_swing = Timed(swing, switching.held_since(since, dt))
         in_stance = Timed(stance, in_swing.held)
         in_unload = Timed(unload, in_swing.held)
-        near = switching.crossing(reach, b["reach"]) & switching.timer(since, self.min_swing, dt)
-        self._near_held = near.held
         dwell = switching.timer(since, self.min_stance, dt)
         touchdown = in_swing & contact & switching.timer(since, self.min_flight, dt) & near
         done = (switching.crossing(extension, b["extension"])
@@ -438,7 +455,6 @@ class BoundController(SpeedCommanded, Controller):
                      (in_stance & ~contact & dwell).held)
         # the backstop of a dated stance: a spring kept from its free length (a toe
         # hammering under the thrust) would hold the leg in its stance sweep
-        limit = np.where(self.stance_limit > 0, self.stance_limit * self.ts, np.inf)
         overdue = switching.timer(since, limit, dt)
         overdue = Timed(overdue.value & self._blend_rows, overdue.held)
         end = in_stance & (done | left | overdue)
@@ -455,13 +471,17 @@ class BoundController(SpeedCommanded, Controller):
         b, f, c = self._before, detector.touch, detector.contact
         on, off = detector.touch_on, detector.touch_off
         fell = (b["touch"] >= off) & (f < off)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            self._off_held = np.where(fell, clip((off - f) / (b["touch"] - f), 0, 1),
-                                      self._off_held)
-            on_held = clip((f - on) / (f - b["touch"]), 0.0, 1.0)
-        on_held[np.isnan(on_held)] = 0.0
+        if fell.any():
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self._off_held = np.where(fell, clip((off - f) / (b["touch"] - f), 0, 1),
+                                          self._off_held)
         turned_on = c & ~b["contact"]
         turned_off = ~c & b["contact"]
+        if not turned_on.any():
+            return Timed(c.copy(), np.where(turned_off, self._off_held, 1.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            on_held = clip((f - on) / (f - b["touch"]), 0.0, 1.0)
+        on_held[np.isnan(on_held)] = 0.0
         if self._toe_dated:
             # the toe's flight from the last tick's height and descent: the force, which
             # jumps within a tick, dates a touchdown only to the tick

@@ -170,6 +170,24 @@ def servo_gains(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
     return -model.actuator_gainprm[ids, 1], -model.actuator_gainprm[ids, 2]
 
 
+def joint_torques(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray,
+                  ctrl: np.ndarray) -> np.ndarray:
+    """(n, 2, 2) N m [sample, leg, (hip, knee)]: the torque each joint feels from its two
+    actuators, the motor's command less the servo's share of its spring-damper, within
+    the joint's actuator force range, as MuJoCo applies them (qpos (n, nq), qvel (n, nv),
+    ctrl (n, nu), a log's samples)."""
+    ly = Layout.of(model)
+    kp, kd = servo_gains(model)
+    out = np.empty((len(ctrl), 2, 2))
+    for j, (act, servo, q, v) in enumerate(((ly.hip_act, ly.hip_servo, ly.hip, ly.hip_dof),
+                                            (ly.knee_act, ly.knee_servo, ly.knee, ly.knee_dof))):
+        motor = np.clip(ctrl[:, act], -ly.motor_range[:, j], ly.motor_range[:, j])
+        spring = kp[:, j] * qpos[:, q] + kd[:, j] * qvel[:, v]
+        felt = motor - np.clip(ctrl[:, servo], 0.0, 1.0) * spring
+        out[:, :, j] = np.clip(felt, -ly.torque_limit[:, j], ly.torque_limit[:, j])
+    return out
+
+
 @dataclass(frozen=True)
 class Layout:
     """Addresses of the named joints, actuators and sensors, read once from a model.
