@@ -172,7 +172,7 @@ class BoundController(SpeedCommanded, Controller):
         self._before = {name: np.full((n, 2), np.nan) for name in _BEFORE_FLOAT}
         self._before.update({name: np.zeros((n, 2), bool) for name in _BEFORE_BOOL})
         self._off_held = np.ones((n, 2))
-        self._near_held = np.ones((n, 2))
+        self._near_args, self._near_timed = None, None
         self._ones = np.ones((n, 2))
         self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
@@ -200,7 +200,7 @@ class BoundController(SpeedCommanded, Controller):
         step = self.rate * dt
         self.v_s = np.where(np.isnan(self.v_s), vd,
                             self.v_s + clip(vd - self.v_s, -step, step))
-        if not self._schedules or np.array_equal(self.v_s, self._applied):
+        if not self._schedules or (self.v_s == self._applied).all():
             return
         self._applied = self.v_s.copy()
         for ids, fields, speeds, values in self._schedules:
@@ -329,7 +329,7 @@ class BoundController(SpeedCommanded, Controller):
             froze = swing & near & ~self._before["near"] & self._blend_rows
             held = state.touchdown_angle
             if froze.any():
-                frozen = switching.back(placed, self._before["placed"], self._near_held)
+                frozen = switching.back(placed, self._before["placed"], self._near().held)
                 held = np.where(froze, frozen, held)
             state.touchdown_angle[:] = np.where(follow, placed, held)
         else:
@@ -366,7 +366,7 @@ class BoundController(SpeedCommanded, Controller):
             ones = self._ones
             w_damp = switching.weight(damp, b["damp"], dated * switching.held_since(
                 since - self.retract, dtc) if (damp != b["damp"]).any() else ones)
-            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near_held
+            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near().held
                                       if (knee_near != b["knee_near"]).any() else ones)
             w_ext = switching.weight(extending, b["extending"], dated * switching.crossing(
                 sprd, b["sprd"]).held if (extending != b["extending"]).any() else ones)
@@ -395,10 +395,11 @@ class BoundController(SpeedCommanded, Controller):
         ctrl = self._ctrl
         ctrl[:, L.hip_act] = clip(tau_h, -self.lim_h, self.lim_h)
         ctrl[:, L.knee_act] = clip(tau_k, -self.lim_k, self.lim_k)
-        ctrl[:, L.hip_servo] = 0.0
-        ctrl[:, L.knee_servo] = 0.0
         if self._servos:
             self._carry(ctrl, mode == STANCE, w_damp, hip, hipd, knee, kneed)
+        else:
+            ctrl[:, L.hip_servo] = 0.0
+            ctrl[:, L.knee_servo] = 0.0
         return ctrl
 
     def _carry(self, ctrl, stance, w_damp, hip, hipd, knee, kneed) -> None:
@@ -428,18 +429,19 @@ class BoundController(SpeedCommanded, Controller):
         b = self._before
         self._dt = dt
         contact = self._contact_timed(detector)
-        near = switching.crossing(reach, b["reach"]) & switching.timer(since, self.min_swing, dt)
-        self._near_held = near.held
+        near_value = (reach >= 0) & (since >= self.min_swing)
+        self._near_args, self._near_timed = (reach, b["reach"], since, dt), None
         limit = np.where(self.stance_limit > 0, self.stance_limit * self.ts, np.inf)
         # most ticks change no mode: their conditions' values suffice (no date is read)
         c, dwelt = contact.value, since >= self.min_stance
-        touchdown = swing & c & (since >= self.min_flight) & near.value
+        touchdown = swing & c & (since >= self.min_flight) & near_value
         done = (extension >= 0) & (sprd > 0) & dwelt
         left = stance & ~c & dwelt & ~self._blend_rows
         end = stance & (done | left | ((since >= limit) & self._blend_rows))
         lifted = unload & ~c
         if not (touchdown | end | lifted).any():
-            return np.zeros_like(reach), (touchdown, end, lifted, done, left, near.value)
+            return np.zeros_like(reach), (touchdown, end, lifted, done, left, near_value)
+        near = self._near()
         in_swing = Timed(swing, switching.held_since(since, dt))
         in_stance = Timed(stance, in_swing.held)
         in_unload = Timed(unload, in_swing.held)
@@ -463,6 +465,15 @@ class BoundController(SpeedCommanded, Controller):
                         np.where(end.value, end.held, np.where(lifted.value, lifted.held, 0.0)))
         return late, (touchdown.value, end.value, lifted.value, done.value, left.value,
                       near.value)
+
+    def _near(self) -> Timed:
+        """This tick's `near` (the leg within its window, past its shortest swing),
+        dated; computed when a date is read."""
+        if self._near_timed is None:
+            reach, reach_before, since, dt = self._near_args
+            self._near_timed = (switching.crossing(reach, reach_before)
+                                & switching.timer(since, self.min_swing, dt))
+        return self._near_timed
 
     def _contact_timed(self, detector) -> Timed:
         """The filtered contact, dated: a touchdown by the touch force's crossing of
