@@ -410,37 +410,13 @@ def test_with_its_pds_in_the_servos_the_motor_command_stays_inside_its_range():
     assert (ctrl[:, servos] > 0).mean() > 0.5
 
 
-def _touchdown_errors(dating: str, duration: float = 3.0) -> np.ndarray:
-    """|dated - true| touchdown times (s) at a 5 ms tick: each touchdown's true time
-    found by replaying the tick it happened in one physics step at a time."""
-    import mujoco
+def _touchdown_errors(dating: str) -> np.ndarray:
+    from mjbound.analysis.touchdown import touchdown_errors
 
-    from mjbound.sim.loop import Loop, SingleBackend
-
-    config, model = prepare(bound_config(1.5, duration, **{
+    return touchdown_errors(bound_config(1.5, 3.0, **{
         **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
-        "bound.control_period": 0.005, "bound.touchdown_dating": dating}))
-    loop = Loop([config], SingleBackend(model), model, record=False)
-    data, ly = loop.backend.data, loop.layout
-    on = config.gait.touch_on
-    last, last_ctrl, errors = None, None, []
-    while loop.k < loop.nticks:
-        start = mujoco.MjData(model)
-        mujoco.mj_copyData(start, model, data)
-        mode = loop.state.mode[0].copy()
-        if not loop.tick():
-            break
-        # a touchdown seen at this tick happened in the last one: replay that tick
-        landed = (loop.state.mode[0] == 1) & (mode == 0)
-        if landed.any() and last is not None:
-            last.ctrl[:] = last_ctrl
-            for _ in range(config.substeps):
-                mujoco.mj_step(model, last)
-                for leg in np.flatnonzero(landed & (last.sensordata[ly.touch] > on)):
-                    errors.append(abs(loop.state.t_switch[0, leg] - last.time))
-                    landed[leg] = False
-        last, last_ctrl = start, data.ctrl.copy()
-    return np.array(errors)
+        "scenario.duration": 3.0, "bound.control_period": 0.005,
+        "bound.touchdown_dating": dating}))
 
 
 def test_at_a_slow_tick_the_toe_dates_a_touchdown_closer_than_the_force():

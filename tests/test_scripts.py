@@ -80,7 +80,7 @@ def test_every_tools_script_is_in_the_readme():
 
 
 @pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py",
-                                    "docs/bound_windup.py"])
+                                    "docs/bound_windup.py", "docs/touchdown_dating.py"])
 def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     """A folder given as --out: exit 2 and one line naming it, before the search or
     the runs begin."""
