@@ -396,7 +396,7 @@ def test_with_its_pds_in_the_servos_each_joint_feels_the_law_s_torque_at_the_tic
 
 
 def test_with_its_pds_in_the_servos_the_motor_command_stays_inside_its_range():
-    config, model = prepare(bound_config(**{
+    config, _ = prepare(bound_config(**{
         **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
         "scenario.initial_speed": 1.5, "scenario.duration": 1.5, "bound.joint_pds": "servos",
         "bound.control_period": 0.005, "gait.servo_frequency": 40.0}))

@@ -30,7 +30,7 @@ def measure(seconds: float, speed: float) -> dict:
             "scenario.initial_speed": speed, "scenario.duration": seconds,
             "bound.touchdown_dating": dating})
         e = touchdown_errors(config)
-        out[dating] = {"errors_s": [float(x) for x in e], "touchdowns": int(len(e)),
+        out[dating] = {"errors_s": [float(x) for x in e], "touchdowns": len(e),
                        "median_s": float(np.median(e)), "mean_s": float(e.mean()),
                        "within_1ms": float((e <= 0.001).mean())}
         print(f"{dating}: {len(e)} touchdowns, median error {np.median(e) * 1e3:.2f} ms, "
