@@ -154,7 +154,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="docs/bound/windup.json")
     ap.add_argument("--replot", action="store_true", help="the figure from --out's JSON")
     args = ap.parse_args(argv)
-    from mjbound.config.paths import check_output_file
+    from mjbound.config.paths import check_output_file, write_json
     from mjbound.errors import UsageError
     try:
         out = check_output_file(args.out, "--out")
@@ -172,11 +172,7 @@ def main(argv=None) -> int:
     report = {"command": " ".join(["python scripts/docs/bound_windup.py"]
                                   + (argv if argv is not None else sys.argv[1:])),
               **run_scan(args.scenario, args.speed, args.limits, args.nthread)}
-    tmp = str(out) + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(report, fh, indent=1)
-        fh.write("\n")
-    os.replace(tmp, out)
+    write_json(out, report)
     plot(report, figure)
     return 0
 

@@ -9,7 +9,6 @@ touchdown_dating.json and touchdown_dating.png.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 
@@ -65,7 +64,7 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=1.5)
     ap.add_argument("--out", default="docs/bound/touchdown_dating.json")
     args = ap.parse_args(argv)
-    from mjbound.config.paths import check_output_file
+    from mjbound.config.paths import check_output_file, write_json
     from mjbound.errors import UsageError
     try:
         out = check_output_file(args.out, "--out")
@@ -75,11 +74,7 @@ def main(argv=None) -> int:
     report = {"command": " ".join(["python scripts/docs/touchdown_dating.py"]
                                   + (argv if argv is not None else sys.argv[1:])),
               **measure(args.seconds, args.speed)}
-    tmp = str(out) + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(report, fh, indent=1)
-        fh.write("\n")
-    os.replace(tmp, out)
+    write_json(out, report)
     plot(report, os.path.splitext(str(out))[0] + ".png")
     return 0
 

@@ -92,6 +92,16 @@ def write_marker(folder: Path, command: str, files: Iterable[str] = ()) -> None:
     tmp.replace(Path(folder) / MARKER)
 
 
+def write_json(path: str | Path, data) -> None:
+    """Write data as indented JSON, whole or not at all: into a temporary file beside
+    path, then renamed over it (an interrupted write leaves path as it was)."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1)
+        fh.write("\n")
+    os.replace(tmp, path)
+
+
 def note_written(path: str | Path) -> None:
     """Record a file written into an mjbound folder (a video into a run folder) in its
     marker, so that a later replacement knows it is mjbound's."""
