@@ -318,7 +318,7 @@ class BoundController(SpeedCommanded, Controller):
         if touchdown.any():
             at = switching.back(apex, self._before["apex"], late) if self._blended else apex
             thrust = clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
-                             0.0, self.thrust_limit)
+                          0.0, self.thrust_limit)
             self.thrust = np.where(touchdown, thrust, self.thrust)
         # neutral-point placement, followed through swing, frozen as the leg nears touchdown
         x = self.v_f[:, None] * self.ts / 2 + self.k_v * (self.v_f[:, None] - vd[:, None])
