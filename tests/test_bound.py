@@ -447,3 +447,19 @@ def test_at_200_hz_with_its_pds_in_the_servos_it_bounds_regularly_on_command():
     assert period.std() / period.mean() <= 0.02 and late.std() / late.mean() <= 0.02
     assert s["swing_strikes"] == 0 and s["bound_cycle_fraction"] == 1.0
     assert s["median_swing_clearance_m"] >= 0.02
+
+
+def test_at_200_hz_a_step_is_followed_with_the_feedback_on_the_ramped_command():
+    """bound-200hz compares the speed with the command ramped at 0.5 m/s^2: after a step
+    from 1.0 to 2.0 m/s it bounds on, near its hip-limited 1.85 m/s at 2.0; with the
+    feedback on the command itself its hips saturate and it falls."""
+    def step(reference):
+        return run(cfg.replace(cfg.RunConfig(), {
+            **SCENARIOS["bound-200hz"], "scenario.speed_command": "1.0@0,2.0@3",
+            "scenario.initial_speed": 1.0, "scenario.duration": 9.0,
+            "bound.speed_reference": reference}))
+    ramped = step("ramped")
+    assert ramped.summary["status"] == "ok"
+    late = np.array([x["mean_speed_mps"] for x in ramped.strides if x["t_start"] >= 7.0])
+    assert len(late) >= 3 and late.min() >= 1.75, late
+    assert step("command").summary["status"] == "fell"

@@ -29,8 +29,11 @@ SCENARIOS["bound-latched"] = {**SCENARIOS["bound"], "scenario.name": "bound-latc
 #: The latched bound at the paper's 200 Hz tick: each joint PD's change between ticks
 #: carried by the model's servos (`bound.joint_pds`), stiffened to 40 Hz so that they
 #: can carry the stance knee's stiffness, each touchdown dated by the toe's height, on
-#: its own schedule searched at this tick (docs/bound.md, "A bound at 200 Hz").
+#: its own schedule searched at this tick; its speed feedback compares the speed with
+#: the command ramped at 0.5 m/s^2, so that a step does not saturate its hips
+#: (docs/bound.md, "A bound at 200 Hz").
 SCENARIOS["bound-200hz"] = {**SCENARIOS["bound-latched"], "scenario.name": "bound-200hz",
                             "bound.control_period": 0.005, "bound.joint_pds": "servos",
                             "gait.servo_frequency": 40.0, "bound.touchdown_dating": "toe",
-                            "bound.schedule": "200hz"}
+                            "bound.schedule": "200hz", "bound.speed_reference": "ramped",
+                            "bound.command_rate": 0.5}

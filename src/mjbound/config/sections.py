@@ -313,6 +313,11 @@ class BoundGains:
                        "200 Hz tick, control/bound_schedule_200hz.json) or a path: the "
                        "searched fields found for several commands, interpolated at the "
                        "ramped command; the fields it sets replace this section's")
+    speed_reference: str = _f("command", "-", "ours: the speed the foot placement, the "
+                              "stance hips' speed terms and the speed integral compare the "
+                              "forward speed with: 'command' or 'ramped' (the command "
+                              "followed at bound.command_rate, as the schedule is)",
+                              choices=("command", "ramped"))
     command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
                              "this fast (a step becomes a ramp)", 0.01, 100.0)
     hip_torque_limit: float = _f(50.0, "N m", "ours: the hips' actuator limit this "

@@ -156,6 +156,8 @@ class BoundController(SpeedCommanded, Controller):
                             *bound_schedule.load(name))
                            for name in sorted(set(names) - {"none"})]
         self.rate = g("command_rate")[:, 0]
+        self._ramped_rows = np.array([c.bound.speed_reference == "ramped" for c in configs])
+        self._ramped_reference = bool(self._ramped_rows.any())
         self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
         self._applied = np.full(n, np.nan)  # the ramped command the gains were set at
         self._ctrl = np.zeros((n, layout.nu))
@@ -273,6 +275,8 @@ class BoundController(SpeedCommanded, Controller):
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
         vd = self.speed_command(time)
         self._ramp(vd, dt)
+        if self._ramped_reference:
+            vd = np.where(self._ramped_rows, self.v_s, vd)
         self.e = clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
