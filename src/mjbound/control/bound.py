@@ -180,16 +180,16 @@ class BoundController(SpeedCommanded, Controller):
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
         self._toe_rows = np.array([[c.bound.touchdown_dating == "toe"] for c in configs])
         self._toe_dated = bool((self._toe_rows & self._blend_rows).any())
-        # servos: each joint's model servo (kp, kd) [sim, leg, (hip, knee)]
+        # servos: each joint's model servo (kp, kd) and motor range, flat per joint
+        # [back, front hip, back, front knee], as _carry reads them
         self._servo_rows = np.array([[c.bound.joint_pds == "servos"] for c in configs])
         self._servos = bool(self._servo_rows.any())
         ratio = np.array([servo_damping_per_stiffness(c) for c in configs])
-        self.servo_kp, self.servo_kd = kp, kp * ratio[:, None, None]
-        # the same per joint, flat [back, front hip, back, front knee], as _carry reads them
         self._carry_act = np.r_[layout.hip_act, layout.knee_act]
         self._carry_servo = np.r_[layout.hip_servo, layout.knee_servo]
         flat = lambda a: np.concatenate([a[..., 0], a[..., 1]], axis=-1)  # noqa: E731
-        self._carry_kp, self._carry_kd = flat(self.servo_kp), flat(self.servo_kd)
+        self._carry_kp = flat(kp)
+        self._carry_kd = flat(kp * ratio[:, None, None])
         self._carry_room = flat(0.95 * layout.motor_range)
 
     def _posture(self) -> None:
@@ -431,8 +431,7 @@ class BoundController(SpeedCommanded, Controller):
         of the tick since the touchdown, stance end or lift-off each leg had, and the
         conditions (touchdown, end, lifted, done, left, near)."""
         b = self._before
-        self._dt = dt
-        contact = self._contact_timed(detector)
+        contact = self._contact_timed(detector, dt)
         near_value = (reach >= 0) & (since >= self.min_swing)
         self._near_args, self._near_timed = (reach, b["reach"], since, dt), None
         limit = np.where(self.stance_limit > 0, self.stance_limit * self.ts, np.inf)
@@ -479,7 +478,7 @@ class BoundController(SpeedCommanded, Controller):
                                 & switching.timer(since, self.min_swing, dt))
         return self._near_timed
 
-    def _contact_timed(self, detector) -> Timed:
+    def _contact_timed(self, detector, dt) -> Timed:
         """The filtered contact, dated: a touchdown by the touch force's crossing of
         touch_on within the tick, a lift-off (accepted a debounce after the force fell
         below touch_off) by that fall's crossing, kept since."""
@@ -500,7 +499,6 @@ class BoundController(SpeedCommanded, Controller):
         if self._toe_dated:
             # the toe's flight from the last tick's height and descent: the force, which
             # jumps within a tick, dates a touchdown only to the tick
-            dt = self._dt
             with np.errstate(divide="ignore", invalid="ignore"):
                 toe_held = clip(1.0 - b["clearance"] / (b["descent"] * dt), 0.0, 1.0)
             usable = self._toe_rows & (b["descent"] > 0) & (b["clearance"] >= 0)
