@@ -396,11 +396,10 @@ def test_with_its_pds_in_the_servos_each_joint_feels_the_law_s_torque_at_the_tic
 
 
 def test_with_its_pds_in_the_servos_the_motor_command_stays_inside_its_range():
-    config, _ = prepare(bound_config(**{
+    r = run(bound_config(**{
         **SCENARIOS["bound-latched"], "scenario.speed_command": "1.5",
         "scenario.initial_speed": 1.5, "scenario.duration": 1.5, "bound.joint_pds": "servos",
         "bound.control_period": 0.005, "gait.servo_frequency": 40.0}))
-    r = run(config)
     names = list(r.log["actuator_names"])
     motors = [i for i, n in enumerate(names) if n.endswith(("_hip", "_knee"))]
     servos = [i for i, n in enumerate(names) if "servo" in n]

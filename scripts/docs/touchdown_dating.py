@@ -1,7 +1,7 @@
 """How well the bound dates its touchdowns at a slow tick: the `bound-200hz` scenario
 at 1.5 m/s, each touchdown dated by the touch force's crossing or by the toe's height,
-against the true time (`mjbound.analysis.touchdown`). Writes docs/bound/
-touchdown_dating.json and touchdown_dating.png.
+against the true time (`mjbound.analysis.touchdown`). Writes
+docs/bound/touchdown_dating.json and its figure, touchdown_dating.png.
 
     python scripts/docs/touchdown_dating.py [--seconds 20] [--out docs/bound/touchdown_dating.json]
 """
