@@ -308,10 +308,10 @@ def test_a_killed_runs_leftovers_are_removed_by_the_next_run(tmp_path, run_folde
     user.mkdir()
     assert main(["run", "--duration", "0.2", "--no-energetics", "--quiet", "--out", "r"]) == 0
     assert not leftover.exists() and not old.exists() and user.is_dir()
-    from mjbound.sim.output import read_log
-    from mjbound.viz.render import VideoOptions, write_video
     from mjbound.config import RunConfig
     from mjbound.robot.model import build_model
+    from mjbound.sim.output import read_log
+    from mjbound.viz.render import VideoOptions, write_video
 
     write_video(build_model(RunConfig()), read_log("r"), tmp_path / "v.mp4",
                 options=VideoOptions(width=64, height=48, fps=5, quality="fast"))
@@ -420,3 +420,13 @@ def test_an_interrupted_video_exits_130_and_leaves_no_partial(tmp_path, gl_backe
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().splitlines() == ["mjbound: interrupted"], proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_json_output_is_written_whole_into_a_folder_it_makes(tmp_path):
+    from mjbound.config.paths import check_output_file, write_json
+
+    # the check accepts a path whose folder can be made; the write makes it
+    out = check_output_file(tmp_path / "new" / "deeper" / "scan.json", "--out")
+    write_json(out, {"rows": [1, 2]})
+    assert json.loads(out.read_text()) == {"rows": [1, 2]}
+    assert sorted(p.name for p in out.parent.iterdir()) == ["scan.json"]  # no .tmp left

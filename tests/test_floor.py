@@ -96,6 +96,31 @@ def test_a_strike_is_seen_by_the_log_and_the_summary(drop):
     assert s["swing_strike_impulse_ns"] == pytest.approx(sum(k["impulse_ns"] for k in found))
 
 
+def _lift_off_log(back_down: int) -> dict:
+    """One leg's stance ends at sample 5 (its mode swings from there); the toe leaves
+    at sample 3 and comes back down at `back_down` for one sample."""
+    n = 12
+    contact = np.zeros((n, 2), dtype=bool)
+    contact[:3, 0] = True
+    contact[back_down, 0] = True
+    mode = np.full((n, 2), SWING)
+    mode[:5, 0] = STANCE
+    return {"time": np.arange(n) * 0.005, "leg_mode": mode, "contact": contact,
+            "touch": np.where(contact, 800.0, 0.0)}
+
+
+def test_a_toe_back_down_before_the_stance_ends_is_a_bounce_not_a_strike():
+    # a sample's mode is the controller's choice from that sample's state: a contact
+    # first seen at the sample that ends the stance began while the stance was on
+    assert strikes(_lift_off_log(back_down=5)) == []
+    assert strikes(_lift_off_log(back_down=4)) == []
+    # one sample later it began in swing: a strike, with its impulse and peak
+    found = strikes(_lift_off_log(back_down=6))
+    assert [(k["leg"], k["t_start"], k["t_end"]) for k in found] == [(0, 0.03, 0.035)]
+    assert found[0]["impulse_ns"] == pytest.approx(800.0 * 0.005)
+    assert found[0]["peak_n"] == 800.0
+
+
 def test_strides_count_their_strikes_and_clearance(gait):
     rows, log = gait.strides, gait.log
     found = strikes(log)

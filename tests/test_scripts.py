@@ -80,7 +80,8 @@ def test_every_tools_script_is_in_the_readme():
 
 
 @pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py",
-                                    "docs/bound_windup.py", "docs/touchdown_dating.py"])
+                                    "docs/bound_windup.py", "docs/touchdown_dating.py",
+                                    "docs/bound_spread.py"])
 def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     """A folder given as --out: exit 2 and one line naming it, before the search or
     the runs begin."""
@@ -102,3 +103,30 @@ def test_a_replot_of_a_missing_file_is_refused(script, tmp_path):
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "scan.json" in lines[0] and "no such file" in lines[0]
     assert not missing.exists()
+
+
+def _spread():
+    sys.path.insert(0, str(SCRIPTS / "docs"))
+    try:
+        import bound_spread
+    finally:
+        sys.path.pop(0)
+    return bound_spread
+
+
+def test_the_spread_scores_a_run_against_every_criterion_of_the_period_row():
+    misses = _spread().misses
+    met = {"status": "ok", "t_end_s": 60.0, "command": "1.0", "strides_counted": 150,
+           "within_5pct": 150, "mean_counted_mps": 1.01, "period_cv": 0.019,
+           "speed_cv": 0.004, "bound_cycle_fraction": 1.0, "swing_strikes": 0,
+           "median_swing_clearance_m": 0.021, "min_lower_link_m": 0.127}
+    assert misses(met, 0.125) == []
+    cases = {"within_5pct": (149, "149 of 150"), "mean_counted_mps": (1.021, "±2 %"),
+             "period_cv": (0.0201, "period_cv 0.0201"), "speed_cv": (None, "speed_cv none"),
+             "bound_cycle_fraction": (0.99, "true bound"), "swing_strikes": (1, "1 strikes"),
+             "median_swing_clearance_m": (0.019, "clearance"),
+             "min_lower_link_m": (0.1255, "travel limit")}
+    for key, (value, words) in cases.items():
+        found = misses({**met, key: value}, 0.125)
+        assert len(found) == 1 and words in found[0], (key, found)
+    assert misses({**met, "status": "fell", "t_end_s": 8.5}, 0.125) == ["fell at 8.5 s"]

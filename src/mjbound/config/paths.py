@@ -21,9 +21,9 @@ import os
 import re
 import shutil
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 from ..errors import UsageError
 
@@ -94,7 +94,9 @@ def write_marker(folder: Path, command: str, files: Iterable[str] = ()) -> None:
 
 def write_json(path: str | Path, data) -> None:
     """Write data as indented JSON, whole or not at all: into a temporary file beside
-    path, then renamed over it (an interrupted write leaves path as it was)."""
+    path, then renamed over it (an interrupted write leaves path as it was). Its folder
+    is made if missing: `check_output_file` accepts a path whose folder can be made."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     tmp = f"{path}.tmp"
     with open(tmp, "w") as fh:
         json.dump(data, fh, indent=1)

@@ -21,13 +21,18 @@ from ..robot.model import TOE_RADIUS
 
 def strikes(log: dict[str, np.ndarray]) -> list[dict]:
     """Every swing strike, in time order: {"leg" (0 back, 1 front), "t_start", "t_end"
-    (s), "impulse_ns" (N s), "peak_n" (N)}."""
+    (s), "impulse_ns" (N s), "peak_n" (N)}.
+
+    A sample's mode is what the controller chose from that sample's state, so a contact
+    first seen at sample a began under the mode of sample a - 1. A toe that comes back
+    down before the controller ends its stance is a bounce of that stance, not a strike,
+    though the controller ends the stance at the very sample that sees it."""
     t, mode, touch = log["time"], log["leg_mode"], log["touch"]
     dt = np.diff(t, append=t[-1]) if t.size else t
     out = []
     for leg in range(2):
         for a, b in zip(*episodes(log["contact"][:, leg])):
-            if mode[a, leg] != SWING or np.any(mode[a:b, leg] == STANCE):
+            if mode[max(a - 1, 0), leg] != SWING or np.any(mode[a:b, leg] == STANCE):
                 continue
             out.append({"leg": leg, "t_start": float(t[a]),
                         "t_end": float(t[b] if b < t.size else t[-1]),
