@@ -8,8 +8,8 @@ its figure, and prints one line per run.
     python scripts/docs/bound_spread.py --replot --out FILE   # the figure from the JSON
 
 A perturbation of 1e-9 m/s is far below anything a user sets, and of the size of the
-rounding by which two machines' maths libraries differ (numpy's SIMD kernels differ
-between CPUs in the last bit of sin and cos). A row met on one copy and missed on the
+rounding by which two machines differ (a CPU's or a numpy build's last bit in sin
+and cos). A row met on one copy and missed on the
 next is met by the orbit's luck, not by its design; a row met on every copy is met.
 Each copy is scored as `bound_report.py` scores the period group (its `measure`), and
 against the period-one row: status ok; every stride from the 8th within ±5 % of the
