@@ -4,7 +4,8 @@ run from copies of its start whose speeds differ by k·eps (k = 0 … copies −
 its figure, and prints one line per run.
 
     python scripts/docs/bound_spread.py [--scenario bound] [--speeds 0.5 1.0 1.5 2.0]
-        [--copies 8] [--eps 1e-9] [--nthread 2] [--out docs/bound/spread_bound.json]
+        [--copies 8] [--eps 1e-9] [--set FIELD=VALUE ...] [--nthread 2]
+        [--out docs/bound/spread_bound.json]
     python scripts/docs/bound_spread.py --replot --out FILE   # the figure from the JSON
 
 A perturbation of 1e-9 m/s is far below anything a user sets, and of the size of the
@@ -21,7 +22,6 @@ within 1 mm of its travel limit.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 SPEEDS = (0.5, 1.0, 1.5, 2.0)
@@ -53,17 +53,18 @@ def misses(row: dict, travel_end: float) -> list[str]:
 
 
 def run_spread(scenario: str, speeds, copies: int, eps: float, duration: float,
-               nthread: int) -> dict:
+               nthread: int, overrides=()) -> dict:
     import bound_report  # this folder's: the period group's scoring
 
-    from mjbound.config import RunConfig, replace
+    from mjbound.config import RunConfig, apply_overrides, replace
     from mjbound.config.scenarios import SCENARIOS
     from mjbound.sim.batch import run_batch
 
     runs = [(v, k) for v in speeds for k in range(copies)]
-    configs = [replace(RunConfig(), {**SCENARIOS[scenario], "scenario.speed_command": repr(v),
-                                     "scenario.initial_speed": v + k * eps,
-                                     "scenario.duration": duration}) for v, k in runs]
+    configs = [apply_overrides(replace(RunConfig(), {
+        **SCENARIOS[scenario], "scenario.speed_command": repr(v),
+        "scenario.initial_speed": v + k * eps, "scenario.duration": duration}), overrides)
+        for v, k in runs]
     travel_end = configs[0].robot.lower_link_min_length
     results = run_batch(configs, nthread=nthread, energetics=False)
     rows = []
@@ -74,8 +75,8 @@ def run_spread(scenario: str, speeds, copies: int, eps: float, duration: float,
         print(f"{scenario} {v} m/s copy {k}: " + ("met" if not row["misses"]
                                                   else "; ".join(row["misses"])), flush=True)
     summary = {repr(v): sum(not r["misses"] for r in rows if r["speed"] == v) for v in speeds}
-    return {"scenario": scenario, "eps_mps": eps, "copies": copies, "duration_s": duration,
-            "met_of_copies": summary, "runs": rows}
+    return {"scenario": scenario, "set": list(overrides), "eps_mps": eps, "copies": copies,
+            "duration_s": duration, "met_of_copies": summary, "runs": rows}
 
 
 def plot(report: dict, path: str) -> None:
@@ -115,37 +116,21 @@ def main(argv=None) -> int:
     ap.add_argument("--eps", type=float, default=1e-9, help="m/s between copies' starts")
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--nthread", type=int, default=2)
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a config field over the scenario's (repeatable)")
     ap.add_argument("--out", help="default: docs/bound/spread_SCENARIO.json")
     ap.add_argument("--replot", action="store_true", help="the figure from --out's JSON")
     args = ap.parse_args(argv)
-    from mjbound.config.paths import check_output_file, write_json
-    from mjbound.errors import UsageError
+    from mjbound.cli.report_files import write_or_replot
     if args.copies < 1 or args.eps <= 0 or args.duration <= 0:
         print(f"--copies {args.copies}, --eps {args.eps}, --duration {args.duration}: "
               "each must be positive", file=sys.stderr)
         return 2
-    try:
-        out = check_output_file(args.out or f"docs/bound/spread_{args.scenario}.json", "--out")
-    except UsageError as err:  # a bad --out is refused before any run
-        print(err, file=sys.stderr)
-        return 2
-    figure = os.path.splitext(str(out))[0] + ".png"
-    if args.replot:
-        if not out.is_file():
-            print(f"--out {str(out)!r}: no such file to replot", file=sys.stderr)
-            return 2
-        import json
-        with open(out) as fh:
-            plot(json.load(fh), figure)
-        return 0
-    report = {"command": " ".join(["python scripts/docs/bound_spread.py"]
-                                  + (argv if argv is not None else sys.argv[1:])),
-              **run_spread(args.scenario, args.speeds, args.copies, args.eps, args.duration,
-                           args.nthread)}
-    write_json(out, report)
-    plot(report, figure)
-    return 0
-
+    return write_or_replot(
+        "scripts/docs/bound_spread.py", argv if argv is not None else sys.argv[1:],
+        args.out or f"docs/bound/spread_{args.scenario}.json", args.replot,
+        lambda: run_spread(args.scenario, args.speeds, args.copies, args.eps,
+                           args.duration, args.nthread, args.set), plot)
 
 if __name__ == "__main__":
     sys.exit(main())

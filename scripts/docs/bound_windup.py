@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 CHOSEN = (("+0.5 forward", 10.0, {"scenario.push_speed": 0.5}),
@@ -154,28 +153,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="docs/bound/windup.json")
     ap.add_argument("--replot", action="store_true", help="the figure from --out's JSON")
     args = ap.parse_args(argv)
-    from mjbound.config.paths import check_output_file, write_json
-    from mjbound.errors import UsageError
-    try:
-        out = check_output_file(args.out, "--out")
-    except UsageError as err:  # a bad --out is refused before any run
-        print(err, file=sys.stderr)
-        return 2
-    figure = os.path.splitext(str(out))[0] + ".png"
-    if args.replot:
-        if not out.is_file():
-            print(f"--out {args.out!r}: no such file to replot", file=sys.stderr)
-            return 2
-        with open(out) as fh:
-            plot(json.load(fh), figure)
-        return 0
-    report = {"command": " ".join(["python scripts/docs/bound_windup.py"]
-                                  + (argv if argv is not None else sys.argv[1:])),
-              **run_scan(args.scenario, args.speed, args.limits, args.nthread)}
-    write_json(out, report)
-    plot(report, figure)
-    return 0
-
+    from mjbound.cli.report_files import write_or_replot
+    return write_or_replot(
+        "scripts/docs/bound_windup.py", argv if argv is not None else sys.argv[1:],
+        args.out, args.replot,
+        lambda: run_scan(args.scenario, args.speed, args.limits, args.nthread), plot)
 
 if __name__ == "__main__":
     sys.exit(main())
