@@ -462,3 +462,18 @@ def test_at_200_hz_a_step_is_followed_with_the_feedback_on_the_ramped_command():
     late = np.array([x["mean_speed_mps"] for x in ramped.strides if x["t_start"] >= 7.0])
     assert len(late) >= 3 and late.min() >= 1.75, late
     assert step("command").summary["status"] == "fell"
+
+
+def test_the_search_prices_each_strike_per_cycle_at_its_weight():
+    search = _search_tool()
+    run = {"status": "ok", "t_end_s": 30.0, "cycles": 80, "stride_period_cv": 0.003,
+           "stride_speed_cv": 0.002, "mean_speed_mps": 1.0, "swing_strikes": 0,
+           "bound_cycle_fraction": 1.0, "double_stance_fraction": 0.0}
+    clean = search.cost(run, 1.0, 30.0, 3.0, 5.0)
+    assert clean == pytest.approx(0.005)
+    struck = {**run, "swing_strikes": 2}
+    assert search.cost(struck, 1.0, 30.0, 3.0, 5.0) - clean == pytest.approx(0.05 * 2 / 80)
+    assert (search.cost(struck, 1.0, 30.0, 3.0, 5.0, strike_weight=2.0) - clean
+            == pytest.approx(2.0 * 2 / 80))
+    # a knee flip is priced as a strike
+    assert search.cost(run, 1.0, 30.0, 3.0, 5.0, 2, 2.0) - clean == pytest.approx(2.0 * 2 / 80)

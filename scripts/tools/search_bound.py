@@ -9,7 +9,7 @@ scenario's start at the command's speed.
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
-CV + stride speed CV + speed-weight × |mean speed / command − 1| + 0.05 per swing strike
+CV + stride speed CV + speed-weight × |mean speed / command − 1| + strike-weight (0.05) per swing strike
 and per stance knee command flipped between its limits from one tick to the next
 (chatter, metrics/chatter.py) per cycle + the share of cycles that are not a true bound + double-stance-weight per
 unit of double stance above 10 % of the time + band-weight × the share of counted
@@ -70,14 +70,14 @@ def start_config(speed: float, duration: float, incline: float = 0.0):
 
 
 def cost(s: dict, command: float, duration: float, speed_weight: float,
-         double_stance_weight: float, flips: int = 0) -> float:
+         double_stance_weight: float, flips: int = 0, strike_weight: float = 0.05) -> float:
     if s["status"] != "ok":
         return 10.0 + (duration - s["t_end_s"])
     if s["cycles"] < 4 or s["stride_period_cv"] is None or s["stride_speed_cv"] is None:
         return 10.0
     return float(s["stride_period_cv"] + s["stride_speed_cv"]
                  + speed_weight * abs(s["mean_speed_mps"] / command - 1)
-                 + 0.05 * (s["swing_strikes"] + flips) / s["cycles"]
+                 + strike_weight * (s["swing_strikes"] + flips) / s["cycles"]
                  + (1 - s["bound_cycle_fraction"])
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
@@ -113,6 +113,8 @@ def main() -> None:
                     "the packaged preset)")
     ap.add_argument("--speed-weight", type=float, default=3.0)
     ap.add_argument("--double-stance-weight", type=float, default=5.0)
+    ap.add_argument("--strike-weight", type=float, default=0.05,
+                    help="cost per swing strike (and knee limit flip) per cycle")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a config field held fixed through the search (repeatable)")
     ap.add_argument("--nthread", type=int, default=2)
@@ -174,7 +176,7 @@ def main() -> None:
                         nthread=args.nthread)
         each = np.array([
             cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
-                 args.double_stance_weight, limit_flips(r.log))
+                 args.double_stance_weight, limit_flips(r.log), args.strike_weight)
             + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
             for r, w in zip(res, variants * len(vals))])
         weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
