@@ -10,8 +10,8 @@ its figure, and prints one line per run.
 
 A perturbation of 1e-9 m/s is far below anything a user sets, and of the size of the
 rounding by which two machines differ (a CPU's or a numpy build's last bit in sin
-and cos). A row met on one copy and missed on the
-next is met by the orbit's luck, not by its design; a row met on every copy is met.
+and cos). A row met on one copy and missed on the next is met by the orbit's luck,
+not by its design; a row met on every copy is met.
 Each copy is scored as `bound_report.py` scores the period group (its `measure`), and
 against the period-one row: status ok; every stride from the 8th within ±5 % of the
 command; their mean within ±2 %; period and speed CVs at most 0.02; every cycle a true
@@ -131,6 +131,7 @@ def main(argv=None) -> int:
         args.out or f"docs/bound/spread_{args.scenario}.json", args.replot,
         lambda: run_spread(args.scenario, args.speeds, args.copies, args.eps,
                            args.duration, args.nthread, args.set), plot)
+
 
 if __name__ == "__main__":
     sys.exit(main())

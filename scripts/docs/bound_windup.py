@@ -159,5 +159,6 @@ def main(argv=None) -> int:
         args.out, args.replot,
         lambda: run_scan(args.scenario, args.speed, args.limits, args.nthread), plot)
 
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -9,8 +9,8 @@ scenario's start at the command's speed.
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
-CV + stride speed CV + speed-weight × |mean speed / command − 1| + strike-weight (0.05) per swing strike
-and per stance knee command flipped between its limits from one tick to the next
+CV + stride speed CV + speed-weight × |mean speed / command − 1| + strike-weight (0.05)
+per swing strike and per stance knee command flipped between its limits from one tick to the next
 (chatter, metrics/chatter.py) per cycle + the share of cycles that are not a true bound + double-stance-weight per
 unit of double stance above 10 % of the time + band-weight × the share of counted
 strides (from the 8th; after a shove, not the 6 that follow it) outside ±5 % of the
