@@ -1,4 +1,5 @@
 import json
+import re
 import subprocess
 import sys
 
@@ -76,6 +77,10 @@ def test_a_fall_still_ends_with_status_and_outputs(tmp_path, capsys):
     assert main(argv) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["status"] == "fell" and "below scenario.min_height" in s["reason"]
+    # the height is shown with the digits it takes to be below its limit
+    height, limit = re.search(r"trunk height (\S+) m below scenario.min_height (\S+)$",
+                              s["reason"]).groups()
+    assert float(height) < float(limit), s["reason"]
     assert 0 < s["t_end_s"] < 5
     assert json.loads((out / "summary.json").read_text())["status"] == "fell"
 

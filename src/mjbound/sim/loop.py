@@ -166,19 +166,32 @@ class _Guard:
         return fell + bad * (2 - fell)
 
     def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
-        """Why simulation i stopped, in words."""
+        """Why simulation i stopped, in words; a value is shown with as many digits
+        as it takes to differ from its limit (0.29996 m, not 0.300 m, below 0.3)."""
+
+        def beyond(value: float, limit: float) -> str:
+            for digits in range(3, 16):
+                text = f"{value:.{digits}f}"
+                if float(text) != float(f"{limit:.{digits}f}"):
+                    return text
+            return repr(value)
+
         ly = self.layout
         if not (np.isfinite(qpos[i]).all() and np.isfinite(qvel[i]).all()):
             return "non-finite state"
         if warned[i]:
             return "MuJoCo reported an unstable state"
-        if np.abs(qvel[i]).max() > _MAX_SPEED:
-            return f"velocity above {_MAX_SPEED:g}"
-        pitch = qpos[i, ly.pitch]
-        if abs(pitch) > self.max_pitch[i]:
-            return f"|pitch| {abs(pitch):.3f} rad above scenario.max_pitch {self.max_pitch[i]:g}"
-        height = qpos[i, ly.rootz] + ly.trunk_height0
-        return f"trunk height {height:.3f} m below scenario.min_height {self.min_height[i]:g}"
+        fastest = float(np.abs(qvel[i]).max())
+        if fastest > _MAX_SPEED:
+            return f"velocity {beyond(fastest, _MAX_SPEED)} above {_MAX_SPEED:g}"
+        pitch = abs(float(qpos[i, ly.pitch]))
+        limit = float(self.max_pitch[i])
+        if pitch > limit:
+            return f"|pitch| {beyond(pitch, limit)} rad above scenario.max_pitch {limit:g}"
+        height = float(qpos[i, ly.rootz] + ly.trunk_height0)
+        limit = float(self.min_height[i])
+        return (f"trunk height {beyond(height, limit)} m below scenario.min_height "
+                f"{limit:g}")
 
 
 class Loop:
