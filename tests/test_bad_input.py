@@ -48,6 +48,13 @@ def place(tmp_path, run_folder, monkeypatch) -> Path:
     (tmp_path / "broken.json").write_text('{"robot": {')
     (tmp_path / "mine.json").write_text('{"my": "settings"}\n')
     shutil.copytree(run_folder, tmp_path / "runA")
+    # pictures of the user's: a video, a PNG, a folder of PNGs, a run folder given one
+    (tmp_path / "holiday.mp4").write_bytes(b"the user's video")
+    (tmp_path / "mine.png").write_bytes(b"the user's picture")
+    (tmp_path / "mypngs").mkdir()
+    (tmp_path / "mypngs" / "speed.png").write_bytes(b"the user's plot")
+    shutil.copytree(run_folder, tmp_path / "runB")
+    (tmp_path / "runB" / "speed.png").write_bytes(b"the user's plot")
     sweep = tmp_path / "oldsweep"
     sweep.mkdir()
     (sweep / "sweep.json").write_text('{"base": {"robot": ')  # torn by a crash
@@ -92,6 +99,14 @@ CASES = [
     ("run-video-extension", ["run", *LONG, "--video", "v.avi"], 2, "must end in .mp4 or .gif"),
     ("run-figures-file", ["run", *LONG, "--figures", "afile"], 2, "exists and is not a folder"),
     ("run-figures-user", ["run", *LONG, "--figures", "user"], 2, "not an mjbound folder"),
+    ("run-video-users-file", ["run", *LONG, "--video", "holiday.mp4"], 2,
+     "'holiday.mp4' exists and was not written by mjbound"),
+    ("run-filmstrip-users-file", ["run", *LONG, "--filmstrip", "mine.png"], 2,
+     "'mine.png' exists and was not written by mjbound"),
+    ("run-figures-users-pngs", ["run", *LONG, "--figures", "mypngs"], 2,
+     "not an mjbound folder (it holds speed.png)"),
+    ("run-figures-users-png-in-run", ["run", *LONG, "--figures", "runB"], 2,
+     "holds pictures mjbound did not write (speed.png)"),
     ("run-filmstrip-proc", ["run", *LONG, "--filmstrip", "/proc/x/s.png"], 2, "cannot write"),
     ("run-filmstrip-extension", ["run", *LONG, "--filmstrip", "s.jpg"], 2, "must end in .png"),
     ("run-cycle-negative", ["run", *LONG, "--filmstrip", "s.png", "--cycle", "-1"], 2,
@@ -134,6 +149,15 @@ CASES = [
     ("render-figures-dot", ["render", "runA", "--figures", "."], 2, "is the current folder"),
     ("render-video-extension", ["render", "runA", "--video", "v.mkv"], 2, "must end in"),
     ("render-video-proc", ["render", "runA", "--video", "/proc/x/v.mp4"], 2, "cannot write"),
+    ("render-video-users-file", ["render", "runA", "--video", "holiday.mp4"], 2,
+     "exists and was not written by mjbound"),
+    ("render-filmstrip-users-file", ["render", "runA", "--filmstrip", "mine.png"], 2,
+     "exists and was not written by mjbound"),
+    ("render-figures-users-pngs", ["render", "runA", "--figures", "mypngs"], 2,
+     "not an mjbound folder"),
+    ("plot-beside-users-png", ["plot", "runB"], 2,
+     "holds pictures mjbound did not write (speed.png)"),
+    ("plot-out-users-pngs", ["plot", "runA", "--out", "mypngs"], 2, "not an mjbound folder"),
     ("plot-out-user", ["plot", "runA", "--out", "user"], 2, "not an mjbound folder"),
     ("plot-out-dot", ["plot", "runA", "--out", "."], 2, "is the current folder"),
     ("plot-out-file", ["plot", "runA", "--out", "afile"], 2, "exists and is not a folder"),
@@ -263,6 +287,31 @@ def test_a_users_folder_is_refused_and_its_file_kept(tmp_path, run_folder, monke
         assert main(dot) == 2
         assert "is the current folder" in capsys.readouterr().err
         assert keep.read_text() == '{"notes": "mine"}\n'
+
+
+def test_pictures_replace_only_what_mjbound_wrote(tmp_path, gl_backend, monkeypatch,
+                                                  capsys):
+    """--video, --filmstrip and --figures replace mjbound's own files (a second run
+    writes over the first's) and refuse a user's (a sentinel file left as it was)."""
+    monkeypatch.chdir(tmp_path)
+    args = ["run", "--duration", "1", "--no-energetics", "--quiet", "--size", "64x48",
+            "--fps", "10", "--cycle", "0"]
+    outputs = ["--video", "v.mp4", "--filmstrip", "s.png", "--figures", "figs"]
+    assert main([*args, *outputs]) == 0
+    first = {p: (tmp_path / p).stat().st_mtime_ns for p in ("v.mp4", "s.png", "figs/speed.png")}
+    assert main([*args, *outputs]) == 0  # its own files: replaced
+    assert all((tmp_path / p).stat().st_mtime_ns != t for p, t in first.items())
+    capsys.readouterr()
+    sentinel = b"not mjbound's"
+    for flag, name in (("--video", "v.mp4"), ("--filmstrip", "s.png"),
+                       ("--figures", "figs/speed.png")):
+        (tmp_path / name).write_bytes(sentinel)  # the user's file now, under that name
+        before = _tree(tmp_path)
+        value = "figs" if flag == "--figures" else name
+        assert main([*args, flag, value]) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and "mjbound" in lines[0] and name.split("/")[-1] in lines[0]
+        assert _tree(tmp_path) == before and (tmp_path / name).read_bytes() == sentinel
 
 
 def test_run_replaces_only_its_own_folder_and_says_so(tmp_path, monkeypatch, capsys):

@@ -28,7 +28,7 @@ def _check_image_path(path: str | None, suffixes: tuple[str, ...], flag: str) ->
     if path is not None and Path(path).suffix.lower() not in suffixes:
         raise UsageError(f"{flag} {path!r} must end in {' or '.join(suffixes)}")
     if path is not None:
-        paths.check_output_file(path, flag)
+        paths.check_picture_file(path, flag)  # a user's file of that name is refused
 
 
 def _prepare_render(args) -> None:
@@ -168,6 +168,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
         raise UsageError(f"--cycles {args.cycles!r}: the run has {have}")
     if args.out is not None:
         paths.check_figure_folder(args.out, "--out")
+    else:  # the figures go beside the log, replacing only pictures mjbound drew there
+        paths.check_own_pictures(args.run, "RUN_DIR")
     from ..viz import figures  # matplotlib: only once the input is known to be good
 
     written = figures.plot_all(log, args.out or args.run, cycles=cycles)

@@ -9,6 +9,11 @@ command's outputs, and in both cases nothing else is in it. Anything else that i
 not empty, the current folder or one holding it, and a file where a folder is
 meant, are refused with a `UsageError` (exit 2) naming the path.
 
+A picture (video, filmstrip, figure: PNG, GIF, MP4) is mjbound's only when it
+carries mjbound's stamp (`stamp`), whatever a marker lists: only such a picture is
+ever replaced, whether it is named by `--video`/`--filmstrip` or lies in a folder
+being replaced or given to `--figures`.
+
 Plain file-system code, no MuJoCo: the CLI runs these checks before it loads
 anything heavy.
 """
@@ -26,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import UsageError
+from . import stamp
 
 #: The marker file inside every folder mjbound writes.
 MARKER = ".mjbound-run"
@@ -154,19 +160,41 @@ def check_writable_parent(path: Path, flag: str) -> None:
         pass
 
 
+def _picture(name: str) -> bool:
+    return Path(name).suffix.lower() in stamp.SUFFIXES
+
+
+def is_ours(path: str | Path) -> bool:
+    """Whether an existing file is one mjbound wrote: a picture carries the stamp (a
+    user's file saved under a name a marker lists is still the user's); any other file
+    is listed by its folder's marker."""
+    path = Path(path)
+    if _picture(path.name):
+        return stamp.stamped(path)
+    marker = read_marker(path.parent)
+    return marker is not None and path.name in marker.get("files", [])
+
+
 def _foreign(folder: Path, outputs: Outputs) -> list[str]:
     """The entries of an existing folder that make it not `outputs.kind`'s own; an
-    empty list when mjbound may replace (or resume) it."""
+    empty list when mjbound may replace (or resume) it. A picture must also carry
+    the stamp: a user's PNG dropped into a run folder keeps it from being replaced."""
     names = sorted(p.name for p in folder.iterdir())
     marker = read_marker(folder)
+    listed = set(marker.get("files", [])) if marker is not None else set()
+
+    def known(n: str) -> bool:
+        if _picture(n):
+            return (n in listed or outputs.known(n)) and stamp.stamped(folder / n)
+        return n in listed or outputs.known(n)
+
     if marker is None:
         if not outputs.required <= set(names):
             return [n for n in names if n != MARKER] or [MARKER]
-        return [n for n in names if not outputs.known(n)]
+        return [n for n in names if not known(n)]
     if marker["command"] != outputs.kind:
         return [f"{MARKER} of an mjbound {marker['command']} folder"]
-    listed = set(marker.get("files", []))
-    return [n for n in names if n not in listed and not outputs.known(n)]
+    return [n for n in names if not known(n)]
 
 
 def check_output_folder(path: str | Path, outputs: Outputs, flag: str = "--out") -> bool:
@@ -199,29 +227,45 @@ def check_output_folder(path: str | Path, outputs: Outputs, flag: str = "--out")
     return False
 
 
-#: Figures (`plot`, `render --figures`): PNGs into a folder of their own or an
-#: mjbound folder (a run folder, by default).
-FIGURE_FILES = Outputs("figures", frozenset(), ("*.png",))
-
-
 def check_figure_folder(path: str | Path, flag: str) -> None:
-    """Figures may go into a new or empty folder, or one mjbound wrote (a run folder:
-    the figures are drawn beside its log); never into a user's folder (they would
-    overwrite its PNGs). Raises UsageError."""
+    """Figures (`plot`, `--figures`) may go into a new or empty folder, or one mjbound
+    wrote (a run folder: the figures are drawn beside its log; a figures folder), and
+    replace only pictures mjbound wrote there (`is_ours`); never into a user's folder.
+    Raises UsageError."""
     resolved = _refuse_cwd(path, flag)
     if resolved.exists() and not resolved.is_dir():
         raise UsageError(f"{_flag(flag, path)} exists and is not a folder")
-    if resolved.is_dir():
-        names = {p.name for p in resolved.iterdir()}
-        ours = (not names or read_marker(resolved) is not None
-                or {"summary.json", "log.npz"} <= names
-                or all(FIGURE_FILES.known(n) for n in names))
-        if not ours:
-            raise UsageError(f"{_flag(flag, path)} is not empty and not an mjbound folder: "
-                             "figures go into a new folder, an empty one or a run folder")
-        check_writable_parent(resolved / "x", flag)
-    else:
+    if not resolved.is_dir():
         check_writable_parent(resolved, flag)
+        return
+    try:
+        names = sorted(p.name for p in resolved.iterdir())
+    except OSError as exc:
+        raise UsageError(f"{_flag(flag, path)} cannot be read ({exc.strerror or exc})") from None
+    folder_ours = (not names or read_marker(resolved) is not None
+                   or {"summary.json", "log.npz"} <= set(names)
+                   or all(stamp.stamped(resolved / n) for n in names))
+    if not folder_ours:
+        shown = ", ".join(names[:3]) + (" ..." if len(names) > 3 else "")
+        raise UsageError(f"{_flag(flag, path)} is not empty and not an mjbound folder (it "
+                         f"holds {shown}): figures go into a new folder, an empty one or "
+                         "one mjbound wrote")
+    check_own_pictures(resolved, flag, shown_as=path)
+    check_writable_parent(resolved / "x", flag)
+
+
+def check_own_pictures(folder: str | Path, flag: str, shown_as: str | Path | None = None
+                       ) -> None:
+    """Refuse a folder figures are to be drawn into if it holds a picture mjbound did
+    not write (it might carry a figure's name). Raises UsageError."""
+    folder = Path(folder)
+    names = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
+    foreign = [n for n in names if _picture(n) and not is_ours(folder / n)]
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+        raise UsageError(f"{_flag(flag, shown_as or folder)} holds pictures mjbound did not "
+                         f"write ({shown}): mjbound replaces only its own; choose another "
+                         "folder")
 
 
 def check_output_file(path: str | Path, flag: str) -> Path:
@@ -235,6 +279,16 @@ def check_output_file(path: str | Path, flag: str) -> Path:
     if resolved.exists() and not os.access(resolved, os.W_OK):
         raise UsageError(f"{_flag(flag, path)}: permission denied")
     check_writable_parent(resolved, flag)
+    return resolved
+
+
+def check_picture_file(path: str | Path, flag: str) -> Path:
+    """A video or filmstrip to write: as `check_output_file`, and if the file exists,
+    one mjbound wrote (`is_ours`), never a user's. Raises UsageError."""
+    resolved = check_output_file(path, flag)
+    if resolved.exists() and not is_ours(resolved):
+        raise UsageError(f"{_flag(flag, path)} exists and was not written by mjbound: "
+                         "mjbound replaces only files it wrote; choose another name")
     return resolved
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from .. import config as cfg
 from ..config import paths
 from ..config.io import read_json
+from ..config.stamp import save_figure
 from ..sim.setup import configure
 from .chunk import run_chunk
 from .distributed import client, run_chunks
@@ -396,7 +397,7 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         ax.set_ylabel(label(f1))
     ax.set_title(f"{figure} over {len(sweep.points)} runs")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

@@ -21,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..config.stamp import save_figure  # noqa: E402
 from ..control.phase import DOUBLE_STANCE, FLIGHT  # noqa: E402
 from ..metrics.contact import strikes  # noqa: E402
 from ..metrics.energetics import replay  # noqa: E402
@@ -60,7 +61,7 @@ def _mark_strikes(ax, log: dict[str, np.ndarray]) -> None:
 def _save(fig, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

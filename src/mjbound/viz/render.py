@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from ..config import stamp
 from ..control.phase import FLIGHT, episodes
 from ..control.phase import PHASE_NAMES as _CODES
 from .render_options import QUALITY, RenderError, VideoOptions  # noqa: F401 (re-exported)
@@ -204,6 +205,7 @@ def write_video(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | P
                 if progress is not None:
                     progress((k + 1) / len(times))
         writer.close()
+        stamp.stamp(tmp)  # marks the video as mjbound's: a later run may replace it
         tmp.replace(path)
     except BaseException as exc:
         # An interrupt (Ctrl-C reaches ffmpeg too) must end as one interrupt, not as
@@ -287,7 +289,6 @@ def filmstrip(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | Pat
     gap = np.full((height, 4, 3), 255, np.uint8)
     strip = np.concatenate(sum(([tile, gap] for tile in tiles), [])[:-1], axis=1)
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(strip).save(path)
+    stamp.save_image(Image.fromarray(strip), path)
     return {"path": str(path), "times": [float(t) for t in times], "width": strip.shape[1],
             "height": strip.shape[0]}
