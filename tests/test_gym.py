@@ -1,9 +1,13 @@
 """The Gymnasium environment mjbound/Bound-v0: Gymnasium's checker, seeded
 determinism, the vector environment equal to single ones bit for bit, the residual
-mode's built-in gait, config validation, and the documented spaces."""
+mode's built-in gait, frames that follow the robot, a headless backend picked without
+MUJOCO_GL, config validation, and the documented spaces."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import warnings
 from pathlib import Path
 
@@ -94,6 +98,45 @@ def test_the_residual_mode_at_zero_actions_is_the_built_in_controllers_gait():
     alone = run(cfg.replace(env.unwrapped.config, {"scenario.duration": 10.0}))
     assert alone.summary["status"] == "ok"
     assert np.mean(speeds) == pytest.approx(alone.summary["mean_speed_mps"], rel=0.05)
+
+
+def _trunk_pixels(frame: np.ndarray) -> tuple[int, float, float]:
+    """(count, mean column, mean row) of the trunk's orange pixels in a frame."""
+    r, g, b = (frame[..., k].astype(int) for k in range(3))
+    rows, cols = np.nonzero((r > g + 40) & (g > b + 25))
+    return len(rows), float(cols.mean()) if len(rows) else np.nan, \
+        float(rows.mean()) if len(rows) else np.nan
+
+
+def test_rgb_array_frames_keep_the_trunk_in_view_over_a_long_episode(gl_backend):
+    env = gym.make(mgym.ENV_ID, action_mode="residual", speed_command=1.5,
+                   render_mode="rgb_array", width=160, height=120)
+    env.reset(seed=0)
+    first = _trunk_pixels(env.render())
+    assert first[0] > 100
+    for step in range(1, 1601):
+        _, _, term, trunc, _ = env.step(np.zeros(4, np.float32))
+        assert not (term or trunc)
+        if step % 400 == 0:  # the robot has run about 3 m between frames
+            count, col, row = _trunk_pixels(env.render())
+            assert count > 0.7 * first[0], step
+            assert abs(col - 80) < 30 and abs(row - first[2]) < 20, (step, col, row)
+    assert env.unwrapped.core.backend.data.qpos[0] > 8.0  # it went far out of the start's view
+    env.close()
+
+
+def test_rgb_array_picks_a_headless_backend_without_mujoco_gl(gl_backend):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")}
+    code = ("import gymnasium, mjbound.gym\n"
+            "env = gymnasium.make('mjbound/Bound-v0', render_mode='rgb_array', width=64, "
+            "height=48)\n"
+            "env.reset(seed=0)\nframe = env.render()\n"
+            "print(frame.shape, int(frame.std() > 5))\n")
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["(48,", "64,", "3)", "1"], proc.stdout
 
 
 def test_a_bad_config_value_raises_the_configs_error_naming_the_field():

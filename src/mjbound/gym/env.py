@@ -51,18 +51,20 @@ class Frames:
 
     def __init__(self, model, width: int, height: int):
         # the renderer is imported only when frames are asked for (it needs GL)
+        from ..viz import gl
         from ..viz.render import Replayer, VideoOptions
 
+        backend = gl.ensure_imported()  # headless where mujoco's default cannot render
         self._qpos = np.zeros((1, model.nq))
         log = {"time": np.zeros(1), "qpos": self._qpos, "com_vel": np.zeros((1, 2))}
         try:
             self._rep = Replayer(model, log, camera="track", options=VideoOptions(
                 width=width, height=height, overlay=False, quality="fast"))
         except Exception as exc:  # no GL context: one line on what to set or install
-            raise GLError(f"render_mode='rgb_array' cannot render here ({exc}); set "
-                          "MUJOCO_GL=egl (or osmesa) before mujoco is imported, with EGL "
-                          "installed (Debian/Ubuntu: apt-get install libegl1 libopengl0 "
-                          "libgl1-mesa-dri)") from exc
+            raise GLError(f"render_mode='rgb_array' cannot render here with {backend} "
+                          f"({exc}); set MUJOCO_GL=egl (or osmesa) before mujoco is "
+                          "imported, with EGL installed (Debian/Ubuntu: apt-get install "
+                          f"{gl.PACKAGES['egl']})") from None
 
     def frame(self, qpos: np.ndarray) -> np.ndarray:
         self._qpos[0] = qpos

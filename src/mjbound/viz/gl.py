@@ -90,3 +90,43 @@ def ensure(probe_fn: Callable[[str], tuple[bool, str]] = probe) -> str:
     if backend == "osmesa":
         os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
     return backend
+
+
+def _has_display() -> bool:
+    return sys.platform != "linux" or bool(os.environ.get("DISPLAY")
+                                           or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def ensure_imported(probe_fn: Callable[[str], tuple[bool, str]] = probe) -> str:
+    """Make `mujoco.Renderer` work in a process that imported mujoco before choosing a
+    backend (a Gymnasium user's): with MUJOCO_GL unset and no display on Linux,
+    mujoco's GLFW default cannot render, so the headless backend `choose` finds takes
+    its place, as MUJOCO_GL would have at import. A user's MUJOCO_GL, macOS and a
+    display keep mujoco's own choice. Returns the backend.
+
+    Raises:
+      GLError: one line, naming what to install or set.
+    """
+    user = os.environ.get("MUJOCO_GL", "").strip().lower()
+    if user or "mujoco" not in sys.modules:
+        return ensure(probe_fn)
+    if sys.platform == "darwin":
+        return "cgl"
+    if _has_display():
+        return "glfw"
+    backend = choose(env={}, probe_fn=probe_fn)
+    if backend == "osmesa":
+        os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    try:
+        if backend == "egl":
+            from mujoco.egl import GLContext  # the backend's module: only the chosen one
+        else:
+            from mujoco.osmesa import GLContext  # the backend's module: only the chosen one
+        from mujoco.rendering.classic import gl_context  # where mujoco.Renderer looks
+    except (ImportError, OSError, RuntimeError) as exc:
+        raise GLError(f"mujoco was imported without MUJOCO_GL and {backend} cannot be "
+                      f"loaded now ({exc}); set MUJOCO_GL={backend} before importing "
+                      "mujoco") from None
+    gl_context.GLContext = GLContext
+    os.environ["MUJOCO_GL"] = backend
+    return backend

@@ -91,6 +91,7 @@ class Replayer:
         # enough between 5 ms samples (slow motion asks for in-between poses).
         self.data.qpos[:] = (1 - w) * self._qpos[j] + w * self._qpos[i]
         mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)  # a tracking camera follows subtree_com
         mujoco.mj_camlight(self.model, self.data)
         if self.camera is not None:
             self.renderer.update_scene(self.data, camera=self.camera)
