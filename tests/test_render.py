@@ -219,6 +219,21 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     assert "| | on command, 2.5 m/s from 0 s |" in report
     assert "Cost of transport: the actuators' positive work" in report
     assert "held" not in report
+    # every picture carries mjbound's stamp, so the next reproduction may replace the folder
+    from mjbound.config import paths, stamp
+
+    pictures = [p for p in out.rglob("*") if p.suffix in (".png", ".mp4")]
+    assert pictures and all(stamp.stamped(p) for p in pictures)
+    assert paths.check_output_folder(out, paths.REPRODUCE_OUTPUTS) is True
+
+
+def test_sweep_plots_name_their_axes_in_words_with_units():
+    from mjbound.scale.sweep import FIGURE_LABELS, FIGURES, axis_label
+
+    assert axis_label("t_end_s") == "time survived (s)"
+    assert axis_label("stride_period_cv") == "stride period CV"
+    assert axis_label("gait.back_touchdown_angle") == "back touchdown angle (rad)"
+    assert set(FIGURES) - {"status", "reason"} <= set(FIGURE_LABELS)
 
 
 def test_plot_command_takes_the_phase_portrait_cycles(tmp_path, capsys):

@@ -48,6 +48,29 @@ _NON_NEGATIVE = ("t_end_s", "duration_s", "stride_frequency_hz", "max_abs_pitch_
 FIGURE_UNITS = {"t_end_s": "s", "duration_s": "s", "distance_m": "m", "mean_speed_mps": "m/s",
                 "stride_frequency_hz": "Hz", "max_abs_pitch_rad": "rad",
                 "incline_rad": "rad", "speed_rms_error_mps": "m/s"}
+#: How a figure is named on a plot's axis (its unit follows in brackets).
+FIGURE_LABELS = {"t_end_s": "time survived", "duration_s": "duration",
+                 "distance_m": "distance", "mean_speed_mps": "mean speed",
+                 "cycles": "bounding cycles", "stride_frequency_hz": "stride frequency",
+                 "bound_cycle_fraction": "share of true-bound cycles",
+                 "double_stance_fraction": "share of double stance",
+                 "flight_fraction": "share of flight", "max_abs_pitch_rad": "peak |pitch|",
+                 "stride_period_cv": "stride period CV", "stride_speed_cv": "stride speed CV",
+                 "push_end_consistency": "push-end consistency", "incline_rad": "incline",
+                 "settle_strides": "strides to settle", "speed_rms_error_mps": "speed RMS error",
+                 "cost_of_transport": "cost of transport",
+                 "energy_balance_error": "energy balance error", "sim_steps": "physics steps"}
+
+
+def axis_label(name: str) -> str:
+    """A figure or config field as a plot names it: words and unit, e.g. "time
+    survived (s)", "back touchdown angle (rad)" for gait.back_touchdown_angle."""
+    if name in FIGURES:
+        words, unit = FIGURE_LABELS.get(name, name.replace("_", " ")), FIGURE_UNITS.get(name, "")
+    else:
+        words = name.rpartition(".")[2].replace("_", " ")
+        unit = cfg.field_of(name)[1].metadata.get("unit", "")
+    return f"{words} ({unit})" if unit and unit != "-" else words
 
 
 class SweepError(cfg.ConfigError):
@@ -355,13 +378,7 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         usable = v not in (None, "", "None") and (survival or r["status"] == "ok")
         return float(v) if usable else np.nan
 
-    def label(name: str) -> str:  # a field or figure with its unit
-        if name in FIGURES:
-            unit = FIGURE_UNITS.get(name, "")
-        else:
-            unit = cfg.field_of(name)[1].metadata.get("unit", "")
-        return f"{name} ({unit})" if unit and unit != "-" else name
-
+    label = axis_label
     by_index = {int(r["index"]): r for r in rows}
     vals = np.array([value(by_index[i]) if i in by_index else np.nan
                      for i in range(len(sweep.points))])
@@ -395,7 +412,7 @@ def plot(out: str | Path, figure: str = "mean_speed_mps", path: str | Path | Non
         fig.colorbar(sc, ax=ax, label=label(figure))
         ax.set_xlabel(label(f0))
         ax.set_ylabel(label(f1))
-    ax.set_title(f"{figure} over {len(sweep.points)} runs")
+    ax.set_title(f"{label(figure).partition(' (')[0]} over {len(sweep.points)} runs")
     fig.tight_layout()
     save_figure(fig, path)
     plt.close(fig)
