@@ -1,6 +1,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 import mjbound
 from mjbound.metrics.log import LOG_KEYS
 from mjbound.robot.model import MODEL_NAME, model_path
@@ -13,10 +15,28 @@ def _readme_commands():
     return [line for line in block.splitlines() if line and not line.startswith("#")]
 
 
-def test_ci_runs_the_readme_test_command():
+def test_ci_runs_both_readme_commands_verbatim_on_a_clean_clone():
     install_and_run, test = _readme_commands()[:2]
-    assert "mjbound reproduce" in install_and_run and "pytest" in test
-    assert test in (ROOT / ".ci" / "run").read_text().splitlines()
+    assert "mjbound reproduce --out renders" in install_and_run and "pytest" in test
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert install_and_run in ci and test in ci
+    assert ci.index(install_and_run) < ci.index(test)
+    assert any(line.startswith("git clone") for line in ci[:ci.index(install_and_run)])
+
+
+def test_a_fresh_clone_tracks_nothing_under_renders():
+    """`mjbound reproduce --out renders` refuses a folder holding a user's files, so
+    the repository keeps nothing there; the README's preview lives under docs/."""
+    import subprocess
+
+    tracked = subprocess.run(["git", "ls-files", "renders"], cwd=ROOT, capture_output=True,
+                             text=True)
+    if tracked.returncode != 0:
+        pytest.skip("not a git checkout")
+    assert tracked.stdout.split() == []
+    readme = (ROOT / "README.md").read_text()
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", readme)
+    assert images and all((ROOT / image).is_file() for image in images), images
 
 
 def test_readme_documents_every_log_key():

@@ -13,6 +13,7 @@ matplotlib Agg backend (no display needed):
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -61,7 +62,9 @@ def _mark_strikes(ax, log: dict[str, np.ndarray]) -> None:
 def _save(fig, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, path)
+    with warnings.catch_warnings():  # a long log's legends: the "best" place is wanted
+        warnings.filterwarnings("ignore", message='Creating legend with loc="best"')
+        save_figure(fig, path)
     plt.close(fig)
     return path
 
