@@ -85,6 +85,37 @@ def test_bad_video_options_are_refused(kwargs, message):
         VideoOptions(**kwargs).check()
 
 
+def _first_row(frame: np.ndarray, column: int, below: int) -> int:
+    """The first row from the top where blue minus red falls below `below` (the sky is
+    bluish, the ground grey, the ramp's face brownish)."""
+    d = frame[:, column, 2].astype(int) - frame[:, column, 0].astype(int)
+    return int(np.argmax(d < below))
+
+
+def test_an_incline_shows_its_slope_against_a_level_horizon(gl_backend):
+    from mjbound.robot.model import build_model
+    from mjbound.sim.run import run
+    from mjbound.viz.render import Replayer
+
+    result = run(replace(RunConfig(), {"scenario.incline": 0.1, "scenario.duration": 1.0}),
+                 energetics=False)
+    model = build_model(result.config)
+    frames = {}
+    for level in (True, False):
+        with Replayer(model, result.log, options=VideoOptions(
+                width=320, height=240, overlay=False, level=level)) as rep:
+            frames[level] = rep.frame(0.8)
+    left, right = 3, 316
+    level = frames[True]
+    # the horizon is level; the ramp's edge climbs to the right, about tan(0.1) per pixel
+    assert abs(_first_row(level, left, 30) - _first_row(level, right, 30)) <= 1
+    rise = _first_row(level, left, 0) - _first_row(level, right, 0)
+    assert 0.06 * 313 < rise < 0.14 * 313, rise
+    # the old view: the endless tilted ground, its horizon tilted
+    tilted = frames[False]
+    assert _first_row(tilted, left, 30) - _first_row(tilted, right, 30) > 0.06 * 313
+
+
 def test_filmstrip_is_one_png_of_nonblank_tiles(gl_backend, short_run, tmp_path):
     from mjbound.robot.model import build_model
     from mjbound.viz.render import filmstrip

@@ -56,6 +56,10 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
                           "standard (reflections), high (everything; slow on software GL)")
     p.add_argument("--no-overlay", action="store_true",
                    help="no time/phase/speed overlay on the video")
+    p.add_argument("--tilted-horizon", action="store_true",
+                   help="on an incline, draw the ground as an endless tilted plane (the "
+                        "slope shows as a tilted horizon) instead of a ramp against a level "
+                        "horizon")
 
 
 def add_output_render_flags(p: argparse.ArgumentParser) -> None:
@@ -100,6 +104,7 @@ def video_options(args: argparse.Namespace) -> VideoOptions:
     if not x:
         raise RenderError(f"--size {args.size!r} is not WIDTHxHEIGHT in pixels")
     opt = VideoOptions(width=w, height=h, fps=args.fps, slowdown=args.slowdown,
-                       quality=args.quality, overlay=not args.no_overlay)
+                       quality=args.quality, overlay=not args.no_overlay,
+                       level=not args.tilted_horizon)
     opt.check()
     return opt

@@ -64,7 +64,8 @@ def _render(args, config, log, rows, *, quiet: bool) -> list[str]:
         written = render_outputs(config, log, rows, video=args.video,
                                  options=video_options(args) if args.video else None,
                                  strip=args.filmstrip, cycle=args.cycle,
-                                 figures_dir=args.figures, progress=bar.update)
+                                 figures_dir=args.figures, level=not args.tilted_horizon,
+                                 progress=bar.update)
     for item in (args.video, args.filmstrip):
         if item:
             paths.note_written(item)

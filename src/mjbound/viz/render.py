@@ -6,8 +6,11 @@ video is held in memory). Call `mjbound.viz.gl.ensure()` before mujoco is import
 CLI does.
 
 The camera is a free camera that follows the trunk (its height low-passed so the
-view does not bounce with each hop) from the side; on an incline it follows the
-trunk up the tilted ground.
+view does not bounce with each hop) from the side, level; on an incline it follows
+the trunk up the slope. There the endless tilted ground would show the slope only as
+a tilted horizon, so it is drawn instead as a ramp (a long, narrow slab whose top is
+the ground) standing on a level floor far below: the slope against a level horizon,
+as in the paper's Fig. 9 (`VideoOptions.level`; the physics is untouched).
 """
 
 from __future__ import annotations
@@ -29,6 +32,16 @@ from .style import LEG_RGB
 
 PHASE_NAMES = {code: name.replace("_", " ") for code, name in enumerate(_CODES)}
 LEG_COLOURS = (LEG_RGB["back"], LEG_RGB["front"])
+#: The level view of an incline (m): the ramp's half length and half width, its depth,
+#: and how far the level floor lies below the ground under the trunk.
+RAMP_HALF_LENGTH, RAMP_HALF_WIDTH, RAMP_DEPTH, FLOOR_DROP = 200.0, 0.35, 4.0, 3.0
+RAMP_RGBA = (0.42, 0.40, 0.37, 1.0)
+
+
+def incline_of(model: mujoco.MjModel) -> float:
+    """The ground's slope (rad, uphill positive) from the "slope" body's quaternion."""
+    q = model.body("slope").quat
+    return float(2 * np.arctan2(-q[2], q[0]))
 
 def smooth(t: np.ndarray, x: np.ndarray, tau: float) -> np.ndarray:
     """Causal first-order low-pass of x(t) with time constant tau (s)."""
@@ -56,6 +69,11 @@ class Replayer:
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = preset["shadow"]
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = preset["reflection"]
         self.camera = camera
+        self.level = options.level and camera is None and abs(incline_of(model)) > 1e-9
+        self._scene_option = mujoco.MjvOption()
+        self._ground = model.geom("ground").id
+        if self.level:  # the endless ground (alone in group 0) gives way to the ramp
+            self._scene_option.geomgroup[model.geom_group[self._ground]] = 0
         self.free = mujoco.MjvCamera()
         self.free.type = mujoco.mjtCamera.mjCAMERA_FREE
         self.free.azimuth, self.free.elevation = 90.0, -6.0
@@ -97,7 +115,10 @@ class Replayer:
             self.renderer.update_scene(self.data, camera=self.camera)
         else:
             self._follow(i)
-            self.renderer.update_scene(self.data, camera=self.free)
+            self.renderer.update_scene(self.data, camera=self.free,
+                                       scene_option=self._scene_option)
+            if self.level:
+                self._ramp()
         pixels = self.renderer.render()
         return self._overlay(pixels, i, t) if self.options.overlay else pixels
 
@@ -108,6 +129,38 @@ class Replayer:
         local = (self.data.xpos[self.trunk] - origin) @ rot
         local[2] = self._height[i] + float(self.model.body("trunk").pos[2]) - 0.05
         self.free.lookat[:] = origin + rot @ local
+
+    def _ramp(self) -> None:
+        """Add the ramp (a solid slab, and a thin one on top carrying the ground's
+        texture) and the level floor below the trunk to the scene."""
+        slope = self.model.body("slope").id
+        rot, origin = self.data.xmat[slope].reshape(3, 3), self.data.xpos[slope]
+        along = ((self.data.xpos[self.trunk] - origin) @ rot)[0]
+        under = origin + rot @ np.array([along, 0.0, 0.0])
+        # centred in whole 100 m steps (the ground's texture repeats in whole metres), so
+        # the texture stays put on the ground however far the robot runs
+        centre = 100.0 * np.round(along / 100.0)
+        grid = int(self.model.geom_matid[self._ground])
+        half = RAMP_HALF_LENGTH
+        pieces = (  # (type, half sizes, centre, orientation, material or None)
+            (mujoco.mjtGeom.mjGEOM_BOX, (half, RAMP_HALF_WIDTH, RAMP_DEPTH / 2),
+             origin + rot @ np.array([centre, 0.0, -RAMP_DEPTH / 2]), rot, None),
+            (mujoco.mjtGeom.mjGEOM_BOX, (half, RAMP_HALF_WIDTH + 0.002, 0.004),
+             origin + rot @ np.array([centre, 0.0, -0.003]), rot, grid),
+            (mujoco.mjtGeom.mjGEOM_PLANE, (half, half, 1.0),
+             np.array([100.0 * np.round(under[0] / 100.0), 0.0, under[2] - FLOOR_DROP]),
+             np.eye(3), grid))
+        scene = self.renderer.scene
+        for kind, size, pos, mat, material in pieces:
+            if scene.ngeom >= scene.maxgeom:
+                return
+            geom = scene.geoms[scene.ngeom]
+            mujoco.mjv_initGeom(geom, kind, np.array(size, float), pos, mat.flatten(),
+                                np.array(RAMP_RGBA if material is None else (1, 1, 1, 1),
+                                         np.float32))
+            geom.matid = -1 if material is None else material
+            geom.reflectance = 0.0  # a mirror would show the robot below the floor
+            scene.ngeom += 1
 
     def _overlay(self, pixels: np.ndarray, i: int, t: float) -> np.ndarray:
         log, opt = self.log, self.options
@@ -267,14 +320,14 @@ def _strip_times(log: dict[str, np.ndarray], t_start: float, t_end: float,
 
 def filmstrip(model: mujoco.MjModel, log: dict[str, np.ndarray], path: str | Path, *,
               t_start: float, t_end: float, count: int = 6, width: int = 320,
-              height: int = 320, quality: str = "standard") -> dict:
+              height: int = 320, quality: str = "standard", level: bool = True) -> dict:
     """One PNG of `count` snapshots over [t_start, t_end] (one cycle), evenly spaced
     but for one moved into a flight phase if none falls there, each labelled with its
     time and phase, like the paper's Figs. 8-9."""
     if count < 2 or count > 24:
         raise RenderError(f"filmstrip count {count!r} is out of range: valid is [2, 24]")
     opt = VideoOptions(width=width, height=height, quality=quality, overlay=False,
-                       distance=2.0)
+                       distance=2.0, level=level)
     times = _strip_times(log, t_start, t_end, count)
     tiles = []
     with Replayer(model, log, options=opt) as rep:

@@ -26,6 +26,9 @@ class VideoOptions:
     quality: str = "standard"
     overlay: bool = True
     distance: float = 2.6  # m, camera to trunk
+    # On an incline, the slope as a ramp against a level horizon (False: the ground as
+    # an endless tilted plane, whose horizon then tilts instead).
+    level: bool = True
 
     def check(self) -> None:
         if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
