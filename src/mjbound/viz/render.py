@@ -127,7 +127,9 @@ class Replayer:
         slope = self.model.body("slope").id
         rot, origin = self.data.xmat[slope].reshape(3, 3), self.data.xpos[slope]
         local = (self.data.xpos[self.trunk] - origin) @ rot
-        local[2] = self._height[i] + float(self.model.body("trunk").pos[2]) - 0.05
+        # the level view aims a little lower, so that the ramp's sloping face is in frame
+        drop = 0.2 if self.level else 0.05
+        local[2] = self._height[i] + float(self.model.body("trunk").pos[2]) - drop
         self.free.lookat[:] = origin + rot @ local
 
     def _ramp(self) -> None:
