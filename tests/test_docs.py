@@ -29,8 +29,11 @@ def test_a_fresh_clone_tracks_nothing_under_renders():
     the repository keeps nothing there; the README's preview lives under docs/."""
     import subprocess
 
-    tracked = subprocess.run(["git", "ls-files", "renders"], cwd=ROOT, capture_output=True,
-                             text=True)
+    try:
+        tracked = subprocess.run(["git", "ls-files", "renders"], cwd=ROOT,
+                                 capture_output=True, text=True)
+    except FileNotFoundError:
+        pytest.skip("git is not installed")
     if tracked.returncode != 0:
         pytest.skip("not a git checkout")
     assert tracked.stdout.split() == []
