@@ -41,6 +41,7 @@ class BatchBackend:
         self._time, self._qpos, self._qvel = b.bind("time"), b.bind("qpos"), b.bind("qvel")
         self._ctrl, self._sensordata = b.bind("ctrl"), b.bind("sensordata")
         self.raised = np.zeros(self.nsim, bool)  # MuJoCo raised: stop stepping it
+        self._sensed: np.ndarray | None = None  # sensordata at each step of a tick
         self.messages = [""] * self.nsim
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
@@ -98,9 +99,30 @@ class BatchBackend:
         try:
             self.batch.step(ids if ids.size < self.nsim else None, nstep)
         except SimulationError as exc:
-            for i in exc.ids:
-                self.raised[i] = True
-                self.messages[i] = self.batch.error(int(i))
+            self._raised(exc)
+
+    def step_sensing(self, nstep: int, active: np.ndarray, cols, out: np.ndarray) -> None:
+        """As `step`, writing the sensor columns cols at each physics step into out
+        (nsim, nstep, ncols), in one native call (`Batch.rollout`): row j at the state
+        before step j, as `SingleBackend.step_sensing`."""
+        ids = np.flatnonzero(active & ~self.raised)
+        if ids.size == 0:
+            return
+        every = ids.size == self.nsim
+        if self._sensed is None or self._sensed.shape[1] != nstep:
+            self._sensed = np.zeros((self.nsim, nstep, self._sensordata.shape[1]))
+        buf = self._sensed if every else self._sensed[:ids.size]
+        try:
+            self.batch.rollout(nstep, record=("sensordata",), ids=None if every else ids,
+                               out={"sensordata": buf})
+        except SimulationError as exc:
+            self._raised(exc)
+        out[ids] = buf[:, :, cols]
+
+    def _raised(self, exc: SimulationError) -> None:
+        for i in exc.ids:
+            self.raised[i] = True
+            self.messages[i] = self.batch.error(int(i))
 
 
 def _group(config: RunConfig) -> GroupKey:

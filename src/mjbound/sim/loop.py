@@ -1,9 +1,12 @@
 """The stepping loop: state to controller to actuators, for one or many simulations.
 
 The loop sees the engine only through a backend that exposes live (nsim, ...) state
-arrays and a `step(nstep)`; `SingleBackend` wraps one MjData. Each control tick the
-loop reads the state, updates the phase detector and the controller, writes `ctrl`,
-records a sample, and advances `substeps` physics steps. A simulation that diverges
+arrays, a `step(nstep)` and a `step_sensing(nstep)` that also returns sensor readings
+at every physics step; `SingleBackend` wraps one MjData. Each control tick the loop
+reads the state, updates the phase detector and the controller, writes `ctrl`,
+records a sample, and advances `substeps` physics steps; a recording loop keeps the
+toes' touch forces at each of those steps (a toe can touch down, bounce and leave
+between two ticks), which the log reduces to a few numbers per tick. A simulation that diverges
 or falls stops there with its status; it still yields a log up to that point.
 """
 
@@ -89,6 +92,19 @@ class SingleBackend:
         if active[0]:
             mujoco.mj_step(self.model, self.data, nstep)
 
+    def step_sensing(self, nstep: int, active: np.ndarray, cols, out: np.ndarray) -> None:
+        """As `step`, writing the sensor columns cols at each physics step into out
+        (1, nstep, ncols): row j holds them at the state before step j (MuJoCo computes
+        sensors before it integrates), so the nstep rows are the states t, t + dt, ...
+        one timestep apart, the step's own physics untouched."""
+        if not active[0]:
+            return
+        model, data, row = self.model, self.data, out[0]
+        sensordata = data.sensordata
+        for j in range(nstep):
+            mujoco.mj_step(model, data)
+            row[j] = sensordata[cols]
+
 
 @dataclass
 class Recorder:
@@ -101,6 +117,7 @@ class Recorder:
     nu: int
     nstate: int = 0
     nmemory: int = 0
+    substeps: int = 1
     n: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -116,6 +133,8 @@ class Recorder:
         self.push_end = np.zeros(shape + (2,), np.int64)
         self.state = np.zeros(shape + (self.nstate,))
         self.memory = np.zeros(shape + (self.nmemory,))
+        # the toes' touch forces at every physics step from each sample to the next
+        self.touch_steps = np.zeros(shape + (self.substeps, 2))
         self.n = np.zeros(self.nsim, dtype=np.int64)
 
     def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
@@ -134,7 +153,7 @@ class Recorder:
         n = self.n[sim]
         return {name: getattr(self, name)[:n, sim] for name in
                 ("time", "qpos", "qvel", "ctrl", "touch", "contact", "mode", "touchdown_angle",
-                 "push_end", "state", "memory")}
+                 "push_end", "state", "memory", "touch_steps")}
 
 
 @dataclass
@@ -233,7 +252,8 @@ class Loop:
         self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
         nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
         self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate,
-                             len(getattr(self.controller, "memory_names", ())))
+                             len(getattr(self.controller, "memory_names", ())),
+                             self.substeps)
                     if record else None)
         self.reset()
 
@@ -335,11 +355,15 @@ class Loop:
             self.detector.update(t, touch)
         ctrl = self.controller(t, qpos, qvel, self.detector, self.state)
         backend.set_ctrl(ctrl, active)
-        if self.rec is not None and self.k <= self.nticks:
+        recording = self.rec is not None and self.k <= self.nticks
+        if recording:
             self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
                             self.state, backend.integration_state(),
                             self.controller.memory() if self.rec.nmemory else None)
-        if step:
+        if step and recording:
+            backend.step_sensing(self.substeps, active, self._touch_cols,
+                                 self.rec.touch_steps[self.k])
+        elif step:
             backend.step(self.substeps, active)
             self.steps += self.substeps * active
         self.k += 1
