@@ -1,13 +1,15 @@
 """From the recorder's raw samples to the documented log arrays (`LOG_KEYS`): positions
-in the ground's frame, joint angles by the paper's names, contact and phase."""
+in the ground's frame, joint angles by the paper's names, contact and phase, and what
+the toes did at every physics step between samples (`contact_steps`)."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 
-from ..control.phase import hysteresis, phase_code
+from ..control.phase import phase_code
 from ..robot.model import LEGS, Layout
+from .contact_steps import STEP_KEYS, reduce_steps
 
 #: The keys of log.npz, with their shapes and units (n samples, one per control tick).
 LOG_KEYS = {
@@ -24,11 +26,15 @@ LOG_KEYS = {
     "leg_angle": "(n, 2) rad, hip-to-toe line from the ground normal, toe ahead positive",
     "toe": "(n, 2, 2) m, toe positions (back, front) along and normal to the ground",
     "touch": "(n, 2) N, raw touch-sensor forces (back, front)",
-    "contact": "(n, 2) bool, physical contact (back, front): the touch force above "
-               "gait.touch_on, until it falls below gait.touch_off (no debounce)",
+    "contact": "(n, 2) bool, physical contact (back, front) at the physics step the "
+               "sample's touch force is read at: the touch force above gait.touch_on, "
+               "until it falls below gait.touch_off, carried over every physics step "
+               "(no debounce)",
     "contact_online": "(n, 2) bool, the controller's filtered contact (debounce, dwell), "
                       "as the controller saw it",
-    "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance",
+    "phase": "(n,) int8, 0 flight, 1 back stance, 2 front stance, 3 double stance, from "
+             "contact",
+    **STEP_KEYS,
     "leg_mode": "(n, 2) int8, controller's leg mode: 0 swing, 1 stance (torques on), 2 unload",
     "touchdown_angle": "(n, 2) rad, touchdown angle the flight servo aims at",
     "push_end": "(n, 2) int, bit mask of the rules that ended a push at this sample, as the "
@@ -76,7 +82,9 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
     to_ground = lambda p: ((p - origin) @ rot)[..., [0, 2]]  # noqa: E731
     qpos = raw["qpos"]
-    contact = hysteresis(raw["touch"], touch_on, touch_off)
+    steps = reduce_steps(raw["touch_steps"], raw["time"], model.opt.timestep, touch_on,
+                         touch_off)
+    contact = steps.pop("contact")
     lower0 = -model.site("back_toe").pos[2]  # nominal l2: the toe's offset at zero slide
     out = {
         "time": raw["time"],
@@ -90,6 +98,7 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
         "toe": to_ground(toe),
         "touch": raw["touch"], "contact": contact, "contact_online": raw["contact"],
         "phase": phase_code(contact),
+        **steps,
         "leg_mode": raw["mode"], "touchdown_angle": raw["touchdown_angle"],
         "push_end": raw["push_end"],
         "ctrl": raw["ctrl"],

@@ -11,8 +11,7 @@ import numpy as np
 
 from ..config import RunConfig
 from ..config.commands import parse
-from ..control.phase import DOUBLE_STANCE, FLIGHT
-from .contact import strikes, swings
+from .contact import Contacts, contacts, swings
 
 #: A stride is on its command within this relative error (+-10 %).
 TRACKING_TOLERANCE = 0.10
@@ -103,14 +102,16 @@ def _cv(values: list[float]) -> float | None:
 def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *,
               status: str, reason: str, t_end: float, sim_steps: int,
               wall_time_s: float, push_end_consistency: float | None = None,
-              strike_list: list[dict] | None = None,
+              found: Contacts | None = None,
               swing_list: list[dict] | None = None) -> dict:
     """The machine-readable summary of one run (summary.json, `--json`).
 
     The regularity figures (stride period and speed CV, and `push_end_consistency`,
     from `metrics.push_ends.rule_consistency`) use the strides after the first
-    quarter. strike_list, swing_list: `contact.strikes(log)`, `contact.swings(log)`."""
-    strike_list = strikes(log) if strike_list is None else strike_list
+    quarter. Phase fractions, strikes and bounces come from every physics step.
+    found, swing_list: `contact.contacts(log)`, `contact.swings(log)`."""
+    found = contacts(log) if found is None else found
+    strike_list = found.strikes
     swing_list = swings(log) if swing_list is None else swing_list
     # the worse leg's median swing clearance: the leg whose toe comes closest
     per_leg = [[s["clearance_m"] for s in swing_list if s["leg"] == leg] for leg in range(2)]
@@ -118,8 +119,8 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
     t = log["time"]
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     distance = float(log["com"][-1, 0] - log["com"][0, 0]) if t.size else 0.0
-    dt = np.diff(t, append=t[-1]) if t.size else np.zeros(0)
-    covered = dt.sum() if t.size > 1 else 1.0
+    phases = found.phase_times(float(t[0]), float(t[-1])) if t.size > 1 else None
+    covered = duration if duration > 0 else 1.0
     cycles = len(rows)
     bound_cycles = sum(1 for r in rows if r["back_stance_s"] > 0 and r["front_stance_s"] > 0)
     span = rows[-1]["t_end"] - rows[0]["t_start"] if rows else 0.0
@@ -135,11 +136,13 @@ def summarize(config: RunConfig, log: dict[str, np.ndarray], rows: list[dict], *
         "cycles": cycles,
         "stride_frequency_hz": cycles / span if span > 0 else 0.0,
         "bound_cycle_fraction": bound_cycles / cycles if cycles else 0.0,
-        "double_stance_fraction": float(dt[log["phase"] == DOUBLE_STANCE].sum() / covered),
-        "flight_fraction": float(dt[log["phase"] == FLIGHT].sum() / covered),
+        "double_stance_fraction": phases["double_stance"] / covered if phases else 0.0,
+        "flight_fraction": phases["flight"] / covered if phases else 0.0,
         "max_abs_pitch_rad": float(np.abs(log["pitch"]).max()) if t.size else 0.0,
         "swing_strikes": len(strike_list),
         "swing_strike_impulse_ns": float(sum(s["impulse_ns"] for s in strike_list)),
+        "swing_strike_peak_n": max((s["peak_n"] for s in strike_list), default=0.0),
+        "touchdown_bounces": found.bounces(-np.inf, np.inf),
         "median_swing_clearance_m": clearance,
         "stride_period_cv": _cv([r["duration_s"] for r in late]),
         "stride_speed_cv": _cv([r["mean_speed_mps"] for r in late]),

@@ -11,7 +11,7 @@ import numpy as np
 from ..config import RunConfig
 from ..config.commands import parse
 from ..metrics import energetics as energy
-from ..metrics.contact import strikes, swings
+from ..metrics.contact import contacts, swings
 from ..metrics.log import derive_log
 from ..metrics.push_ends import (
     push_end_events,
@@ -54,8 +54,8 @@ def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int, *,
     schedule = parse(config.scenario.speed_command, name="scenario.speed_command")
     log["speed_command"] = (schedule.at(log["time"]) if schedule is not None
                             else np.full(log["time"].shape, np.nan))
-    strike_list, swing_list = strikes(log), swings(log)
-    rows = strides(log, strike_list=strike_list, swing_list=swing_list)
+    found, swing_list = contacts(log), swings(log)
+    rows = strides(log, found=found, swing_list=swing_list)
     events = push_end_events(log)
     stride_push_ends(rows, events)
     # after the first quarter, as the summary's other regularity figures: the start's
@@ -66,7 +66,7 @@ def reduce_run(config: RunConfig, model, raw: dict, outcome, i: int, *,
                         t_end=outcome.t_end[i], sim_steps=outcome.sim_steps[i],
                         wall_time_s=outcome.wall_time_s,
                         push_end_consistency=None if np.isnan(consistency) else consistency,
-                        strike_list=strike_list, swing_list=swing_list)
+                        found=found, swing_list=swing_list)
     summary.update({k: None for k in energy.SUMMARY_KEYS})
     if energetics and len(log["time"]) > 1:
         totals, per_stride = energy.summarize(model, log, rows, config.substeps)
