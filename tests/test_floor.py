@@ -7,8 +7,8 @@ import pytest
 
 from mjbound import config as cfg
 from mjbound.control.base import STANCE, SWING
-from mjbound.control.phase import hysteresis
-from mjbound.metrics.contact import strikes, swings, toe_height
+from mjbound.metrics.contact import contacts, strikes, swings, toe_height
+from mjbound.metrics.contact_steps import reduce_steps
 from mjbound.robot.model import INTEGRATION_STATE, build_model
 from mjbound.sim.run import run
 
@@ -72,7 +72,9 @@ def test_the_logged_contact_is_the_force_against_the_thresholds(gait):
     contact, touch = log["contact"], log["touch"]
     assert np.all(contact[touch > g.touch_on])
     assert not np.any(contact[touch < g.touch_off])
-    np.testing.assert_array_equal(contact, hysteresis(touch, g.touch_on, g.touch_off))
+    # between the thresholds a sample keeps its physics steps' state, not its neighbours'
+    steps = log["contact_time"][:-1] > 0
+    assert np.all(steps[contact[1:]])
     # the controller's filtered view is kept beside it, and differs (bounces, strikes)
     assert log["contact_online"].shape == contact.shape
 
@@ -84,7 +86,8 @@ def test_a_strike_is_seen_by_the_log_and_the_summary(drop):
     t = log["time"]
     for k in found:
         inside = (t >= k["t_start"]) & (t < k["t_end"])
-        assert np.all(log["contact"][inside, k["leg"]])
+        first = np.searchsorted(t, k["t_start"], side="right") - 1
+        assert log["contact_starts"][first, k["leg"]] > 0
         assert np.all(log["leg_mode"][inside, k["leg"]] == SWING)
     # the strikes carry the robot: impulse = weight x time + momentum change (to the
     # control period's sampling of the force)
@@ -97,26 +100,28 @@ def test_a_strike_is_seen_by_the_log_and_the_summary(drop):
 
 
 def _lift_off_log(back_down: int) -> dict:
-    """One leg's stance ends at sample 5 (its mode swings from there); the toe leaves
-    at sample 3 and comes back down at `back_down` for one sample."""
+    """One leg's stance ends at sample 5 (its mode swings from there); one physics step
+    per sample: the toe is on the ground over intervals 0-2 and comes back down for the
+    interval `back_down` - 1, which sample `back_down` is the first to see."""
     n = 12
-    contact = np.zeros((n, 2), dtype=bool)
-    contact[:3, 0] = True
-    contact[back_down, 0] = True
+    force = np.zeros((n, 1, 2))
+    force[:3, 0, 0] = 800.0
+    force[back_down - 1, 0, 0] = 800.0
     mode = np.full((n, 2), SWING)
     mode[:5, 0] = STANCE
-    return {"time": np.arange(n) * 0.005, "leg_mode": mode, "contact": contact,
-            "touch": np.where(contact, 800.0, 0.0)}
+    t = np.arange(n) * 0.005
+    return {"time": t, "leg_mode": mode, **reduce_steps(force, t, 0.005, 20.0, 5.0)}
 
 
 def test_a_toe_back_down_before_the_stance_ends_is_a_bounce_not_a_strike():
-    # a sample's mode is the controller's choice from that sample's state: a contact
-    # first seen at the sample that ends the stance began while the stance was on
+    # a contact that begins between two ticks began under the earlier tick's mode: one
+    # the sample that ends the stance is the first to see began while the stance was on
     assert strikes(_lift_off_log(back_down=5)) == []
     assert strikes(_lift_off_log(back_down=4)) == []
-    # one sample later it began in swing: a strike, with its impulse and peak
+    # one sample later it began in swing: a strike, dated to its physics steps, with its
+    # impulse and peak
     found = strikes(_lift_off_log(back_down=6))
-    assert [(k["leg"], k["t_start"], k["t_end"]) for k in found] == [(0, 0.03, 0.035)]
+    assert [(k["leg"], k["t_start"], k["t_end"]) for k in found] == [(0, 0.025, 0.03)]
     assert found[0]["impulse_ns"] == pytest.approx(800.0 * 0.005)
     assert found[0]["peak_n"] == 800.0
 
@@ -135,10 +140,10 @@ def test_strides_count_their_strikes_and_clearance(gait):
         for leg in ("back", "front"):
             v = r[f"{leg}_clearance_m"]
             assert np.isnan(v) or v > -0.003
-    # a stride begins where a stance's physical contact began
-    starts = [r["t_start"] for r in rows]
+    # a stride begins where a stance's physical contact began, at a physics step
+    starts = np.array([r["t_start"] for r in rows])
+    assert np.all(np.isin(starts, contacts(log).episodes[0]["start"]))
     i = np.searchsorted(log["time"], starts)
-    assert np.all(log["contact"][i, 0]) and not np.any(log["contact"][i - 1, 0])
     assert np.all(np.any(log["leg_mode"][i[:, None] + np.arange(10), 0] == STANCE, axis=1))
 
 

@@ -35,8 +35,6 @@ def test_open_loop_flat_10s_is_mostly_a_true_bound(flat_run):
     assert np.mean(true) >= 0.9
 
 
-@pytest.mark.xfail(strict=True, reason="the paper's target, every cycle a true bound: two of "
-                   "the default gait's 39 cycles miss one leg's stance (docs/results.md)")
 def test_open_loop_flat_10s_is_a_true_bound_in_every_cycle(flat_run):
     assert all(r["back_stance_s"] > 0 and r["front_stance_s"] > 0 for r in flat_run.strides)
 

@@ -6,8 +6,9 @@ at every physics step; `SingleBackend` wraps one MjData. Each control tick the l
 reads the state, updates the phase detector and the controller, writes `ctrl`,
 records a sample, and advances `substeps` physics steps; a recording loop keeps the
 toes' touch forces at each of those steps (a toe can touch down, bounce and leave
-between two ticks), which the log reduces to a few numbers per tick. A simulation that diverges
-or falls stops there with its status; it still yields a log up to that point.
+between two ticks), which the log reduces to a few numbers per tick. A simulation
+that diverges or falls stops there with its status; it still yields a log up to that
+point.
 """
 
 from __future__ import annotations
@@ -365,6 +366,7 @@ class Loop:
                                  self.rec.touch_steps[self.k])
         elif step:
             backend.step(self.substeps, active)
+        if step:
             self.steps += self.substeps * active
         self.k += 1
         return True
