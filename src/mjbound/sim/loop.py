@@ -101,10 +101,17 @@ class SingleBackend:
         if not active[0]:
             return
         model, data, row = self.model, self.data, out[0]
-        sensordata = data.sensordata
+        sensordata, warnings = data.sensordata, data.warning.number
+        raised = warnings.sum()
         for j in range(nstep):
             mujoco.mj_step(model, data)
             row[j] = sensordata[cols]
+            # as Batch.rollout: a simulation whose warning counters rise stops there,
+            # its remaining readings the last one, so a batch member and its single
+            # run end at the same step
+            if warnings.sum() != raised:
+                row[j + 1:] = row[j]
+                break
 
 
 @dataclass
