@@ -85,3 +85,14 @@ def test_contact_impulse_is_strikes_and_stances(replayed):
     assert summary["swing_strike_impulse_ns"] == pytest.approx(strikes)
     assert summary["touchdown_bounces"] == sum(s["bounces"] for leg in found.stances
                                                for s in leg)
+
+
+def test_a_log_without_the_per_step_contact_keys_is_refused_in_one_line(tmp_path):
+    """A log.npz written before contact was kept at every physics step lacks its keys:
+    reading it names them instead of failing later on a KeyError."""
+    from mjbound.errors import UsageError
+    from mjbound.sim.output import read_log, save_npz
+
+    save_npz(tmp_path / "log.npz", {"time": np.zeros(3), "touch": np.zeros((3, 2))})
+    with pytest.raises(UsageError, match=r"lacks the log keys .*touch_peak"):
+        read_log(tmp_path)

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from ..config import paths
+from ..errors import UsageError
+from ..metrics.log import LOG_KEYS
 from ..metrics.strides import STRIDE_COLUMNS
 from .run import RunResult
 
@@ -81,4 +83,10 @@ def read_log(path: str | Path) -> dict[str, np.ndarray]:
     if path.is_dir():
         path = path / "log.npz"
     with np.load(path, allow_pickle=False) as npz:
-        return {k: npz[k] for k in npz.files}
+        log = {k: npz[k] for k in npz.files}
+    missing = [k for k in LOG_KEYS if k not in log]
+    if missing:
+        raise UsageError(f"{path} lacks the log keys {', '.join(missing)}: it was written by "
+                         "an older mjbound; rerun it with `mjbound run --config` on its "
+                         "summary.json")
+    return log
