@@ -71,7 +71,7 @@ def main(argv=None) -> int:
         log = run(config).log
     # stance touchdowns, not contact onsets: a bounce or a swing strike is no stride
     back_td = stance_touchdowns(log, 0)
-    ours_f = (len(back_td) - 1) / (log["time"][back_td[-1]] - log["time"][back_td[0]])
+    ours_f = (len(back_td) - 1) / (back_td[-1] - back_td[0])
     l0 = config.robot.spring_free_length
     ours_dx = l0 - min(log["back_spring_length"].min(), log["front_spring_length"].min())
 
