@@ -174,3 +174,45 @@ def test_the_toes_stay_within_three_millimetres_where_they_go_deepest():
     s = run(c, energetics=True).summary
     assert s["status"] == "ok"
     assert 0 < s["max_toe_penetration_m"] <= 0.003
+
+
+def test_the_toe_contact_converges_with_the_step():
+    """The default open loop on the foot pad, its ticks replayed at 0.25, 0.125 and
+    0.0625 ms: the same contact episodes per stance and median peak touchdown force
+    within 10 %, a stance one episode and a few bounces, no toe deeper than 3 mm
+    (mjbound validate's row); docs/analysis/foot_pad.json is that pad."""
+    import json
+
+    from mjbound.analysis.contact_convergence import FOOT_PAD
+    from mjbound.analysis.validate import contact_convergence
+
+    pad = json.loads(open("docs/analysis/foot_pad.json").read())["solver"]
+    assert {f"solver.{k}": v for k, v in pad.items()} == FOOT_PAD
+    rows = contact_convergence()
+    assert [r.passed for r in rows] == [True] * 3, rows
+    assert 1.0 <= rows[0].measured <= 4.0  # episodes per stance
+
+
+def test_mujocos_default_impedance_chatters_at_the_steps_scale():
+    """On MuJoCo's default impedance (0.9 at zero distance) a stance's episodes grow
+    as the step shrinks: the contact does not converge."""
+    from mjbound.analysis.contact_convergence import convergence
+
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": 0.6,
+                                      "solver.contact_impedance": "mujoco"})
+    coarse, fine = convergence(c, refinements=(1, 2))["steps"]
+    assert coarse["episodes_per_stance"] > 5
+    assert fine["episodes_per_stance"] > 1.5 * coarse["episodes_per_stance"]
+
+
+def test_the_bare_model_stands_on_the_default_floor():
+    """The MJCF alone (python -m mujoco.viewer) has the config's default contact."""
+    from mjbound.robot.model import model_path
+
+    built, bare = build_model(cfg.RunConfig()), mujoco.MjModel.from_xml_path(str(model_path()))
+    for geom in ("back_toe", "front_toe", "trunk_collision"):
+        np.testing.assert_allclose(bare.geom(geom).solref, built.geom(geom).solref)
+        np.testing.assert_allclose(bare.geom(geom).solimp, built.geom(geom).solimp)
+    for joint in ("back_knee", "front_spring"):
+        np.testing.assert_allclose(bare.joint(joint).solimp, built.joint(joint).solimp)
+    assert bare.opt.timestep == built.opt.timestep

@@ -5,7 +5,8 @@ tolerance fails them.
 Rows: the ballistic flight of eqs. 2-3 (flat and on the 0.1 rad incline), the
 spring-mass frequency of the legs standing vertically, energy conservation with
 dampers and motors off, the energy bookkeeping of the gait, RK4's convergence order
-before the first touchdown, and the gait's statistics as the timestep halves.
+before the first touchdown, the toe contact's convergence as the timestep halves, and
+the gait's statistics as the timestep halves.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import mujoco
 import numpy as np
 
 from .. import config as cfg
+from .contact_convergence import FOOT_PAD, convergence
 from ..errors import ignore_interrupts
 from ..metrics.energy import mechanical_energy
 from ..robot.model import GRAVITY, TOE_RADIUS, Layout, build_model
@@ -172,6 +174,35 @@ def convergence_order() -> list[Row]:
                 e2, 1e-6)]
 
 
+#: The open loop replayed for the contact's convergence (s): about a dozen stances.
+CONTACT_DURATION = 1.5
+#: The deepest a toe may go into the ground (m).
+MAX_PENETRATION = 0.003
+
+
+def contact_convergence(duration: float = CONTACT_DURATION) -> list[Row]:
+    """The default open loop on the foot pad, its ticks replayed at the default step,
+    its half and its quarter (analysis.contact_convergence): each stance's contact
+    episodes and the median peak touchdown force agree within 10 %, and no toe goes
+    deeper than 3 mm."""
+    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **FOOT_PAD})
+    r = convergence(c)
+    ok = r["status"] == "ok"
+    steps = " / ".join(f"{s['timestep_s'] * 1e3:g}" for s in r["steps"])
+    name = f"foot pad convergence, {duration:g} s, {steps} ms"
+    finest = r["steps"][-1]
+    deepest = max(s["max_penetration_m"] for s in r["steps"])
+    return [Row(name, "contact episodes per stance (max spread)",
+                r["steps"][0]["episodes_per_stance"], finest["episodes_per_stance"],
+                r["spread"]["episodes_per_stance"] if ok else np.inf, 0.10),
+            Row(name, "median peak touchdown force, N (max spread)",
+                r["steps"][0]["median_peak_touchdown_force_n"],
+                finest["median_peak_touchdown_force_n"],
+                r["spread"]["median_peak_touchdown_force_n"] if ok else np.inf, 0.10),
+            Row(name, "peak toe penetration / 3 mm", deepest, MAX_PENETRATION,
+                deepest / MAX_PENETRATION if ok else np.inf, 1.0)]
+
+
 #: Forward speeds at t = 0 of the gait-statistics ensemble (m/s). A single run of the
 #: chaotic bound is a sample: its 60 s stride frequency moves by 3-4 % from start to
 #: start at one timestep, so one run per step would measure the start, not the step.
@@ -190,7 +221,7 @@ def _long(job: tuple[float, float, float]) -> dict:
 
 CHECKS: tuple[Callable[[], list[Row]], ...] = (
     lambda: ballistic(0.0), lambda: ballistic(0.1), stance_frequency, energy_conservation,
-    energy_bookkeeping, convergence_order)
+    energy_bookkeeping, convergence_order, contact_convergence)
 
 
 def validate(workers: int = 2, progress: Callable[[float], None] | None = None, *,

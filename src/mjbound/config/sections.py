@@ -359,7 +359,7 @@ class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
     timestep: float = _f(0.00025, "s", "ours: physics step (2.8 per floor time constant; "
-                         "its convergence: mjbound validate; docs/floor.md)",
+                         "the contact's convergence: mjbound validate; docs/floor.md)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
@@ -368,12 +368,14 @@ class SolverOptions:
                          "docs/results.md)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
     contact_impedance: str = _f(
-        "mujoco", "-", "ours: contact and joint-limit impedance at zero "
-        "distance: MuJoCo's default solimp (mujoco) or rising from zero over "
-        "solver.contact_width (continuous; docs/analysis)",
+        "mujoco", "-", "ours: contact and joint-limit impedance at zero distance: "
+        "MuJoCo's default solimp (mujoco: 0.9 at zero distance; the toe chatters at the "
+        "step's scale) or rising from zero over solver.contact_width (continuous: a toe's "
+        "force grows from zero with its penetration and converges with the step; the foot "
+        "pad, docs/analysis/foot_pad.json; docs/floor.md)",
         choices=("mujoco", "continuous"))
     contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
-                              "impedance rises to 0.95", 1e-5, 0.01)
+                              "impedance rises to 0.95 (the foot pad's soft layer)", 1e-5, 0.01)
     floor_timeconst: float = _f(0.0007, "s", "ours: time constant of the toe-ground contact "
                                 "(solref, at least two timesteps; keeps the toes within 3 mm: "
                                 "docs/floor.md)", 1e-4, 0.05)

@@ -87,20 +87,33 @@ def apply_robot(spec: mujoco.MjSpec, robot: RobotParams) -> None:
 FLOOR_GEOMS = ("back_toe", "front_toe")
 
 
+#: MuJoCo's default solimp: impedance 0.9 at zero distance, rising to 0.95 over 1 mm.
+MUJOCO_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
+
+
+def solimp(solver: SolverOptions) -> list[float]:
+    """The solimp of every contact and joint limit, (d at zero distance, d at full width,
+    width, midpoint, power).
+
+    continuous: starting at MuJoCo's smallest impedance, a constraint's force grows from
+    zero with penetration, as a compliant foot pad's does, so that neither a landing nor
+    a lift-off switches a finite force on or off between two physics steps (MuJoCo's
+    0.9 at zero distance lets a barely touching toe hold its whole load, and the toe
+    chatters on and off at the step's own scale)."""
+    if solver.contact_impedance == "continuous":
+        return [mujoco.mjMINIMP, 0.95, solver.contact_width, 0.5, 2.0]
+    return list(MUJOCO_SOLIMP)
+
+
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
     # the toe-ground contact takes the toes' solref whole (the toes outrank the ground)
     for name in FLOOR_GEOMS:
         model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
-    if solver.contact_impedance == "continuous":
-        # solimp = (d at zero distance, d at full width, width, midpoint, power):
-        # starting at MuJoCo's smallest impedance, a constraint's force grows from zero
-        # with penetration, as in a compliant-contact model, so that neither a landing
-        # nor a lift-off switches a finite force on or off between two physics steps.
-        imp = [mujoco.mjMINIMP, 0.95, solver.contact_width, 0.5, 2.0]
-        model.geom_solimp[:] = imp
-        model.jnt_solimp[:] = imp
+    imp = solimp(solver)
+    model.geom_solimp[:] = imp
+    model.jnt_solimp[:] = imp
 
 
 def slope_quat(incline: float) -> np.ndarray:
