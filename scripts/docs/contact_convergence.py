@@ -8,8 +8,9 @@ docs/figures/contact_convergence.png.
 
 The contacts: MuJoCo's default impedance on the 0.7 ms floor (the toe chatters at the
 step's own scale), the continuous impedance over 1 mm on that floor, and the foot pad
-(continuous over 2 mm, 0.5 ms floor: docs/analysis/foot_pad.json). Each run is also repeated free at each
-step (no replay): a chaotic gait's samples, so its figures move by more than the step.
+(continuous over 2 mm, 0.5 ms floor: docs/analysis/foot_pad.json). Each run is also
+repeated free at each step (no replay): a chaotic gait's samples, so its figures move
+by more than the step does.
 """
 
 from __future__ import annotations
