@@ -216,3 +216,18 @@ def test_the_bare_model_stands_on_the_default_floor():
     for joint in ("back_knee", "front_spring"):
         np.testing.assert_allclose(bare.joint(joint).solimp, built.joint(joint).solimp)
     assert bare.opt.timestep == built.opt.timestep
+
+
+@pytest.mark.parametrize("limits, expected", [("contact", "continuous"), ("mujoco", "mujoco"),
+                                              ("continuous", "continuous")])
+def test_the_joint_limits_impedance_follows_the_contacts_or_its_own_field(limits, expected):
+    from mjbound.robot.model import MUJOCO_SOLIMP, solimp
+
+    c = cfg.replace(cfg.RunConfig(), {"solver.contact_impedance": "continuous",
+                                      "solver.limit_impedance": limits})
+    m = build_model(c)
+    np.testing.assert_allclose(m.geom("back_toe").solimp, solimp("continuous", 0.001))
+    want = solimp(expected, 0.001)
+    np.testing.assert_allclose(m.joint("back_knee").solimp, want)
+    np.testing.assert_allclose(m.joint("front_spring").solimp, want)
+    assert m.geom("back_toe").solimp[0] < 0.01 < MUJOCO_SOLIMP[0]

@@ -27,6 +27,7 @@ CONTACTS = {
                                            "solver.contact_width": 0.001,
                                            "solver.floor_timeconst": 0.0007},
     "foot pad: continuous over 2 mm, 0.5 ms floor": {"solver.contact_impedance": "continuous",
+                                                     "solver.limit_impedance": "mujoco",
                                                      "solver.contact_width": 0.002,
                                                      "solver.floor_timeconst": 0.0005},
 }
@@ -70,6 +71,7 @@ def plot(results: dict, path: Path) -> None:
     bx.set_ylabel("median peak touchdown force (kN); x: free runs")
     for a in (ax, bx):
         a.set_xscale("log", base=2)
+        a.set_xticks([0.0625, 0.125, 0.25], ["0.0625", "0.125", "0.25"])
         a.set_xlabel("physics step (ms)")
         a.grid(alpha=0.3)
     ax.legend(fontsize=7)

@@ -22,9 +22,11 @@ from ..robot.model import INTEGRATION_STATE, LEGS, TOE_RADIUS, build_model
 from ..sim.loop import simulate_one
 
 #: The foot pad (docs/analysis/foot_pad.json): the toe's impedance rises from zero
-#: over 2 mm of penetration, and a critically damped 0.5 ms floor stops it beyond.
+#: over 2 mm of penetration, and a critically damped 0.5 ms floor stops it beyond; the
+#: joint limits keep MuJoCo's impedance (the pad is the foot's, not the joints').
 FOOT_PAD = {"solver.contact_impedance": "continuous", "solver.contact_width": 0.002,
-            "solver.floor_timeconst": 0.0005, "solver.floor_dampratio": 1.0}
+            "solver.floor_timeconst": 0.0005, "solver.floor_dampratio": 1.0,
+            "solver.limit_impedance": "mujoco"}
 #: Contact episodes closer than this (s) belong to one stance.
 MERGE_GAP = 0.015
 #: The touchdown: the stance's first this many seconds (its impact).

@@ -374,6 +374,11 @@ class SolverOptions:
         "force grows from zero with its penetration and converges with the step; the foot "
         "pad, docs/analysis/foot_pad.json; docs/floor.md)",
         choices=("mujoco", "continuous"))
+    limit_impedance: str = _f(
+        "contact", "-", "ours: joint-limit impedance at zero distance: as the contacts' "
+        "(contact: solver.contact_impedance), MuJoCo's default (mujoco) or continuous; the "
+        "foot pad keeps MuJoCo's at the knees' and lower links' limits (docs/floor.md)",
+        choices=("contact", "mujoco", "continuous"))
     contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
                               "impedance rises to 0.95 (the foot pad's soft layer)", 1e-5, 0.01)
     floor_timeconst: float = _f(0.0007, "s", "ours: time constant of the toe-ground contact "

@@ -91,17 +91,16 @@ FLOOR_GEOMS = ("back_toe", "front_toe")
 MUJOCO_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
 
 
-def solimp(solver: SolverOptions) -> list[float]:
-    """The solimp of every contact and joint limit, (d at zero distance, d at full width,
-    width, midpoint, power).
+def solimp(impedance: str, width: float) -> list[float]:
+    """A solimp, (d at zero distance, d at full width, width, midpoint, power).
 
     continuous: starting at MuJoCo's smallest impedance, a constraint's force grows from
     zero with penetration, as a compliant foot pad's does, so that neither a landing nor
     a lift-off switches a finite force on or off between two physics steps (MuJoCo's
     0.9 at zero distance lets a barely touching toe hold its whole load, and the toe
     chatters on and off at the step's own scale)."""
-    if solver.contact_impedance == "continuous":
-        return [mujoco.mjMINIMP, 0.95, solver.contact_width, 0.5, 2.0]
+    if impedance == "continuous":
+        return [mujoco.mjMINIMP, 0.95, width, 0.5, 2.0]
     return list(MUJOCO_SOLIMP)
 
 
@@ -111,9 +110,10 @@ def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     # the toe-ground contact takes the toes' solref whole (the toes outrank the ground)
     for name in FLOOR_GEOMS:
         model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
-    imp = solimp(solver)
-    model.geom_solimp[:] = imp
-    model.jnt_solimp[:] = imp
+    model.geom_solimp[:] = solimp(solver.contact_impedance, solver.contact_width)
+    limits = solver.limit_impedance
+    model.jnt_solimp[:] = solimp(solver.contact_impedance if limits == "contact" else limits,
+                                 solver.contact_width)
 
 
 def slope_quat(incline: float) -> np.ndarray:
