@@ -4,13 +4,14 @@ stance's contact episodes, the median peak touchdown force and the peak penetrat
 read at every physics step; writes docs/analysis/contact_convergence.json and
 docs/figures/contact_convergence.png.
 
-    python scripts/docs/contact_convergence.py        # about 2 minutes on one core
+    python scripts/docs/contact_convergence.py        # about 5 minutes on one core
 
 The contacts: MuJoCo's default impedance on the 0.7 ms floor (the toe chatters at the
 step's own scale), the continuous impedance over 1 mm on that floor, and the foot pad
 (continuous over 2 mm, 0.5 ms floor: docs/analysis/foot_pad.json). Each run is also
 repeated free at each step (no replay): a chaotic gait's samples, so its figures move
-by more than the step does.
+by more than the step does. On the MuJoCo impedance and the foot pad the open loop's
+chaos is measured too (`chaos`: Lyapunov exponent and predictability).
 """
 
 from __future__ import annotations
@@ -52,6 +53,33 @@ def measure(overrides: dict, duration: float) -> dict:
     return out
 
 
+def chaos(overrides: dict) -> dict:
+    """The open loop's chaos on a contact, as scripts/docs/stride_map.py measures it:
+    the growth rate of the distance between runs 1e-9 apart (6 s; start speed, pitch
+    rate, height nudged) and how well a stride's speed is predicted from its lift-off
+    state (8 dithered runs of 20 s, even runs fit, odd runs score)."""
+    import importlib.util
+
+    from mjbound import config as cfg
+    from mjbound.analysis.stride_map import identify
+    from mjbound.sim.run import run
+
+    spec = importlib.util.spec_from_file_location("stride_map_script",
+                                                  Path(__file__).with_name("stride_map.py"))
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": 6.0, **overrides})
+    log = run(base).log
+    rates = []
+    for name in script.PERTURBED:
+        sec, fld = name.split(".")
+        nudged = cfg.replace(base, {name: getattr(getattr(base, sec), fld) + script.SEPARATION})
+        rates.append(script._lyapunov(log, run(nudged).log))
+    ident, _, _ = identify(cfg.replace(base, {"scenario.duration": 20.0}), runs=8)
+    return {"lyapunov_per_s": rates, "nudged": list(script.PERTURBED),
+            "predictability": ident}
+
+
 def plot(results: dict, path: Path) -> None:
     import matplotlib  # only when drawing
 
@@ -83,6 +111,8 @@ def plot(results: dict, path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0, help="s of open loop")
+    parser.add_argument("--no-chaos", action="store_true",
+                        help="skip the Lyapunov exponent and predictability (3 minutes)")
     parser.add_argument("--out", type=Path,
                         default=ROOT / "docs/analysis/contact_convergence.json")
     parser.add_argument("--figure", type=Path,
@@ -92,6 +122,11 @@ def main() -> None:
     for label, over in CONTACTS.items():
         results[label] = {"overrides": over, **measure(over, args.duration)}
         print(label, json.dumps(results[label]["spread"]), flush=True)
+        if not args.no_chaos and label != "continuous over 1 mm, 0.7 ms floor":
+            results[label]["chaos"] = chaos(over)
+            c = results[label]["chaos"]
+            print("  Lyapunov", c["lyapunov_per_s"], "/s; linear stride-map residual",
+                  c["predictability"]["models"][0]["residual_share"], flush=True)
     args.out.write_text(json.dumps({"command": "python scripts/docs/contact_convergence.py",
                                     "duration_s": args.duration, "contacts": results},
                                    indent=1) + "\n")
