@@ -368,7 +368,7 @@ class SolverOptions:
                          "docs/results.md)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
     contact_impedance: str = _f(
-        "mujoco", "-", "ours: contact and joint-limit impedance at zero distance: "
+        "mujoco", "-", "ours: contact (and by default joint-limit) impedance at zero distance: "
         "MuJoCo's default solimp (mujoco: 0.9 at zero distance; the toe chatters at the "
         "step's scale) or rising from zero over solver.contact_width (continuous: a toe's "
         "force grows from zero with its penetration and converges with the step; the foot "
