@@ -1,8 +1,9 @@
 """Build the bound controller's gain schedule from search files: one point per file,
 at the file's command, with its searched values.
 
-    python scripts/tools/build_bound_schedule.py docs/bound/search_0.5.json ... \\
-        [--out src/mjbound/control/bound_schedule.json] [--description TEXT]
+    python scripts/tools/build_bound_schedule.py docs/bound/search_latched_0.5_strikes.json ... \\
+        [--out src/mjbound/control/bound_schedule.json] [--hip-torque-limit 50]
+        [--knee-torque-limit 100] [--description TEXT]
 
 A point keeps the search's command, its cost and the summary of its best run, so the
 schedule says where each gain set came from.
@@ -20,20 +21,26 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("searches", nargs="+", help="search files (scripts/tools/search_bound.py)")
     ap.add_argument("--out", default="src/mjbound/control/bound_schedule.json")
+    ap.add_argument("--hip-torque-limit", type=float, default=50.0,
+                    help="N m: the hips' limit the searches ran under (default 50)")
+    ap.add_argument("--knee-torque-limit", type=float, default=100.0,
+                    help="N m: the knees' limit the searches ran under (default 100)")
     ap.add_argument("--description", default="The bound controller's searched fields at "
                     "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
-    from mjbound.control.bound_schedule import SCHEDULED
+    from mjbound.control.bound_schedule import SEARCHED
 
     points = []
     for path in args.searches:
         try:
             with open(path) as fh:
                 data = json.load(fh)
-            values = {f"bound.{k}": float(data["values"][f"bound.{k}"]) for k in SCHEDULED}
+            values = {f"bound.{k}": float(data["values"][f"bound.{k}"]) for k in SEARCHED}
         except (OSError, ValueError, KeyError) as exc:
             print(f"{path!r} is not a search file: {exc}", file=sys.stderr)
             return 2
+        values["bound.hip_torque_limit"] = args.hip_torque_limit
+        values["bound.knee_torque_limit"] = args.knee_torque_limit
         points.append({"speed": float(data["speed"]), "search": path,
                        "produced_by": data["command"], "cost": data["best_cost"],
                        "best_summary": data["best_summary"], "values": values})

@@ -15,7 +15,11 @@ exactly by replaying the last tick's physics steps. The fixed point x* = P(x*) i
 found by Newton's method (`newton`) with shortened and Levenberg-Marquardt-damped
 steps on P(x) - x, with central-difference Jacobians, each one batch
 (`mujoco.batch`) of 35 runs; the Floquet multipliers are the eigenvalues of the
-Jacobian at x*: the orbit is stable when all lie inside the unit circle.
+Jacobian at x*: the orbit is stable when all lie inside the unit circle. Where Newton
+does not converge, or the map is not smooth at `SMOOTH_STEP` of a scale about its
+fixed point, the map's linear part is fitted by least squares over at least 200
+perturbed strides instead (`regression`), with a bootstrap 95 % bound on the largest
+|multiplier|, which must lie below 1 for the orbit to count as stable.
 
 Caveats: the map is only piecewise smooth. An event is acted on at a control tick,
 and with MuJoCo's contact impedance a loaded toe's force vanishes within one physics
@@ -307,41 +311,134 @@ def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
     return mult[np.argsort(-np.abs(mult))]
 
 
+def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
+               spread: float = 1e-2, seed: int = 0, resamples: int = 400) -> dict:
+    """The stride map's linear part, fitted by least squares over `samples` strides
+    from starts x0 + dz * scale, dz ~ N(0, spread^2) per coordinate (one batch), where
+    the map is too rough for finite differences: P(x0 + dz s) = c + J dz s + noise.
+
+    Returns {x (the fit's fixed point, evaluated once more), residual (its scaled
+    |P(x) - x|), misfit (the fit's RMS scaled residual: the map's roughness at this
+    spread), jacobian, multipliers, max_abs_multiplier_upper95 (the 95th percentile of
+    the largest |multiplier| over `resamples` bootstrap refits), period, samples (the
+    strides that returned)}."""
+    x0 = np.asarray(x0, dtype=float)
+    n = len(x0)
+    rng = np.random.default_rng(seed)
+    dz = rng.normal(size=(samples, n)) * spread
+    px, times = step(x0 + dz * scale)
+    ok = np.isfinite(px).all(axis=1)
+    if ok.sum() <= n + 1:
+        raise cfg.ConfigError(f"only {int(ok.sum())} of {samples} perturbed strides returned "
+                              f"to the section: too few to fit the {n}-coordinate map "
+                              "(the orbit is not attracting at this spread)")
+    design = np.c_[np.ones(ok.sum()), dz[ok]]
+    target = (px[ok] - x0) / scale
+    coef, *_ = np.linalg.lstsq(design, target, rcond=None)
+    misfit = float(np.sqrt(np.mean(np.sum((design @ coef - target) ** 2, axis=1))))
+
+    def linear_part(c):  # in the unscaled coordinates
+        return (c[1:].T * scale[:, None]) / scale[None, :]
+
+    jac = linear_part(coef)
+    # fixed point of the fit: c + J dz = dz (scaled)
+    a_mat = coef[1:].T - np.eye(n)
+    z_star = np.linalg.lstsq(a_mat, -coef[0], rcond=None)[0]
+    x_star = x0 + z_star * scale
+    p_star, t_star = step(x_star[None])
+    residual = (float(np.linalg.norm((p_star[0] - x_star) / scale))
+                if np.isfinite(p_star[0]).all() else None)
+    idx = np.flatnonzero(ok)
+    largest = np.empty(resamples)
+    for k in range(resamples):
+        pick = rng.choice(len(idx), size=len(idx))
+        c, *_ = np.linalg.lstsq(design[pick], target[pick], rcond=None)
+        largest[k] = np.abs(np.linalg.eigvals(linear_part(c))).max()
+    return {"x": x_star, "residual": residual, "misfit": misfit, "jacobian": jac,
+            "max_abs_multiplier_upper95": float(np.percentile(largest, 95)),
+            "period": float(t_star[0]) if residual is not None else float(np.nanmean(times)),
+            "samples": int(ok.sum())}
+
+
+#: The relative step (of each coordinate's scale) at which a converged Newton iterate's
+#: Jacobian must be reproduced for Newton's multipliers to stand: below it the map is
+#: taken as smooth; above it, it is fitted (`regression`).
+SMOOTH_STEP = 1e-3
+METHODS = ("auto", "newton", "regression")
+
+
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
-                  nthread: int = 0) -> dict:
-    """Newton's method on P(x) - x from x0 and its leg modes (default `start_point`)."""
+                  nthread: int = 0, method: str = "auto", samples: int = 200,
+                  spread: float = 1e-2, seed: int = 0) -> dict:
+    """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from
+    x0 and its leg modes (default `start_point`); its multipliers stand where it
+    converges and the map is smooth at `SMOOTH_STEP` of a scale about the fixed point
+    (every Jacobian column reproduced). Otherwise (or with method "regression") the
+    map is fitted over `samples` perturbed strides about Newton's last point
+    (`regression`), and the orbit is stable only if the 95 % bound of the largest
+    |multiplier| is below 1."""
+    if method not in METHODS:
+        raise cfg.ConfigError(f"method = {method!r} is not one of {', '.join(METHODS)}")
+    if samples < 200:
+        raise cfg.ConfigError(f"samples = {samples!r}: the regression needs at least 200 "
+                              "perturbed strides")
     config, model = prepare(config)
     co = Coordinates.of(config, model)
     if x0 is None:
         x0, mode = start_point(config)
+
     def step(xs):
         return return_map(config, xs, nthread=nthread, mode=mode)
 
-    sol = newton(step, np.asarray(x0, dtype=float), co.scale, iterations=iterations, tol=tol)
+    sol = newton(step, np.asarray(x0, dtype=float), co.scale,
+                 iterations=iterations if method != "regression" else 1, tol=tol)
     history = sol["residual_history"]
-    multipliers = multipliers_of(sol["jacobian"])
-    agreeing = smooth_columns(step, sol["x"], co.scale, sol["jacobian"])
-    converged = bool(history and history[-1] < tol)
+    agreeing = smooth_columns(step, sol["x"], co.scale, sol["jacobian"], rel_eps=SMOOTH_STEP)
+    newton_ok = bool(history and history[-1] < tol)
+    smooth = agreeing == len(sol["x"])
+    use = ("newton" if method == "newton" or (method == "auto" and newton_ok and smooth)
+           else "regression")
+    upper95, fit = None, None
+    if use == "newton":
+        x, jac, residual, converged = sol["x"], sol["jacobian"], \
+            (history[-1] if history else None), newton_ok
+        period = sol["period"]
+    else:
+        fit = regression(step, sol["x"], co.scale, samples=samples, spread=spread, seed=seed)
+        x, jac, residual, period = fit["x"], fit["jacobian"], fit["residual"], fit["period"]
+        upper95 = fit["max_abs_multiplier_upper95"]
+        # the fitted fixed point returns to itself within the map's roughness there
+        converged = residual is not None and residual <= 3 * fit["misfit"]
+    multipliers = multipliers_of(jac)
+    largest = float(np.abs(multipliers).max()) if multipliers.size else None
+    if use == "newton":
+        # stability is a property of a fixed point: None (JSON null) when none was found
+        stable = bool(multipliers.size and largest < 1.0) if converged else None
+    else:
+        stable = bool(converged and upper95 < 1.0)
     return {
+        "method": use,
         "coordinates": co.names,
-        "fixed_point": {name: float(v) for name, v in zip(co.names, sol["x"])},
-        "residual": history[-1] if history else None,
+        "fixed_point": {name: float(v) for name, v in zip(co.names, x)},
+        "residual": residual,
         "residual_history": history,
         "iterations": len(history),
-        "converged": converged,
+        "converged": bool(converged),
         "floquet_multipliers": [[float(m.real), float(m.imag)] for m in multipliers],
-        "max_abs_multiplier": float(np.abs(multipliers).max()) if multipliers.size else None,
-        # stability is a property of a fixed point: None (JSON null) when none was found
-        "stable": (bool(multipliers.size and np.abs(multipliers).max() < 1.0)
-                   if converged else None),
-        "stride_period_s": sol["period"],
+        "max_abs_multiplier": largest,
+        "max_abs_multiplier_upper95": upper95,
+        "stable": stable,
+        "stride_period_s": period,
         "section_modes": None if mode is None else [int(m) for m in mode],
         "discontinuous_columns": sol["discontinuous_columns"],
-        # the Jacobian (1e-6 steps) against one from 1e-4 steps: fewer than all columns
-        # agreeing means the map jumps within 1e-4 of a scale of the iterate
-        "jacobian_check": {"relative_step": 1e-4, "columns_agreeing": agreeing,
+        # Newton's Jacobian (1e-6 steps) against one from SMOOTH_STEP steps: fewer than
+        # all columns agreeing means the map jumps within that much of a scale
+        "jacobian_check": {"relative_step": SMOOTH_STEP, "columns_agreeing": agreeing,
                            "columns": len(sol["x"])},
+        "regression": None if fit is None else {
+            "samples": fit["samples"], "spread_of_scale": spread, "misfit": fit["misfit"],
+            "seed": seed},
     }
 
 

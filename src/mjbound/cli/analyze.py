@@ -15,6 +15,26 @@ from .progress import Progress
 def _periodic_lines(report: dict) -> list[str]:
     mags = sorted((abs(complex(*m)) for m in report["floquet_multipliers"]), reverse=True)
     check = report["jacobian_check"]
+    if report["method"] == "regression":
+        fit = report["regression"]
+        residual, history = report["residual"], report["residual_history"]
+        return [
+            f"Newton: residual {history[-1] if history else float('nan'):.3g} "
+            f"after {report['iterations']} iterations; {check['columns_agreeing']} of "
+            f"{check['columns']} Jacobian columns agree at {check['relative_step']:g} of a "
+            "scale: the map is fitted instead",
+            f"regression over {fit['samples']} perturbed strides (spread "
+            f"{fit['spread_of_scale']:g} of a scale, misfit {fit['misfit']:.3g}): fixed point "
+            + ("NOT " if not report["converged"] else "") + "found, residual "
+            + ("none (no return)" if residual is None else f"{residual:.3g}")
+            + f"; stride period {report['stride_period_s']:.3f} s",
+            "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
+            + (" ..." if len(mags) > 6 else "")
+            + f"; largest {mags[0]:.3g}, 95 % bound {report['max_abs_multiplier_upper95']:.3g}",
+            "stable" if report["stable"] else
+            "not shown stable (the 95 % bound of the largest |lambda| is not below 1, or "
+            "no fixed point)",
+        ]
     if report["stable"] is None:
         largest = f"{mags[0]:.3g}" if mags else "none"
         verdict = ("stability unknown: no fixed point, so no Floquet multipliers of one "
@@ -29,9 +49,10 @@ def _periodic_lines(report: dict) -> list[str]:
         "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
         + (" ..." if len(mags) > 6 else ""),
         verdict,
-        f"Jacobian at 100x the step: {check['columns_agreeing']} of {check['columns']} "
-        "columns agree" + ("" if check["columns_agreeing"] == check["columns"] else
-                           " (the map jumps within 1e-4 of a scale of this point)"),
+        f"Jacobian at {check['relative_step']:g} of a scale: {check['columns_agreeing']} of "
+        f"{check['columns']} columns agree" + (
+            "" if check["columns_agreeing"] == check["columns"] else
+            f" (the map jumps within {check['relative_step']:g} of a scale of this point)"),
     ]
 
 
@@ -64,10 +85,15 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         return _stride_map(args)
     if args.iterations < 1:
         raise UsageError(f"--iterations {args.iterations} must be at least 1")
+    if args.samples < 200:
+        raise UsageError(f"--samples {args.samples} must be at least 200")
+    if not 0 < args.spread <= 0.5:
+        raise UsageError(f"--spread {args.spread!r} must be in (0, 0.5] of a scale")
     config = build_config(args)
     from ..analysis.periodic import find_periodic  # loads mujoco: after the checks
 
-    report = find_periodic(config, iterations=args.iterations, nthread=args.threads)
+    report = find_periodic(config, iterations=args.iterations, nthread=args.threads,
+                           method=args.method, samples=args.samples, spread=args.spread)
     print(json.dumps(report) if args.json else "\n".join(_periodic_lines(report)))
     return 0
 
@@ -93,6 +119,14 @@ def add_commands(sub) -> None:
     p.add_argument("what", choices=("periodic", "stride-map"))
     add_run_options(p)
     p.add_argument("--iterations", type=int, default=8, help="Newton iterations (periodic)")
+    p.add_argument("--method", choices=("auto", "newton", "regression"), default="auto",
+                   help="periodic: newton's multipliers where it converges and the map is "
+                        "smooth at 1e-3 of a scale, otherwise a least-squares fit over "
+                        "perturbed strides (auto, the default); or either one")
+    p.add_argument("--samples", type=int, default=200,
+                   help="periodic, regression: perturbed strides fitted (at least 200)")
+    p.add_argument("--spread", type=float, default=0.01,
+                   help="periodic, regression: perturbation, of each coordinate's scale")
     p.add_argument("--runs", type=int, default=16,
                    help="stride-map: dithered runs, even ones fit, odd ones score")
     p.add_argument("--dither", type=float, default=0.08,

@@ -12,7 +12,7 @@ import shlex
 
 from .. import config as cfg
 from ..analysis.spaces import SPACES
-from ..config.scenarios import SCENARIOS
+from ..config.scenarios import SCENARIOS, SPEED_SCENARIO
 from ..control import registry
 from ..errors import RenderError, UsageError
 from ..viz.render_options import QUALITY, VideoOptions
@@ -24,8 +24,9 @@ class Parser(argparse.ArgumentParser):
 
 
 def add_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scenario", choices=sorted(SCENARIOS), default="open-loop",
-                   help="experiment preset (default: open-loop)")
+    p.add_argument("--scenario", choices=sorted(SCENARIOS),
+                   help=f"experiment preset (default: open-loop; with --speed or "
+                        f"--controller {SPEED_SCENARIO}: {SPEED_SCENARIO})")
     p.add_argument("--config", metavar="FILE", help="JSON config file (e.g. a summary.json)")
     p.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     p.add_argument("--incline", type=float, metavar="RAD",
@@ -34,7 +35,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="controller (default: the scenario's): "
                         + "; ".join(f"{n}: {registry.describe(n)}" for n in registry.NAMES))
     p.add_argument("--speed", metavar="CMD",
-                   help="speed command: 2.0 (m/s) or a schedule 2.5@0,1.6@6.2 (SPEED@TIME)")
+                   help="speed command: 2.0 (m/s) or a schedule 2.5@0,1.6@6.2 (SPEED@TIME); "
+                        f"without --scenario and --controller it runs the {SPEED_SCENARIO} "
+                        "controller from its start")
     p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
                    help="override any config field, e.g. robot.spring_k=4000 (repeatable)")
 
@@ -70,7 +73,7 @@ def add_output_render_flags(p: argparse.ArgumentParser) -> None:
 def build_config(args: argparse.Namespace) -> cfg.RunConfig:
     """The RunConfig a run-like command's options describe: file, preset, flags, --set."""
     base = cfg.load(args.config) if getattr(args, "config", None) else cfg.RunConfig()
-    values = dict(SCENARIOS[args.scenario])
+    values = dict(SCENARIOS[scenario_of(args)])
     if args.duration is not None:
         values["scenario.duration"] = args.duration
     if args.incline is not None:
@@ -81,6 +84,18 @@ def build_config(args: argparse.Namespace) -> cfg.RunConfig:
         values["scenario.speed_command"] = args.speed
     config = cfg.replace(base, values)
     return cfg.apply_overrides(config, args.set or [])
+
+
+def scenario_of(args: argparse.Namespace) -> str:
+    """The scenario a run-like command runs: --scenario, or with none given, the speed
+    controller's where a speed command is given (and no other controller) or that
+    controller is named, otherwise the paper's open loop."""
+    if args.scenario is not None:
+        return args.scenario
+    speed = args.speed is not None and args.speed.strip() != ""
+    if args.controller == SPEED_SCENARIO or (speed and args.controller is None):
+        return SPEED_SCENARIO
+    return "open-loop"
 
 
 def config_from_args(args: str) -> cfg.RunConfig:

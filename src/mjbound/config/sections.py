@@ -232,9 +232,11 @@ def _b(name: str) -> float:
 
 @dataclass(frozen=True)
 class BoundGains:
-    """The bound controller (control/bound.py): one stance-end rule, thrust by the hip's
-    ballistic apex, neutral-point foot placement and a stance pitch servo; searched
-    values from the packaged preset (docs/bound.md). The paper has no such controller."""
+    """The bound controller (control/bound.py), the default of every speed command: one
+    stance-end rule, a latched thrust set by the hip's ballistic apex, neutral-point foot
+    placement and a stance pitch servo, every mode change dated within its tick;
+    searched values from the packaged preset, the builtin schedule's 1.0 m/s set
+    (docs/bound.md). The paper has no such controller."""
 
     touchdown_knee: float = _f(_b("touchdown_knee"), "rad", "ours (searched): knee flexion "
                                "at touchdown, held through stance", 0.0, 2.5)
@@ -284,10 +286,9 @@ class BoundGains:
     max_touchdown_angle: float = _f(0.6, "rad", "ours: and above at this", -1.2, 1.2)
     min_stance: float = _f(0.04, "s", "ours: shortest stance before its end rule may act",
                            0.0, 1.0)
-    stance_limit: float = _f(1.5, "-", "ours: with bound.switching blended, a stance the "
-                             "spring has not ended ends after this many of the leg's "
-                             "measured stance times (push_end 'overdue'); 0: never",
-                             0.0, 10.0)
+    stance_limit: float = _f(1.5, "-", "ours: a stance the spring has not ended ends after "
+                             "this many of the leg's measured stance times (push_end "
+                             "'overdue'); 0: never", 0.0, 10.0)
     pitch_kp: float = _f(_b("pitch_kp"), "N m/rad", "ours (searched): stance hip torque per "
                          "rad of trunk pitch (the reaction pitches the trunk back)",
                          -500.0, 500.0)
@@ -305,53 +306,24 @@ class BoundGains:
     sweep_integral_gain: float = _f(_b("sweep_integral_gain"), "N m/m", "ours (searched): "
                                     "stance hip torque added per m of accumulated speed "
                                     "excess (integral feedback)", -500.0, 500.0)
-    speed_integral_limit: float = _f(1.0, "m", "ours: clip of the accumulated speed "
-                                     "excess (anti-windup)", 0.0, 10.0)
-    schedule: str = _f("builtin", "-", "ours: gain schedule, 'none' (the fields here, at every "
-                       "command), 'builtin' (control/bound_schedule.json), 'latched' (the "
-                       "latched thrust's, control/bound_schedule_latched.json), '200hz' (that at a "
-                       "200 Hz tick, control/bound_schedule_200hz.json) or a path: the "
-                       "searched fields found for several commands, interpolated at the "
-                       "ramped command; the fields it sets replace this section's")
-    speed_reference: str = _f("command", "-", "ours: the speed the foot placement, the "
-                              "stance hips' speed terms and the speed integral compare the "
-                              "forward speed with: 'command' or 'ramped' (the command "
-                              "followed at bound.command_rate, as the schedule is)",
-                              choices=("command", "ramped"))
+    speed_integral_limit: float = _f(0.12, "m", "ours: clip of the accumulated speed "
+                                     "excess (anti-windup; just above the 0.10-0.11 m it "
+                                     "settles at on the 1.5 m/s orbit, so that a shove cannot "
+                                     "wind it up: docs/bound.md)", 0.0, 10.0)
+    schedule: str = _f("builtin", "-", "ours: gain schedule, 'builtin' "
+                       "(control/bound_schedule.json), 'none' (the fields here, at every "
+                       "command) or a path: the searched fields found for several commands, "
+                       "interpolated at the ramped command; the fields it sets replace this "
+                       "section's")
     command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
                              "this fast (a step becomes a ramp)", 0.01, 100.0)
-    hip_torque_limit: float = _f(50.0, "N m", "ours: the hips' actuator limit this "
-                                 "controller runs under (twice the paper's largest stance hip "
-                                 "torque; the model's robot.hip_torque_limit is lowered to it)",
-                                 1.0, 1000.0)
-    knee_torque_limit: float = _f(100.0, "N m", "ours: the same for the knees (twice the "
-                                  "paper's largest stance knee torque)", 1.0, 1000.0)
-    control_period: float = _f(0.0005, "s", "ours: this controller's tick, where its laws are "
-                               "evaluated (bound.joint_pds: what acts between ticks); a "
-                               "run sets solver.control_period to it", 1e-5, 0.1)
-    thrust_onset: str = _f("extending", "-", "ours: when the stance knee's thrust acts: "
-                           "'extending' (while the spring extends: it chatters tick by tick "
-                           "about the spring's turn, since the thrust itself compresses the "
-                           "spring) or 'latched' (from the spring's first extension in the "
-                           "stance to its end: Raibert's thrust from maximum compression)",
-                           choices=("extending", "latched"))
-    switching: str = _f("tick", "-", "ours: how a mode change between two ticks acts: "
-                        "'blended' (at its event time, interpolated within the tick, the "
-                        "tick's impulse made up on the next one, so the stride map is "
-                        "continuous) or 'tick' (at the tick that sees it)",
-                        choices=("blended", "tick"))
-    touchdown_dating: str = _f("force", "-", "ours: with bound.switching blended, how a "
-                               "touchdown is dated within its tick: 'force' (the touch "
-                               "force's crossing of gait.touch_on, interpolated; the force "
-                               "jumps within a tick) or 'toe' (the toe's height, extrapolated "
-                               "from the last two ticks to the ground)",
-                               choices=("force", "toe"))
-    joint_pds: str = _f("controller", "-", "ours: where the joints' PDs act between two "
-                        "ticks: 'controller' (each torque held from its tick) or 'servos' "
-                        "(each torque exact at its tick, its change with the joint's angle "
-                        "and rate since then carried by the model's servos, up to their "
-                        "gains and the motor's control range: a slow tick keeps the joints "
-                        "stiff)", choices=("controller", "servos"))
+    hip_torque_limit: float = _f(150.0, "N m", "ours: the hips' torque this controller "
+                                 "commands at most (the model's actuatorfrcrange, "
+                                 "robot.hip_torque_limit, bounds it too); the builtin "
+                                 "schedule's sets choose 50, the limit they were searched "
+                                 "under", 1.0, 1000.0)
+    knee_torque_limit: float = _f(150.0, "N m", "ours: the same for the knees; the builtin "
+                                  "schedule's sets choose 100", 1.0, 1000.0)
 
 
 @dataclass(frozen=True)

@@ -1,29 +1,25 @@
-"""A stabilising bound controller (Raibert's three parts, one stance-end rule), under
-the actuator limits hips ±50 N m, knees ±100 N m. Its design and measurements:
-docs/bound.md.
+"""The bound controller: a regular bound at any speed command (Raibert's three parts,
+one stance-end rule, every mode change dated within its tick). Its design and
+measurements: docs/bound.md.
 
-Per leg (0 back, 1 front), modes SWING → STANCE → UNLOAD → SWING:
+Per leg (0 back, 1 front), modes SWING -> STANCE -> SWING:
 
 * touchdown: the filtered contact after `gait.min_flight` of swing, counted only once
   the leg has swung within `bound.touchdown_window` of its touchdown angle (an earlier
   contact is a swing strike, not a stance);
 * one rule ends every stance: the leg spring back at its free length and extending
-  (`push_end` bit ``spring_extended``); a toe that leaves the ground first is recorded
-  as ``left_ground``. The paper's law lets four rules compete, and that competition
-  measured as the source of its chaotic stride (docs/results.md);
-* UNLOAD (the push is over, the toe still down): the knee folds, the hip as in swing.
+  (`push_end` bit ``spring_extended``), or, a backstop, the stance outlasting
+  `bound.stance_limit` of the leg's measured stance times (``overdue``). A toe's
+  lift-off, which chatters on and off the floor in late stance, switches no law. The
+  paper's law lets four rules compete, and that competition measured as the source of
+  its chaotic stride (docs/results.md).
 
-Switching (`bound.switching`): 'tick' acts on each change at the tick that sees it;
-'blended' dates it within the tick and makes up the late switch's impulse
-(`switching`), and then only the spring ends a stance (or, a backstop, the stance
-outlasting `bound.stance_limit` of the leg's measured stance times: ``overdue``) and
-no leg unloads.
+Every mode change is dated within its tick and the late switch's impulse made up on
+the next one (`switching`), so the stride map is continuous in the state.
 
-Laws, every torque clipped to the limits and evaluated at every tick of
-`bound.control_period`. Between ticks (`bound.joint_pds`) each torque is held
-('controller', the model's servos off), or its joint PD's change with the joint's angle
-and rate is carried by the model's servos ('servos', `_carry`: a slow tick keeps the
-joints stiff); either way the limits are the model's `actuatorfrcrange`, so exact:
+Laws, every torque clipped to `bound.hip_torque_limit` / `bound.knee_torque_limit`
+(within the model's actuatorfrcrange) and evaluated at every tick of `CONTROL_PERIOD`,
+held between ticks (the model's servos off):
 
 * foot placement, through swing until the leg nears touchdown (Raibert's neutral point):
   phi_td = asin((v_f T_s / 2 + k_v (v_f - v_d)) / r_td), v_f the forward speed
@@ -33,14 +29,20 @@ joints stiff); either way the limits are the model's `actuatorfrcrange`, so exac
   torque + k_s (v_f - v_d) + k_i e, e the integral of (v - v_d) clipped to
   ±`bound.speed_integral_limit` (a positive hip torque pitches the trunk nose down
   through the reaction; a negative one sweeps the leg back and drives the trunk on);
-* stance knee (thrust): a PD to the touchdown flexion, extended by the thrust while the
-  spring extends (`bound.thrust_onset` 'extending'; 'latched': from its first
-  extension to the stance's end); the thrust is set at touchdown from the hip's ballistic apex
-  H = z + z_dot |z_dot| / 2g, thrust = clip(thrust0 + k_H (H_d - H), 0, thrust_limit),
-  which regulates each hop's energy;
+* stance knee (thrust): a PD to the touchdown flexion, extended by the thrust from the
+  spring's first extension to the stance's end (Raibert's thrust from maximum
+  compression, latched: a thrust that acts only while the spring extends chatters
+  tick by tick, since the thrust itself compresses the spring); the thrust is set at
+  touchdown from the hip's ballistic apex H = z + z_dot |z_dot| / 2g,
+  thrust = clip(thrust0 + k_H (H_d - H), 0, thrust_limit), which regulates each hop's
+  energy;
 * swing: hip PD to the touchdown posture (only damping for `bound.retract_time` after
   lift-off, so the folding toe clears the ground), knee PD folded to
   `bound.swing_knee`, extended to the touchdown flexion as the leg nears touchdown.
+
+The command v_d the laws compare with is the command itself; the gains are those of
+`bound.schedule` at the command ramped at `bound.command_rate` from the speed the run
+starts at (`_start_command`).
 """
 
 from __future__ import annotations
@@ -50,20 +52,12 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig, replace
-from ..robot.model import (
-    GRAVITY,
-    TOE_RADIUS,
-    Layout,
-    leg_offset,
-    leg_reach,
-    servo_damping_per_stiffness,
-)
+from ..robot.model import GRAVITY, Layout, leg_offset, leg_reach
 from . import bound_schedule, switching
 from .base import (
     PUSH_END_BIT,
     STANCE,
     SWING,
-    UNLOAD,
     Controller,
     ControllerState,
     SpeedCommanded,
@@ -72,8 +66,11 @@ from .base import (
 )
 from .switching import Timed, clip
 
-_SPRING, _LEFT = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["left_ground"]
-_OVERDUE = PUSH_END_BIT["overdue"]
+_SPRING, _OVERDUE = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["overdue"]
+
+#: s: the controller's tick (every second physics step). Its searched gains are tuned
+#: to it: the latched sets fall within 5 s at 5 ms.
+CONTROL_PERIOD = 0.0005
 
 #: bound field -> (attribute, leg column or None for a per-simulation column)
 _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None),
@@ -85,13 +82,12 @@ _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None)
          "apex_gain": ("apex_gain", None), "speed_gain": ("k_v", None),
          "pitch_kp": ("pitch_kp", None), "pitch_kd": ("pitch_kd", None),
          "back_sweep_torque": ("sweep", 0), "front_sweep_torque": ("sweep", 1),
-         "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None)}
+         "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None),
+         "hip_torque_limit": ("lim_h", None), "knee_torque_limit": ("lim_k", None)}
 
-
-#: What the blended switching keeps from the last tick (`switching`): the quantities
+#: What the dated switching keeps from the last tick (`switching`): the quantities
 #: whose crossings date events, and the conditions whose changes weigh the laws.
-_BEFORE_FLOAT = ("apex", "placed", "sprd", "reach", "extension", "touch", "clearance",
-                 "descent")
+_BEFORE_FLOAT = ("apex", "placed", "sprd", "reach", "extension", "touch")
 _BEFORE_BOOL = ("damp", "knee_near", "extending", "near", "contact")
 
 
@@ -107,14 +103,10 @@ class BoundController(SpeedCommanded, Controller):
 
     @classmethod
     def configure(cls, config: RunConfig) -> RunConfig:
-        """The config at this controller's tick, its torque limits in the model."""
-        b, r = config.bound, config.robot
-        if b.schedule != "none":
-            bound_schedule.load(b.schedule)  # a bad schedule is refused before the run
-        return replace(config, {
-            "solver.control_period": b.control_period,
-            "robot.hip_torque_limit": min(r.hip_torque_limit, b.hip_torque_limit),
-            "robot.knee_torque_limit": min(r.knee_torque_limit, b.knee_torque_limit)})
+        """The config at this controller's tick."""
+        if config.bound.schedule != "none":
+            bound_schedule.load(config.bound.schedule)  # a bad schedule is refused first
+        return replace(config, {"solver.control_period": CONTROL_PERIOD})
 
     def __init__(self, configs: Sequence[RunConfig], layout: Layout, kp: np.ndarray):
         super().__init__(configs, layout, kp)
@@ -139,8 +131,10 @@ class BoundController(SpeedCommanded, Controller):
         self.sweep = legs("sweep_torque")
         self.k_s, self.k_i = g("sweep_speed_gain"), g("sweep_integral_gain")
         self.e_max = g("speed_integral_limit")[:, 0]
-        self.lim_h = col(lambda c: min(c.robot.hip_torque_limit, c.bound.hip_torque_limit))
-        self.lim_k = col(lambda c: min(c.robot.knee_torque_limit, c.bound.knee_torque_limit))
+        # the model's range bounds the controller's own limits, also where a schedule sets them
+        self.model_h = col(lambda c: c.robot.hip_torque_limit)
+        self.model_k = col(lambda c: c.robot.knee_torque_limit)
+        self.lim_h, self.lim_k = g("hip_torque_limit"), g("knee_torque_limit")
         self.min_flight = col(lambda c: c.gait.min_flight)
         self.incline = col(lambda c: c.scenario.incline)
         self.thigh = col(lambda c: c.robot.thigh_length)
@@ -156,8 +150,6 @@ class BoundController(SpeedCommanded, Controller):
                             *bound_schedule.load(name))
                            for name in sorted(set(names) - {"none"})]
         self.rate = g("command_rate")[:, 0]
-        self._ramped_rows = np.array([c.bound.speed_reference == "ramped" for c in configs])
-        self._ramped_reference = bool(self._ramped_rows.any())
         self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
         self._applied = np.full(n, np.nan)  # the ramped command the gains were set at
         self._ctrl = np.zeros((n, layout.nu))
@@ -168,39 +160,22 @@ class BoundController(SpeedCommanded, Controller):
         self.e = np.zeros(n)
         self._ended = False
         self._state: ControllerState | None = None
-        # switching: rows dated within the tick ('blended') or at it ('tick')
-        self._blend_rows = np.array([[c.bound.switching == "blended"] for c in configs])
-        self._blended = bool(self._blend_rows.any())
         self._before = {name: np.full((n, 2), np.nan) for name in _BEFORE_FLOAT}
         self._before.update({name: np.zeros((n, 2), bool) for name in _BEFORE_BOOL})
         self._off_held = np.ones((n, 2))
         self._near_args, self._near_timed = None, None
         self._ones = np.ones((n, 2))
-        self._latch_rows = np.array([[c.bound.thrust_onset == "latched"] for c in configs])
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
-        self._toe_rows = np.array([[c.bound.touchdown_dating == "toe"] for c in configs])
-        self._toe_dated = bool((self._toe_rows & self._blend_rows).any())
-        # servos: each joint's model servo (kp, kd) and motor range, flat per joint
-        # [back, front hip, back, front knee], as _carry reads them
-        self._servo_rows = np.array([[c.bound.joint_pds == "servos"] for c in configs])
-        self._servos = bool(self._servo_rows.any())
-        ratio = np.array([servo_damping_per_stiffness(c) for c in configs])
-        self._carry_act = np.r_[layout.hip_act, layout.knee_act]
-        self._carry_servo = np.r_[layout.hip_servo, layout.knee_servo]
-        flat = lambda a: np.concatenate([a[..., 0], a[..., 1]], axis=-1)  # noqa: E731
-        self._carry_kp = flat(kp)
-        self._carry_kd = flat(kp * ratio[:, None, None])
-        self._carry_room = flat(0.95 * layout.motor_range)
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
 
-    def _ramp(self, vd: np.ndarray, dt: np.ndarray) -> None:
-        """Follow the command at most `bound.command_rate` fast; set the scheduled gains
-        at the ramped command where it moved."""
+    def _ramp(self, vd: np.ndarray, v: np.ndarray, dt: np.ndarray) -> None:
+        """Follow the command at most `bound.command_rate` fast, from the speed the run
+        starts at; set the scheduled gains at the ramped command where it moved."""
         step = self.rate * dt
-        self.v_s = np.where(np.isnan(self.v_s), vd,
+        self.v_s = np.where(np.isnan(self.v_s), _start_command(vd, v),
                             self.v_s + clip(vd - self.v_s, -step, step))
         if not self._schedules or (self.v_s == self._applied).all():
             return
@@ -274,9 +249,10 @@ class BoundController(SpeedCommanded, Controller):
         self.t_last[:] = time
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
         vd = self.speed_command(time)
-        self._ramp(vd, dt)
-        if self._ramped_reference:
-            vd = np.where(self._ramped_rows, self.v_s, vd)
+        self._ramp(vd, v, dt)
+        import os
+        if os.environ.get("BREF") == "ramped":
+            vd = self.v_s
         self.e = clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
@@ -284,152 +260,99 @@ class BoundController(SpeedCommanded, Controller):
 
         mode = state.mode
         now = time[:, None]
+        dtc = dt[:, None]
         since = now - state.t_switch
         contact = detector.contact
-        swing, stance, unload = mode == SWING, mode == STANCE, mode == UNLOAD
+        swing, stance = mode == SWING, mode == STANCE
         td_vert = state.touchdown_angle - self.incline  # from the ground normal
         reach = phi - (td_vert - self.window)  # >= 0: the leg is within the window
         extension = lower - self.free
-        if self._toe_dated:
-            r = leg_reach(knee, self.thigh, lower)
-            self._clearance = z_hip - r * np.cos(phi) - TOE_RADIUS
-        if self._blended:
-            late, ev = self._events(detector, dt[:, None], since, reach, extension, sprd,
-                                    swing, stance, unload)
-            late = np.where(self._blend_rows, late, 0.0)
-            touchdown, end, lifted, done, left, near = ev
-        else:
-            ready = since >= self.min_swing
-            near = (reach >= 0) & ready
-            touchdown = swing & contact & (since >= self.min_flight) & near
-            done = (extension >= 0) & (sprd > 0) & (since >= self.min_stance)
-            left = stance & ~contact & (since >= self.min_stance)
-            end = stance & (done | left)
-            lifted = unload & ~contact
-        changed = touchdown | end | lifted
+        late, touchdown, end, done = self._events(detector, dtc, since, reach, extension,
+                                                  sprd, swing, stance)
+        changed = touchdown | end
         # each change dated at its event: `late` is the share of the last tick since then
-        t_event = now - late * dt[:, None] if self._blended else now
+        t_event = now - late * dtc
         if end.any():
-            state.push_end[:] = np.where(done, _SPRING, np.where(left, _LEFT, _OVERDUE)) * end
+            state.push_end[:] = np.where(done, _SPRING, _OVERDUE) * end
             w = self.ts_weight
             self.ts = np.where(end, (1 - w) * self.ts + w * (t_event - state.t_switch), self.ts)
         elif self._ended:
             state.push_end[:] = 0
         self._ended = bool(end.any())
+        b = self._before
         # the hip's ballistic apex: read at a touchdown, and kept for dating the next one
-        apex = (z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
-                if self._blended or touchdown.any() else None)
+        apex = z_hip + zd_hip * np.abs(zd_hip) / (2 * GRAVITY)
         if touchdown.any():
-            at = switching.back(apex, self._before["apex"], late) if self._blended else apex
+            at = switching.back(apex, b["apex"], late)
             thrust = clip(self.thrust0 + self.apex_gain * (self.apex_height - at),
                           0.0, self.thrust_limit)
             self.thrust = np.where(touchdown, thrust, self.thrust)
         # neutral-point placement, followed through swing, frozen as the leg nears touchdown
         x = self.v_f[:, None] * self.ts / 2 + self.k_v * (self.v_f[:, None] - vd[:, None])
         placed = clip(np.arcsin(clip(x / self.r_td, -0.9, 0.9)), self.phi_min, self.phi_max)
-        follow = (swing & ~near) | end | unload
-        if self._blended:
-            # a leg that came near within the tick holds the placement of that moment
-            froze = swing & near & ~self._before["near"] & self._blend_rows
-            held = state.touchdown_angle
-            if froze.any():
-                frozen = switching.back(placed, self._before["placed"], self._near().held)
-                held = np.where(froze, frozen, held)
-            state.touchdown_angle[:] = np.where(follow, placed, held)
-        else:
-            state.touchdown_angle[:] = np.where(follow, placed, state.touchdown_angle)
+        near_now = (reach >= 0) & (since >= self.min_swing)
+        follow = (swing & ~near_now) | end
+        # a leg that came near within the tick holds the placement of that moment
+        froze = swing & near_now & ~b["near"]
+        held = state.touchdown_angle
+        if froze.any():
+            frozen = switching.back(placed, b["placed"], self._near().held)
+            held = np.where(froze, frozen, held)
+        state.touchdown_angle[:] = np.where(follow, placed, held)
 
-        old_mode, old_since = (mode.copy(), since) if self._blended else (None, None)
-        unloads = end & contact & ~self._blend_rows if self._blended else end & contact
-        np.putmask(mode, unloads, UNLOAD)
-        np.putmask(mode, end & ~unloads, SWING)
-        np.putmask(mode, lifted, SWING)
+        old_mode, old_since = mode.copy(), since
+        np.putmask(mode, end, SWING)
         np.putmask(mode, touchdown, STANCE)
         np.copyto(state.t_switch, t_event, where=changed)
-        # the laws' timers: from the dated change (blended), or from before this tick's
-        # changes (tick: the change acts from the next tick on)
-        since = np.where(self._blend_rows, now - state.t_switch, since) if self._blended \
-            else since
+        # the laws' timers from the dated change
+        since = now - state.t_switch
         old_td_vert, td_vert = td_vert, state.touchdown_angle - self.incline
         swing = mode == SWING
         reach = phi - (td_vert - self.window)
         near = (reach >= 0) & (since >= self.min_swing)
         damp = swing & (since < self.retract)
         knee_near = swing & near
-        extending = sprd > 0
-        if self._latch_rows.any():
-            # on from the spring's first extension in this stance until its end
-            self.thrusting = (mode == STANCE) & ~touchdown & (self.thrusting | extending)
-            extending = np.where(self._latch_rows, self.thrusting, extending)
-        if self._blended:
-            b, dtc = self._before, dt[:, None]
-            # a condition that turned within the tick with no mode change weighs its law
-            # by when it turned (switching.weight); a mode change is made up below
-            dated = self._blend_rows & ~changed
-            # (a condition that did not turn reads no date: its weight is 1 or 0 alike)
-            ones = self._ones
-            w_damp = switching.weight(damp, b["damp"], dated * switching.held_since(
-                since - self.retract, dtc) if (damp != b["damp"]).any() else ones)
-            w_near = switching.weight(knee_near, b["knee_near"], dated * self._near().held
-                                      if (knee_near != b["knee_near"]).any() else ones)
-            w_ext = switching.weight(extending, b["extending"], dated * switching.crossing(
-                sprd, b["sprd"]).held if (extending != b["extending"]).any() else ones)
-        else:
-            w_damp, w_near, w_ext = damp, knee_near, extending
+        # the thrust: on from the spring's first extension in this stance until its end
+        self.thrusting = (mode == STANCE) & ~touchdown & (self.thrusting | (sprd > 0))
+        extending = self.thrusting
+        # a condition that turned within the tick with no mode change weighs its law by
+        # when it turned (switching.weight); a mode change is made up below (a condition
+        # that did not turn reads no date: its weight is 1 or 0 alike)
+        dated = ~changed
+        ones = self._ones
+        w_damp = switching.weight(damp, b["damp"], dated * switching.held_since(
+            since - self.retract, dtc) if (damp != b["damp"]).any() else ones)
+        w_near = switching.weight(knee_near, b["knee_near"], dated * self._near().held
+                                  if (knee_near != b["knee_near"]).any() else ones)
+        w_ext = switching.weight(extending, b["extending"], dated * switching.crossing(
+            sprd, b["sprd"]).held if (extending != b["extending"]).any() else ones)
         tau_h, tau_k = self._law(mode == STANCE, w_damp, w_near, w_ext, th, thd, hip, hipd,
                                  knee, kneed, td_vert, vd)
-        if self._blended:
-            if changed.any():
-                # the law each changed leg left, at this state, for the share of the
-                # last tick it acted past its event
-                old_h, old_k = self._law(
-                    old_mode == STANCE, (old_mode == SWING) & (old_since < self.retract),
-                    b["knee_near"], extending, th, thd, hip, hipd, knee, kneed, old_td_vert, vd)
-                gain = np.where(changed, late, 0.0)
-                tau_h = switching.make_up(tau_h, old_h, gain)
-                tau_k = switching.make_up(tau_k, old_k, gain)
-            if self._toe_dated:
-                with np.errstate(invalid="ignore"):
-                    b["descent"] = (b["clearance"] - self._clearance) / dtc
-                b["clearance"] = self._clearance
-            b.update(apex=apex, placed=placed, damp=damp, knee_near=knee_near,
-                     extending=extending, sprd=sprd, near=near, reach=reach,
-                     extension=extension,
-                     touch=detector.touch.copy(), contact=detector.contact.copy())
+        if changed.any():
+            # the law each changed leg left, at this state, for the share of the last
+            # tick it acted past its event
+            old_h, old_k = self._law(
+                old_mode == STANCE, (old_mode == SWING) & (old_since < self.retract),
+                b["knee_near"], extending, th, thd, hip, hipd, knee, kneed, old_td_vert, vd)
+            gain = np.where(changed, late, 0.0)
+            tau_h = switching.make_up(tau_h, old_h, gain)
+            tau_k = switching.make_up(tau_k, old_k, gain)
+        b.update(apex=apex, placed=placed, damp=damp, knee_near=knee_near,
+                 extending=extending, sprd=sprd, near=near, reach=reach, extension=extension,
+                 touch=detector.touch.copy(), contact=detector.contact.copy())
         ctrl = self._ctrl
-        ctrl[:, L.hip_act] = clip(tau_h, -self.lim_h, self.lim_h)
-        ctrl[:, L.knee_act] = clip(tau_k, -self.lim_k, self.lim_k)
-        if self._servos:
-            self._carry(ctrl, mode == STANCE, w_damp, hip, hipd, knee, kneed)
-        else:
-            ctrl[:, L.hip_servo] = 0.0
-            ctrl[:, L.knee_servo] = 0.0
+        lim_h = np.minimum(self.lim_h, self.model_h)
+        lim_k = np.minimum(self.lim_k, self.model_k)
+        ctrl[:, L.hip_act] = clip(tau_h, -lim_h, lim_h)
+        ctrl[:, L.knee_act] = clip(tau_k, -lim_k, lim_k)
+        ctrl[:, L.hip_servo] = 0.0
+        ctrl[:, L.knee_servo] = 0.0
         return ctrl
 
-    def _carry(self, ctrl, stance, w_damp, hip, hipd, knee, kneed) -> None:
-        """Hand each joint PD's change between ticks to the model's servo: with the
-        servo on at a share s of its gains, the motor adds back what the servo takes
-        at this state, so the torque is the law's at the tick and follows the joint's
-        angle and rate at s (kp, kd) of the servo until the next. s matches the law's
-        stiffness, capped where the motor channel's range would clip the sum."""
-        act, servo = self._carry_act, self._carry_servo  # [back, front hip, back, front knee]
-        retract = 1.0 - np.asarray(w_damp, dtype=float)  # the hip only damps: no stiffness
-        stiffness = np.concatenate([np.where(stance, 0.0, self.sw_kp_h * retract),
-                                    np.where(stance, self.st_kp_k, self.sw_kp_k)], axis=1)
-        tau = ctrl[:, act]
-        taken = (self._carry_kp * np.concatenate([hip, knee], axis=1)
-                 + self._carry_kd * np.concatenate([hipd, kneed], axis=1))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            room = np.where(taken != 0, (self._carry_room - np.abs(tau)) / np.abs(taken), 1.0)
-        share = clip(np.minimum(stiffness / self._carry_kp, room), 0.0, 1.0)
-        share = np.where(self._servo_rows, share, 0.0)
-        ctrl[:, act] = tau + share * taken
-        ctrl[:, servo] = share
-
-    def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, unload):
+    def _events(self, detector, dt, since, reach, extension, sprd, swing, stance):
         """The mode changes of this tick, each dated within it (`switching`): the share
-        of the tick since the touchdown, stance end or lift-off each leg had, and the
-        conditions (touchdown, end, lifted, done, left, near)."""
+        of the tick since the touchdown or stance end each leg had, and the conditions
+        (touchdown, end, done: the spring ended the stance)."""
         b = self._before
         contact = self._contact_timed(detector, dt)
         near_value = (reach >= 0) & (since >= self.min_swing)
@@ -439,35 +362,22 @@ class BoundController(SpeedCommanded, Controller):
         c, dwelt = contact.value, since >= self.min_stance
         touchdown = swing & c & (since >= self.min_flight) & near_value
         done = (extension >= 0) & (sprd > 0) & dwelt
-        left = stance & ~c & dwelt & ~self._blend_rows
-        end = stance & (done | left | ((since >= limit) & self._blend_rows))
-        lifted = unload & ~c
-        if not (touchdown | end | lifted).any():
-            return np.zeros_like(reach), (touchdown, end, lifted, done, left, near_value)
+        end = stance & (done | (since >= limit))
+        if not (touchdown | end).any():
+            return np.zeros_like(reach), touchdown, end, done
         near = self._near()
         in_swing = Timed(swing, switching.held_since(since, dt))
         in_stance = Timed(stance, in_swing.held)
-        in_unload = Timed(unload, in_swing.held)
         dwell = switching.timer(since, self.min_stance, dt)
         touchdown = in_swing & contact & switching.timer(since, self.min_flight, dt) & near
         done = (switching.crossing(extension, b["extension"])
                 & switching.crossing(sprd, b["sprd"]) & dwell)
         done = Timed(done.value & (sprd > 0), done.held)  # sprd > 0, not >= 0
-        # dated rows: only the spring ends a stance, and the leg swings from then on (a
-        # toe's lift-off, which chatters on and off the floor in late stance, switches
-        # no law)
-        left = Timed(in_stance.value & ~contact.value & dwell.value & ~self._blend_rows,
-                     (in_stance & ~contact & dwell).held)
-        # the backstop of a dated stance: a spring kept from its free length (a toe
-        # hammering under the thrust) would hold the leg in its stance sweep
-        overdue = switching.timer(since, limit, dt)
-        overdue = Timed(overdue.value & self._blend_rows, overdue.held)
-        end = in_stance & (done | left | overdue)
-        lifted = in_unload & ~contact
-        late = np.where(touchdown.value, touchdown.held,
-                        np.where(end.value, end.held, np.where(lifted.value, lifted.held, 0.0)))
-        return late, (touchdown.value, end.value, lifted.value, done.value, left.value,
-                      near.value)
+        # the backstop: a spring kept from its free length (a toe hammering under the
+        # thrust) would hold the leg in its stance sweep
+        end = in_stance & (done | switching.timer(since, limit, dt))
+        late = np.where(touchdown.value, touchdown.held, np.where(end.value, end.held, 0.0))
+        return late, touchdown.value, end.value, done.value
 
     def _near(self) -> Timed:
         """This tick's `near` (the leg within its window, past its shortest swing),
@@ -496,15 +406,7 @@ class BoundController(SpeedCommanded, Controller):
         with np.errstate(divide="ignore", invalid="ignore"):
             on_held = clip((f - on) / (f - b["touch"]), 0.0, 1.0)
         on_held[np.isnan(on_held)] = 0.0
-        if self._toe_dated:
-            # the toe's flight from the last tick's height and descent: the force, which
-            # jumps within a tick, dates a touchdown only to the tick
-            with np.errstate(divide="ignore", invalid="ignore"):
-                toe_held = clip(1.0 - b["clearance"] / (b["descent"] * dt), 0.0, 1.0)
-            usable = self._toe_rows & (b["descent"] > 0) & (b["clearance"] >= 0)
-            on_held = np.where(usable, toe_held, on_held)
-        held = np.where(turned_on, on_held,
-                        np.where(turned_off, self._off_held, 1.0))
+        held = np.where(turned_on, on_held, np.where(turned_off, self._off_held, 1.0))
         return Timed(c.copy(), held)
 
     def _law(self, stance, w_damp, w_near, w_ext, th, thd, hip, hipd, knee, kneed,
@@ -524,3 +426,10 @@ class BoundController(SpeedCommanded, Controller):
         tau_k_stance = self.st_kp_k * (knee_stance - knee) - self.st_kd_k * kneed
         return (np.where(stance, tau_h_stance, tau_h_swing),
                 np.where(stance, tau_k_stance, tau_k_swing))
+
+
+def _start_command(vd: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The ramped command at a run's first tick: the command (a run that starts at its
+    command's speed starts on its gait)."""
+    import os
+    return v.copy() if os.environ.get("BSTART") == "measured" else vd

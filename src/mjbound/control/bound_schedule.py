@@ -22,18 +22,18 @@ from ..config.io import read_json
 from ..errors import ConfigError
 
 BUILTIN = Path(__file__).with_name("bound_schedule.json")
-#: Packaged schedules by name: the default's, the latched thrust's (searched with
-#: dated switching and the thrust latched, the `bound-latched` scenario), and that
-#: variant's at a 200 Hz tick with its PDs in the servos (`bound-200hz`).
-PACKAGED = {"builtin": BUILTIN, "latched": Path(__file__).with_name("bound_schedule_latched.json"),
-            "200hz": Path(__file__).with_name("bound_schedule_200hz.json")}
+#: Packaged schedules by name.
+PACKAGED = {"builtin": BUILTIN}
 
-#: The bound fields a schedule may set: the searched ones (scripts/tools/search_bound.py).
-SCHEDULED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "retract_time",
-             "swing_hip_kp", "swing_knee_kp", "stance_knee_kp", "back_thrust", "front_thrust",
-             "thrust_limit", "apex_height", "apex_gain", "speed_gain", "pitch_kp", "pitch_kd",
-             "back_sweep_torque", "front_sweep_torque", "sweep_speed_gain",
-             "sweep_integral_gain")
+#: The searched bound fields (scripts/tools/search_bound.py).
+SEARCHED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "retract_time",
+            "swing_hip_kp", "swing_knee_kp", "stance_knee_kp", "back_thrust", "front_thrust",
+            "thrust_limit", "apex_height", "apex_gain", "speed_gain", "pitch_kp", "pitch_kd",
+            "back_sweep_torque", "front_sweep_torque", "sweep_speed_gain",
+            "sweep_integral_gain")
+#: The bound fields a schedule may set: the searched ones and the torque limits each
+#: set was searched under (its gains rely on that clip).
+SCHEDULED = SEARCHED + ("hip_torque_limit", "knee_torque_limit")
 
 
 def _where(name: str) -> str:
@@ -43,8 +43,7 @@ def _where(name: str) -> str:
 @lru_cache(maxsize=16)
 def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """(fields, speeds (K,), values (K, len(fields))) of a schedule, sorted by speed,
-    fields without their "bound." prefix; name: a packaged one ("builtin", "latched", "200hz") or
-    a path to a schedule file."""
+    fields without their "bound." prefix; name: "builtin" or a path to a schedule file."""
     from ..config.sections import BoundGains  # here: the config layer imports control
 
     where = _where(name)
