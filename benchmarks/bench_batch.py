@@ -19,6 +19,7 @@ from mujoco import rollout
 
 from mjbound.sim.batch import run_batch
 from mjbound.config import RunConfig, replace
+from mjbound.control.bound import CONTROL_PERIOD
 from mjbound.robot.model import build_model, initial_state
 from mjbound.sim.run import run
 
@@ -96,7 +97,7 @@ def main() -> None:
     rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2)),
             ("mjbound batch, bound, 2 threads", *ours(bound, 2))]
     print(f"{args.nsim} simulations x {args.seconds:g} s of the bound controller (commands "
-          f"0.5-1.5 m/s), control every {bound[0].bound.control_period * 1e3:g} ms")
+          f"0.5-1.5 m/s), control every {CONTROL_PERIOD * 1e3:g} ms")
     report(rows)
 
 

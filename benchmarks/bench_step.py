@@ -1,9 +1,8 @@
 """Physics steps per second: mjbound's loop (controller, phase detector, logging)
 against bare mujoco.mj_step on the same compiled model, side by side in one run: the
 paper's open loop (200 Hz ticks), the bound controller (the `bound` scenario, 2 kHz
-ticks, its PDs in Python), its latched variant (`bound-latched`: the same ticks, each
-switch dated within its tick), that variant at 200 Hz with its joint PDs in the
-model's servos (`bound-200hz`, at 1.5 m/s), and the loop's floor at the bound's tick:
+ticks, its PDs in Python, each switch dated within its tick), and the loop's floor at
+the bound's tick:
 the paper's open loop, a few array operations per tick, at 2 kHz. No controller
 ticking at 2 kHz can keep more of bare mj_step than that row does.
 
@@ -53,11 +52,6 @@ def main() -> None:
     cases = (("open loop", replace(base, {"scenario.duration": args.seconds})),
              ("bound controller", replace(RunConfig(), {**SCENARIOS["bound"],
                                                         "scenario.duration": args.seconds})),
-             ("bound controller, latched", replace(RunConfig(), {
-                 **SCENARIOS["bound-latched"], "scenario.duration": args.seconds})),
-             ("bound controller at 200 Hz, its PDs in the servos", replace(RunConfig(), {
-                 **SCENARIOS["bound-200hz"], "scenario.speed_command": "1.5",
-                 "scenario.initial_speed": 1.5, "scenario.duration": args.seconds})),
              ("open loop at 2 kHz (the loop's floor at the bound's tick)", replace(
                  base, {"solver.control_period": 0.0005, "scenario.duration": args.seconds})))
     for label, config in cases:

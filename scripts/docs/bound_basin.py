@@ -1,11 +1,11 @@
 """How far the bound at 1.5 m/s forgives: its survival over a grid of starts and
-under small changes of one gain, for the default and the latched variant; writes
+under small changes of one gain; writes
 docs/bound/basin.json and docs/bound/basin.png.
 
     python scripts/docs/bound_basin.py [--speed 1.5] [--grid 11] [--gains 16]
         [--nthread 2] [--out docs/bound/basin.json]
 
-Per variant (the default `bound` scenario and `bound-latched`):
+For the `bound` scenario:
   starts  a grid of initial forward speeds (2/3 to 4/3 of the command) by initial pitch
           rates (-1 to 2 rad/s), the ranges the random starts draw from, 8 s each: which
           run to the end;
@@ -23,7 +23,7 @@ import json
 import os
 import sys
 
-VARIANTS = {"default": "bound", "latched": "bound-latched"}
+VARIANTS = {"bound": "bound"}
 
 
 def main(argv=None) -> int:
@@ -105,7 +105,7 @@ def main(argv=None) -> int:
     ax.set_xlabel("bound.speed_gain - its value at the command (x 1e-3)")
     ax.set_ylabel("seconds run (30: to the end)")
     ax.legend(fontsize=8)
-    fig.suptitle(f"The bound at {v:g} m/s: starts and gains that run, default and latched",
+    fig.suptitle(f"The bound at {v:g} m/s: starts and gains that run",
                  fontsize=10)
     fig.tight_layout()
     os.makedirs(out_dir, exist_ok=True)  # --out was checked: its folder can be made

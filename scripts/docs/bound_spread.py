@@ -109,8 +109,7 @@ def plot(report: dict, path: str) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="bound",
-                    choices=("bound", "bound-latched", "bound-200hz"))
+    ap.add_argument("--scenario", default="bound", choices=("bound",))
     ap.add_argument("--speeds", type=float, nargs="+", default=list(SPEEDS))
     ap.add_argument("--copies", type=int, default=8)
     ap.add_argument("--eps", type=float, default=1e-9, help="m/s between copies' starts")

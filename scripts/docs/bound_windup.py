@@ -2,7 +2,7 @@
 1.5 m/s that chooses the clip on the report's three shoves and checks it on shoves it
 was not chosen on; writes docs/bound/windup.json and docs/bound/windup.png.
 
-    python scripts/docs/bound_windup.py [--scenario bound-latched] [--speed 1.5]
+    python scripts/docs/bound_windup.py [--scenario bound] [--speed 1.5]
         [--limits 0.08 0.1 ...] [--nthread 2] [--out docs/bound/windup.json]
     python scripts/docs/bound_windup.py --replot     # the figure from the JSON
 
@@ -146,7 +146,7 @@ def plot(report: dict, path: str) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="bound-latched")
+    ap.add_argument("--scenario", default="bound", choices=("bound",))
     ap.add_argument("--speed", type=float, default=1.5)
     ap.add_argument("--limits", type=float, nargs="+", default=list(LIMITS))
     ap.add_argument("--nthread", type=int, default=2)

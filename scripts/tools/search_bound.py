@@ -31,6 +31,10 @@ import time
 import numpy as np
 
 #: searched field (bound.*) -> (low, high)
+#: The torque clip the builtin schedule's sets were searched under (bound.hip_torque_limit,
+#: bound.knee_torque_limit), a search's default.
+LIMITS = {"bound.hip_torque_limit": 50.0, "bound.knee_torque_limit": 100.0}
+
 BOX = {
     "touchdown_knee": (0.4, 1.5), "swing_knee": (1.2, 2.4), "swing_knee_kp": (100.0, 800.0),
     "stance_knee_kp": (200.0, 2000.0), "back_thrust": (0.0, 1.0), "front_thrust": (0.0, 1.0),
@@ -152,9 +156,10 @@ def main() -> None:
     if args.start:
         with open(args.start) as fh:
             start.update(json.load(fh)["values"])
-    # the searched fields act as they are: no schedule replaces them
+    # the searched fields act as they are: no schedule replaces them; the torque clip
+    # is the schedule's sets' unless --set raises it
     base = apply_overrides(replace(start_config(args.speed, args.duration, args.incline),
-                                   {"bound.schedule": "none"}), args.set)
+                                   {"bound.schedule": "none", **LIMITS}), args.set)
     variants = [{}]
     if args.robust:
         variants += [{"scenario.push_time": 4.0, "scenario.push_speed": 0.5},

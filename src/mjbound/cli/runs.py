@@ -104,6 +104,12 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"({s['stride_frequency_hz']:.2f} Hz), double stance "
               f"{100 * s['double_stance_fraction']:.1f}%"
               + (f" - {s['reason']}" if s["reason"] else ""))
+        if s["joint_torque_peak_nm"] is not None:
+            peak, rms = s["joint_torque_peak_nm"], s["joint_torque_rms_nm"]
+            print("torque peak / RMS (N m): " + ", ".join(
+                f"{j.replace('_', ' ')} {peak[j]:.0f} / {rms[j]:.0f}" for j in peak)
+                + (f"; cost of transport {s['cost_of_transport']:.3f}"
+                   if s["cost_of_transport"] is not None else ""))
         if args.out:
             print(f"wrote {args.out}/summary.json, log.npz, strides.csv"
                   + (" (replacing the earlier run there)" if replacing else ""))

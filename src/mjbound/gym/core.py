@@ -20,6 +20,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..config import ConfigError, RunConfig, apply_overrides, replace
+from ..config.scenarios import BOUND_START, SPEED_SCENARIO
 from ..control import registry
 from ..control.base import Controller
 from ..robot.model import initial_state
@@ -36,25 +37,28 @@ from .spaces import (
 )
 
 ACTION_MODES = ("torque", "residual")
-#: The controller under `action_mode="residual"` unless `base_controller` names another.
-DEFAULT_BASE_CONTROLLER = "open-loop"
+#: The controller under `action_mode="residual"` unless `base_controller` names another:
+#: the speed commands' controller.
+DEFAULT_BASE_CONTROLLER = SPEED_SCENARIO
 #: m/s, the range each episode's speed command is drawn from (uniformly).
 DEFAULT_SPEED_RANGE = (0.5, 2.5)
 
 
 def make_config(config: RunConfig | Mapping[str, Any] | None = None, *,
-                slope: float | None = None, frame_skip: int | None = None) -> RunConfig:
+                slope: float | None = None, frame_skip: int | None = None,
+                start: Mapping[str, Any] | None = None) -> RunConfig:
     """The run configuration of an environment: a RunConfig, or {dotted field: value}
-    applied to the defaults exactly as the command line's ``--set FIELD=VALUE`` (each
-    value written as text, parsed and range-checked: a bad one raises ConfigError
-    naming the field); `slope` sets scenario.incline, `frame_skip` the control period
-    in physics steps."""
+    applied to the defaults (with `start`, a start's fields, applied first) exactly as
+    the command line's ``--set FIELD=VALUE`` (each value written as text, parsed and
+    range-checked: a bad one raises ConfigError naming the field); `slope` sets
+    scenario.incline, `frame_skip` the control period in physics steps."""
+    defaults = replace(RunConfig(), dict(start)) if start else RunConfig()
     if isinstance(config, RunConfig):
         base, items = config, {}
     elif config is None:
-        base, items = RunConfig(), {}
+        base, items = defaults, {}
     elif isinstance(config, Mapping):
-        base, items = RunConfig(), dict(config)
+        base, items = defaults, dict(config)
     else:
         raise ConfigError(f"config={config!r} must be a RunConfig or a dict of "
                           "{'section.field': value}")
@@ -140,7 +144,9 @@ class BoundCore:
         if base_controller not in registry.names():
             raise ConfigError(f"base_controller = {base_controller!r} is not valid: choose "
                               f"one of {', '.join(registry.names())}")
-        config = make_config(config, slope=slope, frame_skip=frame_skip)
+        # the bound starts from its own crouch unless the config says otherwise
+        start = BOUND_START if action_mode == "residual" and base_controller == "bound" else None
+        config = make_config(config, slope=slope, frame_skip=frame_skip, start=start)
         if speed_command is not None:
             speed_command = _positive("speed_command", speed_command)
             speed_range = (speed_command, speed_command)

@@ -18,7 +18,9 @@ of transport is positive actuator work over weight times distance.
 
 The same replay measures the toes' deepest penetration into the ground at every
 physics step (`max_toe_penetration_m`): a landing's peak lasts about a millisecond,
-between two logged samples.
+between two logged samples; and each joint's actuator torque (motor and servo
+together, `qfrc_actuator`) at the start of every physics step, whose largest magnitude
+and RMS over the run are `joint_torque_peak_nm` and `joint_torque_rms_nm`.
 """
 
 from __future__ import annotations
@@ -37,7 +39,10 @@ COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "ex
 #: Summary keys (None when a run's energetics were not computed).
 SUMMARY_KEYS = ("cost_of_transport", "energy_balance_error", "actuator_positive_work_j",
                 "actuator_negative_work_j", "damper_loss_j", "contact_loss_j",
-                "push_work_j", "mechanical_energy_change_j", "max_toe_penetration_m")
+                "push_work_j", "mechanical_energy_change_j", "max_toe_penetration_m",
+                "joint_torque_peak_nm", "joint_torque_rms_nm")
+#: The joints of the torque figures, in their order.
+JOINTS = ("back_hip", "front_hip", "back_knee", "front_knee")
 #: strides.csv columns (empty when not computed).
 STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact_loss_j",
                "actuator_positive_work_j", "actuator_negative_work_j", "cost_of_transport")
@@ -48,7 +53,8 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
 
     Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,),
     "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
-    from the sample before (0 when above the ground)}.
+    from the sample before (0 when above the ground), "torque_peak", "torque_rms": (4,)
+    N m, each joint's (`JOINTS`) over the physics steps' starts}.
     """
     data = mujoco.MjData(model)
     states, n = log["state"], len(log["time"])
@@ -58,6 +64,9 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
     toes = [model.site(f"{leg}_toe").id for leg in LEGS]
     slope = model.body("slope").id
     penetration = np.zeros((n, 2))
+    layout = Layout.of(model)
+    joint_dofs = np.r_[layout.hip_dof, layout.knee_dof]
+    peak, squares, steps = np.zeros(len(joint_dofs)), np.zeros(len(joint_dofs)), 0
 
     # MjData's arrays as views made once: the per-step code reads them some 40 times
     qpos, qvel, qacc = data.qpos, data.qvel, data.qacc
@@ -112,6 +121,10 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         mujoco.mj_forward(model, data)
         p0 = None if rk4 else powers()
         for _ in range(substeps):
+            tau = f_act[joint_dofs]  # at the step's start: mj_forward's
+            np.maximum(peak, np.abs(tau), out=peak)
+            squares += tau * tau
+            steps += 1
             if rk4:
                 acc += rk4_step()
                 mujoco.mj_forward(model, data)  # the next step's first stage
@@ -130,7 +143,8 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         work[k + 1] = acc
     energies = _energies(model, log)
     return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,
-            "penetration": penetration}
+            "penetration": penetration, "torque_peak": peak,
+            "torque_rms": np.sqrt(squares / max(steps, 1))}
 
 
 def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:
@@ -170,6 +184,8 @@ def summarize(model: mujoco.MjModel, log: dict[str, np.ndarray], rows: list[dict
         "push_work_j": total["external"],
         "mechanical_energy_change_j": d_energy,
         "max_toe_penetration_m": float(r["penetration"].max()),
+        "joint_torque_peak_nm": {j: float(v) for j, v in zip(JOINTS, r["torque_peak"])},
+        "joint_torque_rms_nm": {j: float(v) for j, v in zip(JOINTS, r["torque_rms"])},
     }
     t = log["time"]
     spring = r["spring"]
