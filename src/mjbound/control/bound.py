@@ -40,9 +40,11 @@ held between ticks (the model's servos off):
   lift-off, so the folding toe clears the ground), knee PD folded to
   `bound.swing_knee`, extended to the touchdown flexion as the leg nears touchdown.
 
-The command v_d the laws compare with is the command itself; the gains are those of
-`bound.schedule` at the command ramped at `bound.command_rate` from the speed the run
-starts at (`_start_command`).
+Start-up: the command v_d the laws follow is the command ramped at
+`bound.command_rate` from the forward speed the run starts at, and the gains are those
+of `bound.schedule` at it. A run that starts at its command runs its gait from the
+first tick; one that starts elsewhere, a standstill too, hops at its start speed and
+accelerates (or slows) on the schedule's gaits to the command.
 """
 
 from __future__ import annotations
@@ -172,11 +174,11 @@ class BoundController(SpeedCommanded, Controller):
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
 
     def _ramp(self, vd: np.ndarray, v: np.ndarray, dt: np.ndarray) -> None:
-        """Follow the command at most `bound.command_rate` fast, from the speed the run
-        starts at; set the scheduled gains at the ramped command where it moved."""
+        """Follow the command vd at most `bound.command_rate` fast, from the forward
+        speed v the run starts at; set the scheduled gains at the ramped command where
+        it moved."""
         step = self.rate * dt
-        self.v_s = np.where(np.isnan(self.v_s), _start_command(vd, v),
-                            self.v_s + clip(vd - self.v_s, -step, step))
+        self.v_s = np.where(np.isnan(self.v_s), v, self.v_s + clip(vd - self.v_s, -step, step))
         if not self._schedules or (self.v_s == self._applied).all():
             return
         self._applied = self.v_s.copy()
@@ -248,11 +250,10 @@ class BoundController(SpeedCommanded, Controller):
         dt = np.maximum(time - self.t_last, 0.0)
         self.t_last[:] = time
         self.v_f += dt / (self.v_tau + dt) * (v - self.v_f)
-        vd = self.speed_command(time)
-        self._ramp(vd, v, dt)
-        import os
-        if os.environ.get("BREF") == "ramped":
-            vd = self.v_s
+        # the laws follow the command as ramped from the run's start (any start, a
+        # standstill too, accelerates on its gait) and the schedule's gains with it
+        self._ramp(self.speed_command(time), v, dt)
+        vd = self.v_s
         self.e = clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
@@ -427,9 +428,3 @@ class BoundController(SpeedCommanded, Controller):
         return (np.where(stance, tau_h_stance, tau_h_swing),
                 np.where(stance, tau_k_stance, tau_k_swing))
 
-
-def _start_command(vd: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The ramped command at a run's first tick: the command (a run that starts at its
-    command's speed starts on its gait)."""
-    import os
-    return v.copy() if os.environ.get("BSTART") == "measured" else vd

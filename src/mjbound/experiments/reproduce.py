@@ -47,31 +47,19 @@ class Experiment:
 EXPERIMENTS = (
     Experiment("flat_open_loop", "Open loop, flat ground",
                {"scenario.controller": "open-loop", "scenario.duration": 10.0}, True, True),
-    Experiment("flat_speed_control", "Speed control (tracking), paper's schedule",
-               {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
-                "scenario.duration": 12.0}, True, False),
+    # the speed rows run the speed commands' controller, ours, beyond the paper's law
+    # (docs/bound.md), from its start; the paper's own law is the next row
+    Experiment("flat_speed_control", "Speed control (our bound controller), paper's schedule",
+               {**SCENARIOS["speed-control"]}, True, False),
     Experiment("flat_paper_pd", "Speed control (paper's eq. 9), paper's schedule",
                {"scenario.controller": "paper-pd", "scenario.speed_command": PAPER_SCHEDULE,
                 "scenario.duration": 12.0}, False, False),
     Experiment("incline_open_loop", "Open loop, 0.1 rad incline",
                {"scenario.controller": "open-loop", "scenario.duration": 10.0,
                 "scenario.incline": 0.1}, True, True),
-    # Uphill the paper's 2.5 m/s is out of reach (docs/tracking): the tracking
-    # controller runs every command up to 2.0 m/s for 10 s on 0.1 rad, but at 1.1-1.4 m/s;
-    # 1.8 m/s is the command the report shows, beside the speed reached.
-    Experiment("incline_speed_control", "Speed control (tracking), 1.8 m/s command, "
-               "0.1 rad incline",
-               {"scenario.controller": "tracking", "scenario.speed_command": "1.8",
-                "scenario.duration": 10.0, "scenario.incline": 0.1}, False, False),
-    # Ours, beyond the paper's law (docs/bound.md), on the paper's schedule from the
-    # bound scenario's start.
-    Experiment("flat_bound", "Our bound controller, paper's schedule",
-               {**SCENARIOS["bound"], "scenario.speed_command": PAPER_SCHEDULE,
-                "scenario.initial_speed": 2.5, "scenario.duration": 12.0}, True, False),
-    Experiment("incline_bound", "Our bound controller, paper's schedule, 0.1 rad incline",
-               {**SCENARIOS["bound"], "scenario.speed_command": PAPER_SCHEDULE,
-                "scenario.initial_speed": 2.5, "scenario.duration": 12.0,
-                "scenario.incline": 0.1}, True, False),
+    Experiment("incline_speed_control", "Speed control (our bound controller), paper's "
+               "schedule, 0.1 rad incline",
+               {**SCENARIOS["speed-control"], "scenario.incline": 0.1}, False, False),
 )
 
 #: The paper's reported results (its section 5 and Figs. 4-9).
@@ -83,9 +71,6 @@ PAPER = {
                       "command": "2.5 from 0 s, 1.6 from 6.2 s"},
     "incline_open_loop": {"note": "bounds uphill (snapshots only)"},
     "incline_speed_control": {"note": "not reported"},
-    "flat_bound": {"command": "2.5 from 0 s, 1.6 from 6.2 s",
-                   "note": "ours, beyond the paper's law (docs/bound.md)"},
-    "incline_bound": {"note": "ours, beyond the paper's law (docs/bound.md)"},
 }
 
 
