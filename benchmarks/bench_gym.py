@@ -25,7 +25,7 @@ import numpy as np
 import mjbound.gym  # noqa: F401 (registers mjbound/Bound-v0)
 from mjbound.config import RunConfig
 
-KWARGS = {"action_mode": "residual", "speed_command": 1.5}
+KWARGS = {"action_mode": "residual", "base_controller": "open-loop", "speed_command": 1.5}
 
 
 def _episodes(env, actions: np.ndarray, data=None, ctrls=None, starts=None) -> float:
@@ -114,7 +114,7 @@ def half_cheetah(steps: int) -> float | str:
 
 
 ROWS = (("torque", {"action_mode": "torque"}, 1.0),
-        ("residual", {"action_mode": "residual", "speed_command": 1.5}, 0.0))
+        ("residual", {"action_mode": "residual", "base_controller": "open-loop", "speed_command": 1.5}, 0.0))
 
 
 def main() -> None:

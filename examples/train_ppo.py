@@ -95,7 +95,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="docs/figures")
     args = ap.parse_args()
-    kwargs = {"action_mode": "residual", "speed_range": (1.0, 2.0)}
+    kwargs = {"action_mode": "residual", "base_controller": "open-loop", "speed_range": (1.0, 2.0)}
     vec = gym.make_vec("mjbound/Bound-v0", num_envs=args.num_envs,
                        vectorization_mode="vector_entry_point", autoreset_mode="SameStep",
                        max_episode_steps=args.max_episode_steps, **kwargs)

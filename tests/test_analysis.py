@@ -165,10 +165,13 @@ def test_coordinates_round_trip_and_drop_the_forward_position():
 def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
     from mjbound.cli import main
 
-    assert main(["analyze", "periodic", "--iterations", "1", "--json"]) == 0
+    assert main(["analyze", "periodic", "--iterations", "1", "--method", "newton",
+                 "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
-    for key in ("fixed_point", "residual", "floquet_multipliers", "stable", "stride_period_s"):
+    for key in ("method", "fixed_point", "residual", "floquet_multipliers", "stable",
+                "stride_period_s", "converged", "max_abs_multiplier_upper95"):
         assert key in rep
+    assert rep["method"] == "newton" and rep["max_abs_multiplier_upper95"] is None
     mags = [abs(complex(*m)) for m in rep["floquet_multipliers"]]
     assert len(mags) == len(rep["fixed_point"]) == 17
     # stability belongs to a fixed point: null unless Newton converged
@@ -176,6 +179,56 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
     assert 0.1 < rep["stride_period_s"] < 1.0
     check = rep["jacobian_check"]
     assert check["columns"] == 17 and 0 <= check["columns_agreeing"] <= 17
+    assert check["relative_step"] == 1e-3
+
+
+def _rough_map(lam, noise, seed=3):
+    """A linear map about a known fixed point with the given eigenvalues, plus noise
+    (scaled units) on every return: a stride map too rough for finite differences."""
+    rng = np.random.default_rng(seed)
+    basis = rng.normal(size=(len(lam), len(lam)))
+    a = basis @ np.diag(lam) @ np.linalg.inv(basis)
+    star = np.linspace(-1.0, 1.0, len(lam))
+    scale = np.full(len(lam), 0.01)
+
+    def step(xs):
+        return (star + (xs - star) @ a.T + noise * scale * rng.normal(size=xs.shape),
+                np.full(len(xs), 0.4))
+    return step, star, scale
+
+
+def test_the_regression_fits_a_rough_maps_multipliers_with_a_bound():
+    from mjbound.analysis.periodic import regression
+
+    step, star, scale = _rough_map([0.9, 0.5, -0.3, 0.2], 1e-4)
+    fit = regression(step, star + 0.003 * scale, scale)
+    mags = np.sort(np.abs(np.linalg.eigvals(fit["jacobian"])))[::-1]
+    np.testing.assert_allclose(mags, [0.9, 0.5, 0.3, 0.2], atol=0.03)
+    assert mags[0] <= fit["max_abs_multiplier_upper95"] < 0.97
+    np.testing.assert_allclose(fit["x"], star, atol=0.01 * scale[0])
+    assert fit["residual"] < 3 * fit["misfit"] and fit["samples"] == 200
+    # an unstable direction puts the bound above 1
+    step, star, scale = _rough_map([1.2, 0.5, -0.3, 0.2], 1e-4)
+    assert regression(step, star, scale)["max_abs_multiplier_upper95"] > 1.0
+
+
+def test_the_regression_needs_enough_returning_strides():
+    from mjbound.analysis.periodic import regression
+    from mjbound.errors import ConfigError
+
+    def lost(xs):
+        return np.full_like(xs, np.nan), np.full(len(xs), np.nan)
+
+    with pytest.raises(ConfigError, match="perturbed strides returned"):
+        regression(lost, np.zeros(3), np.ones(3))
+
+
+def test_analyze_periodic_refuses_too_few_samples(capsys):
+    from mjbound.cli import main
+
+    assert main(["analyze", "periodic", "--samples", "100"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--samples 100" in err[0]
 
 
 def test_smooth_columns_counts_the_columns_without_a_jump_nearby():

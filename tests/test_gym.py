@@ -75,11 +75,16 @@ def test_the_vector_env_equals_single_envs_with_resets_inside_the_window():
     singles.close()
 
 
-def test_the_residual_mode_at_zero_actions_is_the_built_in_controllers_gait():
+def test_the_residual_mode_at_zero_actions_is_the_bound_controllers_gait():
+    from mjbound import config as cfg
+    from mjbound.control.bound import BoundController
     from mjbound.sim.run import run
 
     env = gym.make(mgym.ENV_ID, action_mode="residual", speed_command=1.5,
                    reset_noise_scale=0.0)
+    core = env.unwrapped.core
+    assert isinstance(core.controller.base, BoundController)
+    assert env.unwrapped.config.scenario.initial_knee > 0  # from the bound's crouch
     env.reset(seed=0)
     steps, speeds, done = 0, [], False
     while not done:
@@ -87,13 +92,14 @@ def test_the_residual_mode_at_zero_actions_is_the_built_in_controllers_gait():
         assert not term
         speeds.append(info["forward_velocity"])
         steps, done = steps + 1, term or trunc
-    assert steps * env.unwrapped.core.dt == pytest.approx(10.0)  # a 10 s episode
-    # the base controller alone on the same config, 10 s
-    from mjbound import config as cfg
-
-    alone = run(cfg.replace(env.unwrapped.config, {"scenario.duration": 10.0}))
+    assert steps * core.dt == pytest.approx(1.0)  # 2000 steps of its 0.5 ms tick
+    # the base controller alone on the same config, as long
+    alone = run(cfg.replace(env.unwrapped.config, {"scenario.duration": 1.0}))
     assert alone.summary["status"] == "ok"
     assert np.mean(speeds) == pytest.approx(alone.summary["mean_speed_mps"], rel=0.05)
+    # the paper's open loop stays available under it
+    paper = gym.make(mgym.ENV_ID, action_mode="residual", base_controller="open-loop")
+    assert type(paper.unwrapped.core.controller.base).__name__ == "OpenLoopController"
 
 
 def test_a_bad_config_value_raises_the_configs_error_naming_the_field():
