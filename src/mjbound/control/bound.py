@@ -275,8 +275,11 @@ class BoundController(SpeedCommanded, Controller):
         t_event = now - late * dtc
         if end.any():
             state.push_end[:] = np.where(done, _SPRING, _OVERDUE) * end
-            w = self.ts_weight
-            self.ts = np.where(end, (1 - w) * self.ts + w * (t_event - state.t_switch), self.ts)
+            w, lasted = self.ts_weight, t_event - state.t_switch
+            # a stance whose start the run did not see (a start on the gait, its t_switch
+            # -inf) measures nothing
+            measured = end & np.isfinite(lasted)
+            self.ts = np.where(measured, (1 - w) * self.ts + w * lasted, self.ts)
         elif self._ended:
             state.push_end[:] = 0
         self._ended = bool(end.any())
