@@ -120,7 +120,10 @@ CASES = [
      2, "scenario.speed_command is empty"),
     ("run-paper-pd-no-command", ["run", *LONG, "--controller", "paper-pd"], 2,
      "scenario.speed_command is empty"),
-    ("run-open-loop-command", ["run", *LONG, "--speed", "2.0"], 2, "would be ignored"),
+    ("run-open-loop-command", ["run", *LONG, "--scenario", "open-loop", "--speed", "2.0"], 2,
+     "would be ignored"),
+    ("run-bound-empty-command", ["run", *LONG, "--controller", "bound", "--speed", ""], 2,
+     "scenario.speed_command is empty"),
     ("run-speed-control-open-loop", ["run", *LONG, "--scenario", "speed-control",
                                      "--controller", "open-loop"], 2, "would be ignored"),
     # render and plot of a saved run

@@ -115,7 +115,7 @@ def test_config_from_args_builds_what_the_options_say():
     from mjbound.errors import UsageError
 
     c = config_from_args("--scenario speed-control --speed 1.6 --set robot.spring_k=4000")
-    assert c.scenario.controller == "tracking" and c.scenario.speed_command == "1.6"
+    assert c.scenario.controller == "bound" and c.scenario.speed_command == "1.6"
     assert c.robot.spring_k == 4000.0
     with pytest.raises(UsageError, match="--nope"):
         config_from_args("--nope")
