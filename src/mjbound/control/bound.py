@@ -145,6 +145,9 @@ class BoundController(SpeedCommanded, Controller):
         half = col(lambda c: c.robot.hip_spacing / 2)
         self.hip_arm = np.hstack([-half, half])  # back hip behind the CoM, front ahead
         self._posture()
+        # the config's values of the scheduled fields: a restarted row starts from them,
+        # as a new run does, whatever command the schedule last set
+        self._configured = {attr: getattr(self, attr).copy() for attr, _ in _ATTR.values()}
         self.h0 = layout.trunk_height0
         n = self.nsim
         names = [c.bound.schedule for c in configs]
@@ -217,6 +220,9 @@ class BoundController(SpeedCommanded, Controller):
         self.thrusting[ids] = values[:, 9:11] > 0.5
 
     def _fresh(self, ids) -> None:
+        for attr, values in self._configured.items():
+            getattr(self, attr)[ids] = values[ids]
+        self._posture()
         # NaN marks a row whose filters start from the state at its next tick
         self.v_f[ids] = np.nan
         self.t_last[ids] = np.nan
