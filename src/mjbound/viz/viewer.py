@@ -5,7 +5,9 @@ it runs as fast as it can and says so at the end). Keys:
 
 * Space: pause / resume;
 * Backspace: reset to the start;
-* `=` or `+`, `-`: raise / lower the speed command by 0.1 m/s (speed controllers only).
+* `=` or `+`, `-`: raise / lower the speed command by 0.1 m/s (a run with a speed
+  command: `mjbound view --speed 1.0` runs the bound controller; the paper's open loop
+  follows none).
 
 On macOS, `launch_passive` needs the `mjpython` launcher that ships with mujoco:
 `mjpython -m mjbound view ...`.
@@ -120,13 +122,15 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
                 sim0, wall_sync = backend.data.time, now
             if now - last_sync >= SYNC_PERIOD:
                 phase = PHASE_NAMES[int(phase_code(loop.detector.contact)[0])]
-                command = f"{current_command():.2f} m/s" if has_command else "none (open loop)"
+                command = (f"{current_command():.2f} m/s" if has_command
+                           else "none (give --speed V for the bound controller)")
                 left = "time\nphase\nspeed\ncommand\nkeys"
                 right = (f"{backend.data.time:.2f} s" + ("  PAUSED" if keys.paused else "")
                          + f"\n{phase.replace('_', ' ')}"
                          + f"\n{backend.data.qvel[rootx_dof]:.2f} m/s"
                          + f"\n{command}"
-                         + "\nspace pause, backspace reset, +/- speed")
+                         + "\nspace pause, backspace reset"
+                         + (", +/- speed" if has_command else ""))
                 if status != "ok":
                     left += "\nstopped"
                     right += f"\n{status}: {reason}"
