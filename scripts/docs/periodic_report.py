@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 CASES = {
     "open_loop": "",
     "open_loop_fine_step": "--set solver.timestep=0.000125",
-    "tracking_1.6": "--scenario speed-control --speed 1.6",
+    "tracking_1.6": "--controller tracking --speed 1.6 --duration 12",
     # the library's gaits were found on its base set-up, the first searched gait's
     "library_fast": "--config docs/gait_search/first_search_gait.json {fast}",
     "regular_slow": "--config docs/analysis/regular_slow_gait.json",
