@@ -315,8 +315,10 @@ class BoundGains:
                        "command) or a path: the searched fields found for several commands, "
                        "interpolated at the ramped command; the fields it sets replace this "
                        "section's")
-    command_rate: float = _f(1.0, "m/s^2", "ours: the schedule follows the command at most "
-                             "this fast (a step becomes a ramp)", 0.01, 100.0)
+    command_rate: float = _f(1.0, "m/s^2", "ours: the laws and the schedule follow the "
+                             "command at most this fast, from the speed the run starts at "
+                             "(a start away from the command, and a step, become a ramp)",
+                             0.01, 100.0)
     hip_torque_limit: float = _f(150.0, "N m", "ours: the hips' torque this controller "
                                  "commands at most (the model's actuatorfrcrange, "
                                  "robot.hip_torque_limit, bounds it too); the builtin "
