@@ -200,9 +200,7 @@ def test_open_loop_bounds_up_the_papers_incline():
                    "in 4 strides after each step (8 from the start) - not met; see "
                    "docs/tracking/README.md")
 def test_speed_control_scenario_settles_every_stride_within_10_percent():
-    from mjbound.config.scenarios import SCENARIOS
-
-    r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
+    r = run(tracking("2.5@0,1.6@6.2", 12.0))  # the paper's schedule
     segs = r.summary["tracking_segments"]
     assert r.summary["status"] == "ok"
     assert segs[0]["settle_strides"] is not None and segs[0]["settle_strides"] <= 8
@@ -210,9 +208,7 @@ def test_speed_control_scenario_settles_every_stride_within_10_percent():
 
 
 def test_speed_control_scenario_follows_the_papers_step_down():
-    from mjbound.config.scenarios import SCENARIOS
-
-    r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
+    r = run(tracking("2.5@0,1.6@6.2", 12.0))  # the paper's schedule
     assert r.summary["status"] == "ok" and r.summary["duration_s"] == pytest.approx(12.0)
     fast = [x["mean_speed_mps"] for x in r.strides if 3.0 <= x["t_start"] < 6.2]
     slow = [x["mean_speed_mps"] for x in r.strides if 8.0 <= x["t_start"]]
