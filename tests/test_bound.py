@@ -63,8 +63,14 @@ def test_a_speed_command_runs_the_bound_from_its_start():
     bound = config_from_args("--speed 1.5")
     assert bound.scenario.controller == "bound" and bound.scenario.speed_command == "1.5"
     assert bound.scenario.initial_knee == SCENARIOS["bound"]["scenario.initial_knee"]
-    assert config_from_args("--speed 2.5@0,1.6@6.2").scenario.controller == "bound"
-    assert config_from_args("--scenario speed-control").scenario.controller == "bound"
+    # the start runs at the command's first speed, unless the run says otherwise
+    assert bound.scenario.initial_speed == 1.5
+    steps = config_from_args("--speed 0.5@0,2.0@3")
+    assert steps.scenario.controller == "bound" and steps.scenario.initial_speed == 0.5
+    assert config_from_args("--speed 1.5 --set scenario.initial_speed=0").scenario.initial_speed == 0
+    assert config_from_args("--speed 9").scenario.initial_speed == 5.0  # the start's range
+    paper = config_from_args("--scenario speed-control")
+    assert paper.scenario.controller == "bound" and paper.scenario.initial_speed == 2.5
     assert config_from_args("--controller bound").scenario.initial_knee > 0
     # no command: the paper's open loop; another controller named: that one
     assert config_from_args("").scenario.controller == "open-loop"

@@ -12,7 +12,8 @@ import shlex
 
 from .. import config as cfg
 from ..analysis.spaces import SPACES
-from ..config.scenarios import SCENARIOS, SPEED_SCENARIO
+from ..config.commands import parse
+from ..config.scenarios import SCENARIOS, SPEED_SCENARIO, START_AT_COMMAND
 from ..control import registry
 from ..errors import RenderError, UsageError
 from ..viz.render_options import QUALITY, VideoOptions
@@ -73,7 +74,8 @@ def add_output_render_flags(p: argparse.ArgumentParser) -> None:
 def build_config(args: argparse.Namespace) -> cfg.RunConfig:
     """The RunConfig a run-like command's options describe: file, preset, flags, --set."""
     base = cfg.load(args.config) if getattr(args, "config", None) else cfg.RunConfig()
-    values = dict(SCENARIOS[scenario_of(args)])
+    scenario = scenario_of(args)
+    values = dict(SCENARIOS[scenario])
     if args.duration is not None:
         values["scenario.duration"] = args.duration
     if args.incline is not None:
@@ -82,6 +84,13 @@ def build_config(args: argparse.Namespace) -> cfg.RunConfig:
         values["scenario.controller"] = args.controller
     if args.speed is not None:
         values["scenario.speed_command"] = args.speed
+        schedule = parse(args.speed)  # a bad command: its one line, here
+        if scenario in START_AT_COMMAND and schedule is not None:
+            # the start suits the command, within the start's range (a --set of
+            # scenario.initial_speed wins)
+            meta = cfg.Scenario.__dataclass_fields__["initial_speed"].metadata
+            values["scenario.initial_speed"] = min(max(schedule.speeds[0], meta["lo"]),
+                                                   meta["hi"])
     config = cfg.replace(base, values)
     return cfg.apply_overrides(config, args.set or [])
 
