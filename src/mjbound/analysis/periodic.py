@@ -312,7 +312,7 @@ def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
 
 
 def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
-               spread: float = 1e-2, seed: int = 0, resamples: int = 400) -> dict:
+               spread: float = 0.2, seed: int = 0, resamples: int = 400) -> dict:
     """The stride map's linear part, fitted by least squares over `samples` strides
     from starts x0 + dz * scale, dz ~ N(0, spread^2) per coordinate (one batch), where
     the map is too rough for finite differences: P(x0 + dz s) = c + J dz s + noise.
@@ -370,7 +370,7 @@ METHODS = ("auto", "newton", "regression")
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
                   nthread: int = 0, method: str = "auto", samples: int = 200,
-                  spread: float = 1e-2, seed: int = 0) -> dict:
+                  spread: float = 0.2, seed: int = 0) -> dict:
     """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from
     x0 and its leg modes (default `start_point`); its multipliers stand where it
     converges and the map is smooth at `SMOOTH_STEP` of a scale about the fixed point

@@ -125,7 +125,7 @@ def add_commands(sub) -> None:
                         "perturbed strides (auto, the default); or either one")
     p.add_argument("--samples", type=int, default=200,
                    help="periodic, regression: perturbed strides fitted (at least 200)")
-    p.add_argument("--spread", type=float, default=0.01,
+    p.add_argument("--spread", type=float, default=0.2,
                    help="periodic, regression: perturbation, of each coordinate's scale")
     p.add_argument("--runs", type=int, default=16,
                    help="stride-map: dithered runs, even ones fit, odd ones score")
