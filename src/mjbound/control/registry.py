@@ -17,11 +17,12 @@ CONTROLLERS: dict[str, tuple[str, str]] = {
                   "the paper's open loop: constant stance torques, lift-off by angle"),
     "paper-pd": ("paper_pd:PaperPDController",
                  "the paper's eq. 9: touchdown angle from the speed error at each lift-off"),
+    "bound": ("bound:BoundController",
+              "our stabilising bound, the default of every speed command: one stance-end "
+              "rule, switches dated within the tick, latched apex thrust, neutral-point "
+              "placement, pitch servo"),
     "tracking": ("tracking:TrackingController",
                  "gait library at the command plus speed, placement and attitude feedback"),
-    "bound": ("bound:BoundController",
-              "a stabilising bound: one stance-end rule, apex thrust, neutral-point "
-              "placement, pitch servo, within hips 50 / knees 100 N m"),
     "passive": ("passive:PassiveController", "zero torque on every motor (validation)"),
 }
 
