@@ -115,7 +115,9 @@ def _trunk_pixels(frame: np.ndarray) -> tuple[int, float, float]:
 
 
 def test_rgb_array_frames_keep_the_trunk_in_view_over_a_long_episode(gl_backend):
-    env = gym.make(mgym.ENV_ID, action_mode="residual", speed_command=1.5,
+    # the open loop's 5 ms step carries the robot 8 m in 1600 steps (the bound's 0.5 ms
+    # step would need ten times as many)
+    env = gym.make(mgym.ENV_ID, action_mode="residual", base_controller="open-loop",
                    render_mode="rgb_array", width=160, height=120)
     env.reset(seed=0)
     first = _trunk_pixels(env.render())
