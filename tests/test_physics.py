@@ -99,10 +99,22 @@ def test_reported_speed_is_the_finite_difference_of_position(flat_run):
         np.testing.assert_allclose(fd[sl], log["com_vel"][sl, 0], atol=1e-3)
     np.testing.assert_allclose(s["mean_speed_mps"], (x[-1] - x[0]) / (t[-1] - t[0]), rtol=1e-12)
     np.testing.assert_allclose(s["distance_m"], x[-1] - x[0], rtol=1e-12)
+    v = log["com_vel"][:, 0]
     for row in flat_run.strides:
-        i0, i1 = np.searchsorted(t, [row["t_start"], row["t_end"]])
+        # a stride runs from touchdown to touchdown, dated to the physics step between
+        # two samples: its distance is the CoM's, interpolated there ...
+        t0, t1 = row["t_start"], row["t_end"]
         np.testing.assert_allclose(row["mean_speed_mps"],
-                                   (x[i1] - x[i0]) / (t[i1] - t[i0]), rtol=1e-9)
+                                   (np.interp(t1, t, x) - np.interp(t0, t, x)) / (t1 - t0),
+                                   rtol=1e-9)
+        # ... and the engine's CoM velocity, integrated over the stride, agrees with it
+        # (to the samples' 5 ms resolution of the impacts: at most 0.22 % over 3 s from
+    # three starts 1e-9 m/s apart)
+        inside = (t > t0) & (t < t1)
+        ts = np.concatenate([[t0], t[inside], [t1]])
+        vs = np.concatenate([[np.interp(t0, t, v)], v[inside], [np.interp(t1, t, v)]])
+        mean_v = np.sum(np.diff(ts) * (vs[1:] + vs[:-1]) / 2) / (t1 - t0)
+        assert mean_v == pytest.approx(row["mean_speed_mps"], rel=0.01)
 
 
 def test_a_push_changes_the_trunk_velocity_at_its_time_and_nothing_before():
