@@ -109,7 +109,7 @@ def test_reported_speed_is_the_finite_difference_of_position(flat_run):
                                    rtol=1e-9)
         # ... and the engine's CoM velocity, integrated over the stride, agrees with it
         # (to the samples' 5 ms resolution of the impacts: at most 0.22 % over 3 s from
-    # three starts 1e-9 m/s apart)
+        # three starts 1e-9 m/s apart)
         inside = (t > t0) & (t < t1)
         ts = np.concatenate([[t0], t[inside], [t1]])
         vs = np.concatenate([[np.interp(t0, t, v)], v[inside], [np.interp(t1, t, v)]])
