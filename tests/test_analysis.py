@@ -13,20 +13,27 @@ from mjbound.robot.model import build_model
 from mjbound.sim.run import run
 
 
-def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble():
+def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble(start_nudge):
     """Every analytic row passes. The gait-statistics row of record (6 starts x 60 s,
-    docs/analysis/validate.txt) is run here on one 4 s start per timestep: a single
-    short run of the chaotic bound samples its start, so only its bookkeeping and a
-    loose agreement (25 %) are checked."""
-    rows = val.validate(starts=(1.5,), duration=4.0)
+    docs/analysis/validate.txt) is run here on one 4 s start per timestep. A short run
+    of the chaotic bound measures its start more than the step (over 8 starts 1e-9 m/s
+    apart: 1.08-1.37 m/s and 3.2-4.6 Hz, and the two steps' frequencies up to 29 %
+    apart), so only the row's bookkeeping is checked: the two ensembles' means, each a
+    bound's, and their relative difference as the error. The start carries the
+    suite's nudge (validate runs it in worker processes, which conftest cannot reach)."""
+    rows = val.validate(starts=(1.5 + start_nudge,), duration=4.0)
     stats = [r for r in rows if r.name.startswith("gait statistics")]
     failed = [f"{r.name}: {r.quantity} error {r.error:.3g} > {r.tolerance:.3g}"
               for r in rows if not r.passed and r not in stats]
     assert not failed, failed
     assert len(rows) >= 11 and len(stats) == 2
     assert stats[0].name == "gait statistics, 1 starts x 4 s, 0.25 vs 0.125 ms"
-    for r in stats:
-        assert np.isfinite(r.error) and r.error < 0.25 and r.measured > 0
+    speed, frequency = stats
+    assert (speed.quantity, frequency.quantity) == ("mean speed (m/s)", "stride frequency (Hz)")
+    for r, lo, hi in ((speed, 0.8, 1.8), (frequency, 2.5, 5.5)):
+        assert lo < r.measured < hi and lo < r.expected < hi, r
+        assert r.error == pytest.approx(abs(r.measured / r.expected - 1), rel=1e-12), r
+        assert r.tolerance == 0.03
 
 
 def test_a_validation_row_fails_when_the_physics_is_off(monkeypatch):
@@ -53,7 +60,11 @@ def test_energy_bookkeeping_closes(tracked):
     assert s["energy_balance_error"] < 0.02
     assert s["damper_loss_j"] > 0 and s["contact_loss_j"] > 0
     assert s["actuator_positive_work_j"] > 0 > s["actuator_negative_work_j"]
-    assert 0.1 < s["cost_of_transport"] < 20
+    # the cost of transport is the positive work per weight and distance travelled
+    weight = float(sum(build_model(c).body_mass)) * 9.81
+    distance = r.log["com"][-1, 0] - r.log["com"][0, 0]
+    assert s["cost_of_transport"] == pytest.approx(
+        s["actuator_positive_work_j"] / (weight * distance), rel=1e-6)
 
 
 def test_bookkeeping_without_a_loss_term_does_not_close(tracked):

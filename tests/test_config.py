@@ -74,8 +74,14 @@ def test_every_mass_and_inertia_the_config_accepts_compiles(corner):
               "light trunk, heavy legs": {**high, **{n: low[n] for n in trunk}},
               "heavy trunk, light legs": {**low, **{n: high[n] for n in trunk}},
               "one leg per lumped leg": {**low, "robot.legs_per_lumped_leg": 1}}[corner]
-    model = build_model(cfg.replace(cfg.RunConfig(), values))
-    assert model.nbody > 1
+    config = cfg.replace(cfg.RunConfig(), values)
+    model, r = build_model(config), config.robot
+    n = r.legs_per_lumped_leg
+    for body, mass, pitch_inertia in (("trunk", r.body_mass, r.body_inertia),
+                                      ("back_thigh", n * r.thigh_mass, n * r.thigh_inertia),
+                                      ("front_shank", n * r.shank_mass, n * r.shank_inertia)):
+        assert model.body(body).mass[0] == pytest.approx(mass, rel=1e-12), body
+        assert model.body(body).inertia[1] == pytest.approx(pitch_inertia, rel=1e-12), body
 
 
 @pytest.mark.parametrize("name, value, reason", [

@@ -1,6 +1,8 @@
 """The floor: toes that do not sink, the friction of Table 2 on real contacts, phases
 from physical contact, and swing strikes seen by the log and the summary."""
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from mjbound.robot.model import INTEGRATION_STATE, build_model
 from mjbound.sim.run import run
 
 GRAVITY = 9.81
+ANALYSIS = Path(__file__).resolve().parents[1] / "docs" / "analysis"
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +26,7 @@ def gait():
 @pytest.fixture(scope="module")
 def pad():
     """The default gait on the soft pad the floor replaced (docs/analysis/pad_floor.json)."""
-    return run(cfg.replace(cfg.load("docs/analysis/pad_floor.json"),
+    return run(cfg.replace(cfg.load(ANALYSIS / "pad_floor.json"),
                            {"scenario.duration": 4.0}), energetics=True)
 
 
@@ -73,8 +76,15 @@ def test_the_logged_contact_is_the_force_against_the_thresholds(gait):
     assert np.all(contact[touch > g.touch_on])
     assert not np.any(contact[touch < g.touch_off])
     np.testing.assert_array_equal(contact, hysteresis(touch, g.touch_on, g.touch_off))
-    # the controller's filtered view is kept beside it, and differs (bounces, strikes)
-    assert log["contact_online"].shape == contact.shape
+    # the controller's filtered view is kept beside it: it turns on only on a physical
+    # contact and off only off one, and filters out bounces, so it switches less often
+    # (over 8 starts 1e-9 m/s apart: half as often or less; agreeing on 88-90 % of samples)
+    online = log["contact_online"]
+    rise, fall = online[1:] & ~online[:-1], ~online[1:] & online[:-1]
+    assert np.all(contact[1:][rise]) and not np.any(contact[1:][fall])
+    physical_rises = np.count_nonzero(contact[1:] & ~contact[:-1], axis=0)
+    assert np.all(np.count_nonzero(rise, axis=0) < 0.75 * physical_rises)
+    assert 0.8 < np.mean(online == contact) < 1.0
 
 
 def test_a_strike_is_seen_by_the_log_and_the_summary(drop):

@@ -1,3 +1,5 @@
+import copy
+
 import mujoco
 import numpy as np
 import pytest
@@ -63,16 +65,24 @@ def test_flight_phases_of_the_bound_are_ballistic(flat_run):
     assert checked >= 5, f"only {checked} flights long enough to check"
 
 
-def test_energy_is_conserved_with_damping_and_actuators_off():
+def test_energy_is_conserved_with_damping_and_actuators_off(monkeypatch):
     """Legs swinging and springs ringing in the air, no damper, no motor: kinetic plus
     gravitational plus spring energy stays constant within 0.1 % (mjbound validate's
-    row, which is void if a toe touches the ground)."""
-    from mjbound.analysis.validate import energy_conservation
+    row, which is void if a toe touches the ground). The springs' share is enough to
+    fail it: summed without their energy, the same motion drifts 0.28 %."""
+    from mjbound.analysis import validate as val
 
-    (row,) = energy_conservation()
-    spring_energy = 0.5 * 3600 * 0.03 ** 2 * 2
-    assert spring_energy > 1.0  # the test does exercise the springs
+    (row,) = val.energy_conservation()
     assert row.error < 1e-3, row
+
+    def without_springs(model, qpos, qvel):
+        model = copy.copy(model)
+        model.jnt_stiffness[:] = 0.0
+        return mechanical_energy(model, qpos, qvel)
+
+    monkeypatch.setattr(val, "mechanical_energy", without_springs)
+    (springless,) = val.energy_conservation()
+    assert springless.error > 2 * row.tolerance, springless
 
 
 def test_damping_dissipates_energy():

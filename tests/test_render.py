@@ -1,6 +1,7 @@
 """Rendering: videos decode with the right frames, filmstrips and figures are real
 images, the GL backend falls back and fails with a clear message."""
 
+import csv
 import json
 import os
 import subprocess
@@ -187,7 +188,7 @@ def test_render_command_rerenders_a_saved_run(gl_backend, tmp_path):
 
 def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     from mjbound.cli import main
-    from mjbound.experiments.reproduce import EXPERIMENTS
+    from mjbound.experiments.reproduce import EXPERIMENTS, REGULAR_PERIOD_CV
 
     out = tmp_path / "renders"
     assert main(["reproduce", "--out", str(out), "--fast", "--json"]) == 0
@@ -209,7 +210,14 @@ def test_reproduce_writes_every_file_it_promises(gl_backend, tmp_path, capsys):
     sm = summary["survival_map"]
     assert (out / sm["regularity_figure"]).stat().st_size > 1000
     assert f"![regularity map]({sm['regularity_figure']})" in report
-    assert 0 <= sm["regular"] <= sm["ok"]
+    # the regular runs are counted from the sweep's own results, and the report says so
+    with open(out / "survival_map" / "results.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == sm["points"] and sum(r["status"] == "ok" for r in rows) == sm["ok"]
+    cvs = [float(r["stride_period_cv"]) for r in rows
+           if r["status"] == "ok" and r["stride_period_cv"] not in ("", "None")]
+    assert sm["regular"] == sum(cv < REGULAR_PERIOD_CV for cv in cvs)
+    assert f"{sm['regular']} of them below {REGULAR_PERIOD_CV:g}" in report
     # no temporary folder left; the marker says mjbound wrote the folder (and may replace it)
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".mjbound-run"]
     assert json.loads((out / ".mjbound-run").read_text())["command"] == "reproduce"

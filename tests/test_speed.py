@@ -68,7 +68,9 @@ def test_paper_pd_runs_the_papers_schedule_without_crashing():
                                               "scenario.speed_command=2.5@0,1.6@6.2",
                                               "scenario.duration=3"])
     r = run(c)
-    assert r.summary["status"] in ("ok", "fell")
+    # 11-12 strides in the 3 s from each of 8 starts 1e-9 m/s apart, none falling
+    assert r.summary["status"] == "ok", r.summary["reason"]
+    assert len(r.strides) >= 8
     assert all(row["commanded_speed_mps"] == 2.5 for row in r.strides)
     cmds = r.log["touchdown_angle"]
     assert not np.allclose(cmds, cmds[0])  # the law really moves the touchdown angles

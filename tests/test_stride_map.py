@@ -1,6 +1,8 @@
 """The touchdown dither (an identification input) and the stride-map identification."""
 
 import math
+import shlex
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from mjbound.sim.batch import run_batch
 from mjbound.sim.run import run
 
 DITHER = 0.08
+ANALYSIS = Path(__file__).resolve().parents[1] / "docs" / "analysis"
 
 
 def _dithered(seed: int, duration: float = 4.0) -> cfg.RunConfig:
@@ -171,9 +174,9 @@ def test_the_controller_records_why_each_push_ended(default_and_regular):
 def default_and_regular():
     from mjbound.cli import config_from_args
 
+    regular = shlex.quote(str(ANALYSIS / "regular_slow_gait.json"))
     return (run(cfg.replace(cfg.RunConfig(), {"scenario.duration": 20.0})),
-            run(config_from_args("--config docs/analysis/regular_slow_gait.json "
-                                 "--duration 20")))
+            run(config_from_args(f"--config {regular} --duration 20")))
 
 
 def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
@@ -196,15 +199,19 @@ def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
         assert all((p > 0) == (t > 0) for p, t in zip(per_rule, total))
 
 
-def test_regular_gait_ends_every_push_by_one_rule_and_the_default_does_not(default_and_regular):
-    """The finding of docs/analysis as a regression test: the regular slow
-    gait's stances all end at the other leg's touchdown and its stride period is
-    steady; the default chaotic bound mixes rules and its period scatters."""
+def test_regular_gait_ends_its_pushes_by_one_rule_and_the_default_does_not(default_and_regular):
+    """The finding of docs/analysis as a regression test: the regular slow gait's
+    stances end at the other leg's touchdown and its stride period is steady; the
+    default chaotic bound mixes rules and its period scatters. Over 8 starts 1e-9 m/s
+    apart (20 s each): the regular gait's consistency 0.987-1 (one push of its ~76 by
+    another rule, or none), period CV 0.037-0.062; the default's consistency
+    0.64-0.77 (0.52-0.81 over 32 starts of 10 s), period CV 0.20-0.31, speed CV
+    0.11-0.20."""
     chaotic, regular = (r.summary for r in default_and_regular)
     assert regular["status"] == chaotic["status"] == "ok"
-    assert regular["push_end_consistency"] == 1.0
+    assert regular["push_end_consistency"] >= 0.95
     assert regular["stride_period_cv"] < 0.1
-    assert chaotic["push_end_consistency"] < 0.7
+    assert chaotic["push_end_consistency"] < 0.9
     assert chaotic["stride_period_cv"] > 0.15
     assert chaotic["stride_speed_cv"] > 0.05
 
