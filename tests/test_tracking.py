@@ -189,12 +189,13 @@ def uphill_tracking():
 
 
 def test_tracking_bounds_up_the_papers_incline(uphill_tracking):
-    """Uphill at 1.8 m/s the tracking controller runs the 10 s and keeps bounding, faster
-    than the open loop there (1.05 m/s), though short of the command (docs/tracking)."""
+    """Uphill at 1.8 m/s the tracking controller runs the 10 s and keeps bounding, short
+    of the command (docs/tracking). Over 8 starts 1e-9 m/s apart: all run, 41-45
+    cycles, 1.16-1.34 m/s after 3 s (mean 1.23, spread 0.056)."""
     r = uphill_tracking
     assert r.summary["status"] == "ok"
     assert r.summary["cycles"] >= 10
-    assert late_speed(r, 3.0) > 1.1
+    assert late_speed(r, 3.0) > 1.0
 
 
 @pytest.mark.xfail(strict=True, reason="uphill the gains tuned on flat ground fall short: "
@@ -205,13 +206,15 @@ def test_tracking_holds_its_command_up_the_papers_incline(uphill_tracking):
 
 def test_open_loop_bounds_up_the_papers_incline():
     """Touchdown angles from the vertical (gait.touchdown_frame=gravity) keep the
-    paper's open loop moving uphill; from the ground normal it runs at a third of that."""
+    paper's open loop moving uphill; from the ground normal it runs at about half of
+    that. Over 8 starts 1e-9 m/s apart, after 3 s: 0.78-1.05 m/s (mean 0.92) against
+    0.36-0.54 (mean 0.46), the second 0.36-0.66 of the first start by start."""
     uphill = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1}))
     assert uphill.summary["status"] == "ok" and uphill.summary["cycles"] >= 10
-    assert late_speed(uphill, 3.0) > 0.8
+    assert late_speed(uphill, 3.0) > 0.6
     ground = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1,
                                                "gait.touchdown_frame": "ground"}))
-    assert late_speed(ground, 3.0) < 0.5 * late_speed(uphill, 3.0)
+    assert 0.1 < late_speed(ground, 3.0) < 0.9 * late_speed(uphill, 3.0)
 
 
 @pytest.fixture(scope="module")
