@@ -2,6 +2,7 @@
 
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,8 @@ from mjbound.analysis import validate as val
 from mjbound.metrics.energetics import replay
 from mjbound.robot.model import build_model
 from mjbound.sim.run import run
+
+REGULAR = Path(__file__).resolve().parents[1] / "docs" / "analysis" / "regular_slow_gait.json"
 
 
 def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble(start_nudge):
@@ -174,19 +177,27 @@ def test_coordinates_round_trip_and_drop_the_forward_position():
 
 
 def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
+    """One Newton iteration on the regular slow gait, whose section state returns one
+    stride later from every start (the default chaotic bound's best section state
+    need not: from one of two starts 1e-9 m/s apart it never returns, and there is no
+    iterate). The text report states the JSON's figures."""
     from mjbound.cli import main
+    from mjbound.cli.analyze import _periodic_lines
 
-    assert main(["analyze", "periodic", "--iterations", "1", "--json"]) == 0
+    assert main(["analyze", "periodic", "--config", str(REGULAR), "--iterations", "1",
+                 "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
-    for key in ("fixed_point", "residual", "floquet_multipliers", "stable", "stride_period_s"):
-        assert key in rep
+    assert rep["iterations"] == 1 and rep["residual"] == rep["residual_history"][0]
     mags = [abs(complex(*m)) for m in rep["floquet_multipliers"]]
-    assert len(mags) == len(rep["fixed_point"]) == 17
+    assert len(mags) == len(rep["fixed_point"]) == 17 and np.all(np.isfinite(mags))
     # stability belongs to a fixed point: null unless Newton converged
     assert rep["stable"] == ((max(mags) < 1.0) if rep["converged"] else None)
     assert 0.1 < rep["stride_period_s"] < 1.0
     check = rep["jacobian_check"]
-    assert check["columns"] == 17 and 0 <= check["columns_agreeing"] <= 17
+    assert check["columns"] == 17 and check["relative_step"] == 1e-4
+    text = "\n".join(_periodic_lines(rep))
+    assert f"{check['columns_agreeing']} of 17 columns agree" in text
+    assert f"|lambda|: {max(mags):.3g}, " in text
 
 
 def test_smooth_columns_counts_the_columns_without_a_jump_nearby():

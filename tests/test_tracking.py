@@ -162,9 +162,9 @@ def flat_tracking():
 
 
 def test_most_tracking_starts_run_the_10s(flat_tracking):
-    """Of 8 starts 1e-9 m/s apart, 1 falls at 1.0 m/s, 2 at 1.6 and none at 2.0 (of 16
-    more: 0, 3 and 2), a fall rate near 15 %: at that rate 9 falls of 24 come once in
-    170 draws, 6 of one command's 8 once in 4000."""
+    """Of 8 starts 1e-9 m/s apart, 1 falls at 1.0 m/s, 2 at 1.6 and none at 2.0 (an
+    earlier count over 16 starts: 0, 3 and 2), a fall rate near 15 %: at that rate 9
+    falls of 24 come once in 170 draws, 6 of one command's 8 once in 4000."""
     held = {v: sum(r.summary["status"] == "ok" for r in rs) for v, rs in flat_tracking.items()}
     assert sum(held.values()) >= 16, held
     assert min(held.values()) >= 3, held
