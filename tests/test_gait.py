@@ -103,3 +103,18 @@ def test_the_same_gait_keeps_going_for_60s():
     late = [r for r in result.strides if r["t_start"] > 30.0]
     speeds = np.array([r["mean_speed_mps"] for r in late])
     assert abs(speeds.mean() - PAPER_SPEED) <= 0.20 * PAPER_SPEED
+
+
+def test_every_run_starts_with_the_suites_nudge(start_nudge):
+    """MJBOUND_TEST_NUDGE reaches the simulations (tests/conftest.py): a run, a batch
+    and the gym environment start at the config's forward speed plus the nudge."""
+    from mjbound.gym import BoundCore
+    from mjbound.robot.model import Layout, build_model
+
+    config = replace(RunConfig(), {"scenario.duration": 0.02})
+    rootx = Layout.of(build_model(config)).rootx_dof
+    expected = config.scenario.initial_speed + start_nudge
+    assert run(config).log["qvel"][0, rootx] == expected
+    assert run_batch([config, config])[1].log["qvel"][0, rootx] == expected
+    core = BoundCore(1, config=config)
+    assert core.qvel0[rootx] == core.config.scenario.initial_speed + start_nudge
