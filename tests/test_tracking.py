@@ -151,37 +151,34 @@ def _starts(config: cfg.RunConfig, n: int = STARTS) -> list[cfg.RunConfig]:
     return [cfg.replace(config, {"scenario.initial_speed": v0 + k * 1e-9}) for k in range(n)]
 
 
-@pytest.fixture(scope="module")
-def flat_tracking():
-    """10 s on flat ground at each command from 8 starts 1e-9 m/s apart, one batch. The
-    gait is chaotic: one run's fate turns on the last bits of its start (a machine's
-    rounding), so each figure is over the starts."""
+#: Per command (m/s): how far the mean over its starts may be from it.
+TOLERANCE = {1.0: 0.15, 1.6: 0.10, 2.0: 0.10}
+
+
+def test_holds_its_command_on_average_from_most_starts():
+    """10 s on flat ground at each command from 8 starts 1e-9 m/s apart, one batch (one
+    test, so that one worker runs it). The gait is chaotic: one run's fate turns on the
+    last bits of its start (a machine's rounding), so each figure is over the starts.
+
+    Falls: of 16 starts, 1 falls at 1.0 m/s, 2 at 1.6 and 2 at 2.0 (an earlier count
+    over 16: 0, 3 and 2), a rate near 10 %: at 15 % 9 falls of 24 come once in 170
+    draws, 6 of one command's 8 once in 4000.
+    Speed: the mean of the strides after 3 s, averaged over the starts that run the
+    10 s, is within 10 % of the command (15 % at 1.0 m/s), and no start runs at less
+    than 0.6 of it (each stride is not on command: see the xfail below). Over 16
+    starts, per start: 0.92-1.04 m/s at 1.0, but for 2 starts that settle into a
+    slower bound at 0.73-0.76 m/s (the mean of 8 starts with 4 of those is still
+    within 15 %); 1.52-1.68 at 1.6, one at 1.41; 1.78-1.98 at 2.0."""
     results = run_batch([c for v in COMMANDS for c in _starts(tracking(str(v), 10.0))],
                         nthread=2, energetics=False)
-    return {v: results[i * STARTS:(i + 1) * STARTS] for i, v in enumerate(COMMANDS)}
-
-
-def test_most_tracking_starts_run_the_10s(flat_tracking):
-    """Of 16 starts 1e-9 m/s apart, 1 falls at 1.0 m/s, 2 at 1.6 and 2 at 2.0 (an
-    earlier count over 16: 0, 3 and 2), a fall rate near 10 %: at 15 % 9 falls of 24
-    come once in 170 draws, 6 of one command's 8 once in 4000."""
-    held = {v: sum(r.summary["status"] == "ok" for r in rs) for v, rs in flat_tracking.items()}
-    assert sum(held.values()) >= 16, held
-    assert min(held.values()) >= 3, held
-
-
-@pytest.mark.parametrize("command, tolerance", [(1.0, 0.15), (1.6, 0.10), (2.0, 0.10)])
-def test_holds_its_command_on_average_over_the_starts(flat_tracking, command, tolerance):
-    """The mean of the strides after 3 s, averaged over the starts that run the 10 s,
-    is within 10 % of the command (15 % at 1.0 m/s), and no start runs at less than
-    0.6 of it (each stride is not on command: see the xfail below). Over 16 starts
-    1e-9 m/s apart, per start: 0.92-1.04 m/s at 1.0, but for 2 starts that settle into
-    a slower bound at 0.73-0.76 m/s (the mean of 8 starts with 4 of those is still
-    within 15 %); 1.52-1.68 at 1.6, one at 1.41; 1.78-1.98 at 2.0."""
-    late = [late_speed(r, 3.0) for r in flat_tracking[command] if r.summary["status"] == "ok"]
-    assert late
-    assert np.mean(late) == pytest.approx(command, rel=tolerance), late
-    assert min(late) > 0.6 * command, late
+    runs = {v: results[i * STARTS:(i + 1) * STARTS] for i, v in enumerate(COMMANDS)}
+    held = {v: [r for r in rs if r.summary["status"] == "ok"] for v, rs in runs.items()}
+    counts = {v: len(rs) for v, rs in held.items()}
+    assert sum(counts.values()) >= 16 and min(counts.values()) >= 3, counts
+    for command, rs in held.items():
+        late = [late_speed(r, 3.0) for r in rs]
+        assert np.mean(late) == pytest.approx(command, rel=TOLERANCE[command]), (command, late)
+        assert min(late) > 0.6 * command, (command, late)
 
 
 @pytest.fixture(scope="module")
@@ -219,32 +216,32 @@ def test_open_loop_bounds_up_the_papers_incline():
     assert 0.1 < late_speed(ground, 3.0) < 0.9 * late_speed(uphill, 3.0)
 
 
-@pytest.fixture(scope="module")
-def speed_control():
-    """The speed-control scenario (2.5 m/s, then 1.6 from 6.2 s; 12 s) from 8 starts
-    1e-9 m/s apart, one batch."""
-    from mjbound.config.scenarios import SCENARIOS
-
-    return run_batch(_starts(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"])),
-                     nthread=2, energetics=False)
-
-
 @pytest.mark.xfail(strict=True, reason="the tracking target: per-stride speed settles within +-10 % "
                    "in 4 strides after each step (8 from the start) - not met; see "
                    "docs/tracking/README.md")
-def test_speed_control_scenario_settles_every_stride_within_10_percent(speed_control):
-    for r in speed_control:
-        segs = r.summary["tracking_segments"]
-        assert r.summary["status"] == "ok"
-        assert segs[0]["settle_strides"] is not None and segs[0]["settle_strides"] <= 8
-        assert segs[1]["settle_strides"] is not None and segs[1]["settle_strides"] <= 4
+def test_speed_control_scenario_settles_every_stride_within_10_percent():
+    """From 8 starts 1e-9 m/s apart: no start's first segment settles, the second
+    settles in 13-14 strides from 2 of them."""
+    from mjbound.config.scenarios import SCENARIOS
+
+    r = run(cfg.replace(cfg.RunConfig(), SCENARIOS["speed-control"]))
+    segs = r.summary["tracking_segments"]
+    assert r.summary["status"] == "ok"
+    assert segs[0]["settle_strides"] is not None and segs[0]["settle_strides"] <= 8
+    assert segs[1]["settle_strides"] is not None and segs[1]["settle_strides"] <= 4
 
 
-def test_speed_control_scenario_follows_the_papers_step_down(speed_control):
-    """Over 8 starts 1e-9 m/s apart (one of which fell at 10.6 s), the strides from 3 s
-    to the step run at 1.76-2.20 m/s per start (mean 1.96; the open loop never gets
-    past 1.5), those from 8 s at 1.54-1.73 (mean 1.64), 0.17-0.59 m/s slower. The
-    figures are means over the starts' strides, fallen ones' included."""
+def test_speed_control_scenario_follows_the_papers_step_down():
+    """The speed-control scenario (2.5 m/s, then 1.6 from 6.2 s; 12 s) from 8 starts
+    1e-9 m/s apart, one batch. Measured over 8 (one of which fell at 10.6 s): the
+    strides from 3 s to the step run at 1.76-2.20 m/s per start (mean 1.96; the open
+    loop never gets past 1.5), those from 8 s at 1.54-1.73 (mean 1.64), 0.17-0.59 m/s
+    slower. The figures are means over the starts' strides, fallen ones' included."""
+    from mjbound.config.scenarios import SCENARIOS
+
+    speed_control = run_batch(_starts(cfg.replace(cfg.RunConfig(),
+                                                  SCENARIOS["speed-control"])),
+                              nthread=2, energetics=False)
     ran = [r for r in speed_control if r.summary["status"] == "ok"]
     assert len(ran) >= STARTS / 2
     assert all(r.summary["duration_s"] == pytest.approx(12.0) for r in ran)
