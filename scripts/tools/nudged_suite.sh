@@ -5,6 +5,7 @@
 #   bash scripts/tools/nudged_suite.sh            # k = 0..7
 #   bash scripts/tools/nudged_suite.sh 1 3        # those k only
 # Extra pytest arguments: PYTEST_ARGS="-n 2 -x" bash scripts/tools/nudged_suite.sh
+# Other test files: TESTS="tests/test_gait.py tests/test_tracking.py" bash ...
 set -uo pipefail
 usage="usage: nudged_suite.sh [K ...]"
 if [[ $# -ge 1 && ( $1 == -h || $1 == --help ) ]]; then
@@ -23,6 +24,7 @@ GAIT_TESTS=(tests/test_gait.py tests/test_tracking.py tests/test_stride_map.py
             tests/test_analysis.py tests/test_speed.py tests/test_floor.py
             tests/test_physics.py tests/test_batch.py tests/test_switching.py
             tests/test_gym.py tests/test_controller.py tests/test_bound.py)
+if [[ -n ${TESTS:-} ]]; then read -r -a GAIT_TESTS <<< "$TESTS"; fi
 ks=("$@")
 if [[ ${#ks[@]} -eq 0 ]]; then ks=(0 1 2 3 4 5 6 7); fi
 failed=()
