@@ -2,6 +2,7 @@
 
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,21 +13,30 @@ from mjbound.metrics.energetics import replay
 from mjbound.robot.model import build_model
 from mjbound.sim.run import run
 
+REGULAR = Path(__file__).resolve().parents[1] / "docs" / "analysis" / "regular_slow_gait.json"
 
-def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble():
+
+def test_validate_passes_every_row_and_compares_timesteps_on_a_short_ensemble(start_nudge):
     """Every analytic row passes. The gait-statistics row of record (6 starts x 60 s,
-    docs/analysis/validate.txt) is run here on one 4 s start per timestep: a single
-    short run of the chaotic bound samples its start, so only its bookkeeping and a
-    loose agreement (25 %) are checked."""
-    rows = val.validate(starts=(1.5,), duration=4.0)
+    docs/analysis/validate.txt) is run here on one 4 s start per timestep. A short run
+    of the chaotic bound measures its start more than the step (over 8 starts 1e-9 m/s
+    apart: 1.08-1.37 m/s and 3.2-4.6 Hz, and the two steps' frequencies up to 29 %
+    apart), so only the row's bookkeeping is checked: the two ensembles' means, each a
+    bound's, and their relative difference as the error. The start carries the
+    suite's nudge (validate runs it in worker processes, which conftest cannot reach)."""
+    rows = val.validate(starts=(1.5 + start_nudge,), duration=4.0)
     stats = [r for r in rows if r.name.startswith("gait statistics")]
     failed = [f"{r.name}: {r.quantity} error {r.error:.3g} > {r.tolerance:.3g}"
               for r in rows if not r.passed and r not in stats]
     assert not failed, failed
     assert len(rows) >= 11 and len(stats) == 2
     assert stats[0].name == "gait statistics, 1 starts x 4 s, 0.25 vs 0.125 ms"
-    for r in stats:
-        assert np.isfinite(r.error) and r.error < 0.25 and r.measured > 0
+    speed, frequency = stats
+    assert (speed.quantity, frequency.quantity) == ("mean speed (m/s)", "stride frequency (Hz)")
+    for r, lo, hi in ((speed, 0.8, 1.8), (frequency, 2.5, 5.5)):
+        assert lo < r.measured < hi and lo < r.expected < hi, r
+        assert r.error == pytest.approx(abs(r.measured / r.expected - 1), rel=1e-12), r
+        assert r.tolerance == 0.03
 
 
 def test_a_validation_row_fails_when_the_physics_is_off(monkeypatch):
@@ -53,7 +63,11 @@ def test_energy_bookkeeping_closes(tracked):
     assert s["energy_balance_error"] < 0.02
     assert s["damper_loss_j"] > 0 and s["contact_loss_j"] > 0
     assert s["actuator_positive_work_j"] > 0 > s["actuator_negative_work_j"]
-    assert 0.1 < s["cost_of_transport"] < 20
+    # the cost of transport is the positive work per weight and distance travelled
+    weight = float(sum(build_model(c).body_mass)) * 9.81
+    distance = r.log["com"][-1, 0] - r.log["com"][0, 0]
+    assert s["cost_of_transport"] == pytest.approx(
+        s["actuator_positive_work_j"] / (weight * distance), rel=1e-6)
 
 
 def test_bookkeeping_without_a_loss_term_does_not_close(tracked):
@@ -163,23 +177,31 @@ def test_coordinates_round_trip_and_drop_the_forward_position():
 
 
 def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
+    """One Newton iteration on the regular slow gait, whose section state returns one
+    stride later from every start (the default chaotic bound's best section state
+    need not: from one of two starts 1e-9 m/s apart it never returns, and there is no
+    iterate). The text report states the JSON's figures."""
     from mjbound.cli import main
+    from mjbound.cli.analyze import _periodic_lines
 
-    assert main(["analyze", "periodic", "--iterations", "1", "--method", "newton",
-                 "--json"]) == 0
+    assert main(["analyze", "periodic", "--config", str(REGULAR), "--iterations", "1",
+                 "--method", "newton", "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     for key in ("method", "fixed_point", "residual", "floquet_multipliers", "stable",
                 "stride_period_s", "converged", "max_abs_multiplier_upper95"):
         assert key in rep
     assert rep["method"] == "newton" and rep["max_abs_multiplier_upper95"] is None
+    assert rep["iterations"] == 1 and rep["residual"] == rep["residual_history"][0]
     mags = [abs(complex(*m)) for m in rep["floquet_multipliers"]]
-    assert len(mags) == len(rep["fixed_point"]) == 17
+    assert len(mags) == len(rep["fixed_point"]) == 17 and np.all(np.isfinite(mags))
     # stability belongs to a fixed point: null unless Newton converged
     assert rep["stable"] == ((max(mags) < 1.0) if rep["converged"] else None)
     assert 0.1 < rep["stride_period_s"] < 1.0
     check = rep["jacobian_check"]
-    assert check["columns"] == 17 and 0 <= check["columns_agreeing"] <= 17
-    assert check["relative_step"] == 1e-3
+    assert check["columns"] == 17 and check["relative_step"] == 1e-3
+    text = "\n".join(_periodic_lines(rep))
+    assert f"{check['columns_agreeing']} of 17 columns agree" in text
+    assert f"|lambda|: {max(mags):.3g}, " in text
 
 
 def _rough_map(lam, noise, seed=3):

@@ -1,6 +1,8 @@
 """The floor: toes that do not sink, the friction of Table 2 on real contacts, phases
 from physical contact, and swing strikes seen by the log and the summary."""
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from mjbound.robot.model import INTEGRATION_STATE, build_model
 from mjbound.sim.run import run
 
 GRAVITY = 9.81
+ANALYSIS = Path(__file__).resolve().parents[1] / "docs" / "analysis"
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +26,7 @@ def gait():
 @pytest.fixture(scope="module")
 def pad():
     """The default gait on the soft pad the floor replaced (docs/analysis/pad_floor.json)."""
-    return run(cfg.replace(cfg.load("docs/analysis/pad_floor.json"),
+    return run(cfg.replace(cfg.load(ANALYSIS / "pad_floor.json"),
                            {"scenario.duration": 4.0}), energetics=True)
 
 
@@ -75,8 +78,14 @@ def test_the_logged_contact_is_the_force_against_the_thresholds(gait):
     # between the thresholds a sample keeps its physics steps' state, not its neighbours'
     steps = log["contact_time"][:-1] > 0
     assert np.all(steps[contact[1:]])
-    # the controller's filtered view is kept beside it, and differs (bounces, strikes)
-    assert log["contact_online"].shape == contact.shape
+    # the controller's filtered view is kept beside it: it turns on only on a physical
+    # contact and off only off one, and filters out bounces, so it switches less often
+    online = log["contact_online"]
+    rise, fall = online[1:] & ~online[:-1], ~online[1:] & online[:-1]
+    assert np.all(contact[1:][rise]) and not np.any(contact[1:][fall])
+    physical_rises = np.count_nonzero(contact[1:] & ~contact[:-1], axis=0)
+    assert np.all(np.count_nonzero(rise, axis=0) < 0.75 * physical_rises)
+    assert 0.8 < np.mean(online == contact) < 1.0
 
 
 def test_a_strike_is_seen_by_the_log_and_the_summary(drop):
