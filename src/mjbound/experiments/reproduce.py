@@ -60,6 +60,14 @@ EXPERIMENTS = (
     Experiment("incline_speed_control", "Speed control (our bound controller), paper's "
                "schedule, 0.1 rad incline",
                {**SCENARIOS["speed-control"], "scenario.incline": 0.1}, False, False),
+    # our gait-library tracking controller, which the bound does not yet match uphill
+    Experiment("flat_tracking", "Speed control (our tracking controller), paper's schedule",
+               {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
+                "scenario.duration": 12.0}, False, False),
+    Experiment("incline_tracking", "Speed control (our tracking controller), paper's "
+               "schedule, 0.1 rad incline",
+               {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
+                "scenario.duration": 12.0, "scenario.incline": 0.1}, False, False),
 )
 
 #: The paper's reported results (its section 5 and Figs. 4-9).
@@ -71,6 +79,9 @@ PAPER = {
                       "command": "2.5 from 0 s, 1.6 from 6.2 s"},
     "incline_open_loop": {"note": "bounds uphill (snapshots only)"},
     "incline_speed_control": {"note": "not reported"},
+    "flat_tracking": {"tracking": "settles \"in a few running cycles\"",
+                      "command": "2.5 from 0 s, 1.6 from 6.2 s"},
+    "incline_tracking": {"note": "not reported"},
 }
 
 
