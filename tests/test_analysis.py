@@ -308,3 +308,17 @@ def test_newton_finds_a_known_fixed_point_and_its_multipliers():
     np.testing.assert_allclose(sol["x"], star, atol=1e-10)
     mags = np.sort(np.abs(multipliers_of(sol["jacobian"])))[::-1]
     np.testing.assert_allclose(mags, [1.8, 0.5, 0.5, 0.2], rtol=1e-5)
+
+
+def test_the_periodic_report_reads_when_the_section_is_never_reached_again():
+    """A start that never returns to the section has no iterate: the text report says
+    so instead of failing on a missing residual."""
+    from mjbound.cli.analyze import _periodic_lines
+
+    rep = {"method": "newton", "floquet_multipliers": [], "jacobian_check":
+           {"columns": 17, "columns_agreeing": 0, "relative_step": 1e-3},
+           "converged": False, "iterations": 1, "residual": None, "stride_period_s": None,
+           "stable": None}
+    text = "\n".join(_periodic_lines(rep))
+    assert "residual none (the section was not reached again)" in text
+    assert "stability unknown" in text and "largest |lambda| is none" in text

@@ -42,10 +42,12 @@ def _periodic_lines(report: dict) -> list[str]:
     else:
         verdict = ("stable" if report["stable"] else
                    "unstable (a multiplier outside the unit circle)")
+    residual, period = report["residual"], report["stride_period_s"]
     return [
         f"fixed point {'found' if report['converged'] else 'NOT found'} after "
-        f"{report['iterations']} Newton iterations, residual {report['residual']:.3g}; "
-        f"stride period {report['stride_period_s']:.3f} s",
+        f"{report['iterations']} Newton iterations, residual "
+        + ("none (the section was not reached again)" if residual is None else f"{residual:.3g}")
+        + ("" if period is None else f"; stride period {period:.3f} s"),
         "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
         + (" ..." if len(mags) > 6 else ""),
         verdict,
