@@ -46,6 +46,7 @@ class SingleBackend:
         self._time = np.zeros(1)
         self._state = np.zeros((1, mujoco.mj_stateSize(model, INTEGRATION_STATE)))
         self._state_row = self._state[0]
+        self._start = np.zeros(self._state.shape[1])  # a tick's start, to step it again
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -102,14 +103,23 @@ class SingleBackend:
             return
         model, data, row = self.model, self.data, out[0]
         sensordata, warnings = data.sensordata, data.warning.number
-        raised = warnings.sum()
+        mujoco.mj_getState(model, data, self._start, INTEGRATION_STATE)
+        before = warnings.copy()
         for j in range(nstep):
             mujoco.mj_step(model, data)
             row[j] = sensordata[cols]
-            # as Batch.rollout: a simulation whose warning counters rise stops there,
-            # its remaining readings the last one, so a batch member and its single
-            # run end at the same step
-            if warnings.sum() != raised:
+        if np.array_equal(warnings, before):
+            return
+        # As Batch.rollout, a simulation whose warning counters rise stops at that step,
+        # its remaining readings the last one, so that a batch member and its single run
+        # end at the same step: the tick again from its start, watching every step
+        # (rare, so the common tick pays no check per step).
+        mujoco.mj_setState(model, data, self._start, INTEGRATION_STATE)
+        warnings[:] = before
+        for j in range(nstep):
+            mujoco.mj_step(model, data)
+            row[j] = sensordata[cols]
+            if not np.array_equal(warnings, before):
                 row[j + 1:] = row[j]
                 break
 
