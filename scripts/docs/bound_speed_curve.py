@@ -1,0 +1,164 @@
+"""The bound controller across speed commands, beside the paper's laws: speed reached,
+stride period CV, largest |Floquet multiplier|, peak hip and knee torque and cost of
+transport against the commanded speed.
+
+    python scripts/docs/bound_speed_curve.py [--speeds 0.5 1.0 1.5 2.0 2.5]
+        [--duration 20] [--no-stability] [--out docs/bound/speed_curve.json] [--replot]
+
+The bound runs each command from `mjbound run --speed V`'s start; eq. 9 (`paper-pd`)
+runs the same constant commands from the paper's start; the open loop is one point at
+the speed it reaches. Speeds and CVs count the strides from the 8th. The multipliers
+are `mjbound analyze periodic --speed V`'s (Newton where the stride map is smooth,
+otherwise the regression's estimate with its 95 % bound, drawn as an error bar).
+About 10 minutes on 2 cores with the stability fits, 2 without.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from mjbound import config as cfg  # the config layer loads no mujoco
+from mjbound.config.scenarios import SCENARIOS
+
+ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
+
+FIRST_STRIDE = 7  # the 8th stride: the rows' transient is over
+JOINTS = ("back_hip", "front_hip", "back_knee", "front_knee")
+
+
+def _row(result) -> dict:
+    s, strides = result.summary, result.strides[FIRST_STRIDE:]
+    speeds = np.array([r["mean_speed_mps"] for r in strides])
+    periods = np.array([r["duration_s"] for r in strides])
+    peak = s.get("joint_torque_peak_nm") or {}
+    rms = s.get("joint_torque_rms_nm") or {}
+
+    def cv(x):
+        return float(np.std(x) / np.mean(x)) if x.size > 1 else None
+
+    return {
+        "status": s["status"], "t_end_s": s["t_end_s"],
+        "speed_mps": float(speeds.mean()) if speeds.size else None,
+        "strides": int(speeds.size),
+        "stride_period_cv": cv(periods), "stride_speed_cv": cv(speeds),
+        "swing_strikes": s["swing_strikes"],
+        "cost_of_transport": s.get("cost_of_transport"),
+        "peak_hip_nm": max((peak.get(j, 0.0) for j in JOINTS[:2]), default=None),
+        "peak_knee_nm": max((peak.get(j, 0.0) for j in JOINTS[2:]), default=None),
+        "torque_peak_nm": peak, "torque_rms_nm": rms,
+    }
+
+
+def _bound(speed: float, duration: float) -> cfg.RunConfig:
+    return cfg.replace(cfg.RunConfig(), {**SCENARIOS["bound"], "scenario.speed_command":
+                                         f"{speed:g}", "scenario.initial_speed": speed,
+                                         "scenario.duration": duration})
+
+
+def measure(speeds, duration: float, stability: bool) -> dict:
+    from mjbound.analysis.periodic import find_periodic
+    from mjbound.sim.batch import run_batch
+
+    def eq9(v):
+        return cfg.replace(cfg.RunConfig(), {"scenario.controller": "paper-pd",
+                                             "scenario.speed_command": f"{v:g}",
+                                             "scenario.duration": duration})
+    open_loop = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration})
+    configs = [_bound(v, duration) for v in speeds] + [eq9(v) for v in speeds] + [open_loop]
+    print(f"{len(configs)} runs of {duration:g} s", file=sys.stderr, flush=True)
+    results = run_batch(configs, nthread=2, energetics=True)
+    n = len(speeds)
+    out = {"duration_s": duration, "speeds": list(speeds),
+           "bound": [_row(r) for r in results[:n]],
+           "paper_pd": [_row(r) for r in results[n:2 * n]],
+           "open_loop": _row(results[-1])}
+    for v, row in zip(speeds, out["bound"]):
+        if not stability:
+            break
+        print(f"stability at {v:g} m/s", file=sys.stderr, flush=True)
+        rep = find_periodic(_bound(v, duration), iterations=1, nthread=2)
+        row["stability"] = {k: rep[k] for k in ("method", "max_abs_multiplier",
+                                                "max_abs_multiplier_upper95", "stable",
+                                                "converged", "residual")}
+    return out
+
+
+def plot(data: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mjbound.config.stamp import save_figure
+
+    v = np.array(data["speeds"])
+    fig, axes = plt.subplots(1, 5, figsize=(17, 3.6))
+
+    def series(name, key):
+        return np.array([np.nan if r[key] is None else r[key] for r in data[name]], float)
+
+    ol = data["open_loop"]
+    panels = (("speed reached (m/s)", "speed_mps"), ("stride period CV", "stride_period_cv"),
+              (None, None), ("peak torque (N m)", None), ("cost of transport", "cost_of_transport"))
+    for ax, (label, key) in zip(axes, panels):
+        ax.set_xlabel("commanded speed (m/s)")
+        ax.grid(alpha=0.3)
+        if key is not None:
+            ax.plot(v, series("bound", key), "o-", label="bound (ours)")
+            ax.plot(v, series("paper_pd", key), "s--", label="eq. 9 (paper)")
+            if ol[key] is not None:
+                ax.plot([ol["speed_mps"]], [ol[key]], "k^", label="open loop (paper)")
+            ax.set_ylabel(label)
+    axes[0].plot(v, v, ":", color="gray", lw=1, label="command")
+    axes[0].legend(fontsize=7)
+    axes[1].axhline(0.02, color="C3", lw=1, ls=":", label="period-one row: 0.02")
+    axes[1].legend(fontsize=7)
+    ax = axes[2]
+    stab = [r.get("stability") for r in data["bound"]]
+    if any(stab):
+        lam = np.array([np.nan if s is None or s["max_abs_multiplier"] is None
+                        else s["max_abs_multiplier"] for s in stab])
+        hi = np.array([np.nan if s is None or s["max_abs_multiplier_upper95"] is None
+                       else s["max_abs_multiplier_upper95"] for s in stab])
+        ax.errorbar(v, lam, yerr=[np.zeros_like(lam), np.nan_to_num(hi - lam)], fmt="o",
+                    capsize=3, label="bound: largest |multiplier| (bar: 95 % bound)")
+        ax.axhline(1.0, color="C3", lw=1, ls=":")
+        ax.legend(fontsize=7)
+    ax.set_ylabel("largest |Floquet multiplier|")
+    ax = axes[3]
+    for name, mark in (("bound", "o-"), ("paper_pd", "s--")):
+        ax.plot(v, series(name, "peak_hip_nm"), mark, label=f"{name}: hips")
+        ax.plot(v, series(name, "peak_knee_nm"), mark, alpha=0.5, label=f"{name}: knees")
+    ax.axhline(150, color="k", lw=1, ls=":", label="motor range 150 N m")
+    ax.legend(fontsize=6)
+    fig.suptitle(f"The bound controller against the command, {data['duration_s']:g} s "
+                 "runs (speeds and CVs from the 8th stride)")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speeds", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0, 2.5])
+    ap.add_argument("--duration", type=float, default=20.0)
+    ap.add_argument("--no-stability", action="store_true")
+    ap.add_argument("--out", default=str(ROOT / "docs/bound/speed_curve.json"),
+                    help="the JSON; its figure is written beside it (.png)")
+    ap.add_argument("--replot", action="store_true", help="redraw the figure from --out")
+    args = ap.parse_args(argv)
+    from mjbound.cli.report_files import write_or_replot
+
+    return write_or_replot(
+        "scripts/docs/bound_speed_curve.py", sys.argv[1:] if argv is None else argv,
+        args.out, args.replot,
+        lambda: measure(args.speeds, args.duration, not args.no_stability),
+        lambda data, figure: plot(data, Path(figure)))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
