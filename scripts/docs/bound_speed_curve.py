@@ -127,6 +127,7 @@ def plot(data: dict, path: Path) -> None:
         ax.errorbar(v, lam, yerr=[np.zeros_like(lam), np.nan_to_num(hi - lam)], fmt="o",
                     capsize=3, label="bound: largest |multiplier| (bar: 95 % bound)")
         ax.axhline(1.0, color="C3", lw=1, ls=":")
+        ax.set_yscale("log")
         ax.legend(fontsize=7)
     ax.set_ylabel("largest |Floquet multiplier|")
     ax = axes[3]
