@@ -43,17 +43,14 @@ BOUNCE_GAP = 0.02
 
 @dataclass
 class Contacts:
-    """A log's contacts, per leg (back, front): `episodes` (contact_episodes), the
-    stance each belongs to (`owner`, -1 none), `stances` and `strikes` (lists of
-    dicts, time order), and the contact intervals of both toes at once (`both`)."""
+    """A log's contacts, per leg (back, front): `episodes` (contact_episodes),
+    `stances` and `strikes` (lists of dicts, time order), and the contact intervals of
+    both toes at once (`both`)."""
 
     episodes: list[dict[str, np.ndarray]]
-    owner: list[np.ndarray]
     stances: list[list[dict]]
     strikes: list[dict]
     both: tuple[np.ndarray, np.ndarray]
-    t0: float
-    t1: float
 
     def touchdowns(self, leg: int) -> np.ndarray:
         """(m,) s, the touchdown times of the leg's stances."""
@@ -145,7 +142,7 @@ def _leg(log: dict[str, np.ndarray], leg: int):
                         "peak_n": float(ep["peak_n"][i]), "contacts": 1, "_last": i})
     for strike in strikes:
         del strike["_last"]
-    return ep, owner, stances, strikes
+    return ep, stances, strikes
 
 
 def contacts(log: dict[str, np.ndarray]) -> Contacts:
@@ -153,10 +150,8 @@ def contacts(log: dict[str, np.ndarray]) -> Contacts:
     legs = [_leg(log, leg) for leg in range(2)]
     eps = [x[0] for x in legs]
     both = _intersect(eps[0]["start"], eps[0]["end"], eps[1]["start"], eps[1]["end"])
-    t = log["time"]
-    return Contacts(eps, [x[1] for x in legs], [x[2] for x in legs],
-                    sorted(legs[0][3] + legs[1][3], key=lambda s: s["t_start"]), both,
-                    float(t[0]) if t.size else 0.0, float(t[-1]) if t.size else 0.0)
+    return Contacts(eps, [x[1] for x in legs],
+                    sorted(legs[0][2] + legs[1][2], key=lambda s: s["t_start"]), both)
 
 
 def strikes(log: dict[str, np.ndarray]) -> list[dict]:
