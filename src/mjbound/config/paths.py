@@ -160,6 +160,11 @@ def check_writable_parent(path: Path, flag: str) -> None:
         pass
 
 
+def _some(names: list[str]) -> str:
+    """The first three names, for a message."""
+    return ", ".join(names[:3]) + (" ..." if len(names) > 3 else "")
+
+
 def _picture(name: str) -> bool:
     return Path(name).suffix.lower() in stamp.SUFFIXES
 
@@ -216,7 +221,7 @@ def check_output_folder(path: str | Path, outputs: Outputs, flag: str = "--out")
             check_writable_parent(resolved, flag)
             return False
         if foreign:
-            shown = ", ".join(foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+            shown = _some(foreign)
             raise UsageError(f"{_flag(flag, path)} is not empty and not an mjbound "
                              f"{outputs.kind} folder (it holds {shown}): mjbound replaces "
                              "only folders it wrote; choose another folder or empty this one")
@@ -246,7 +251,7 @@ def check_figure_folder(path: str | Path, flag: str) -> None:
                    or {"summary.json", "log.npz"} <= set(names)
                    or all(stamp.stamped(resolved / n) for n in names))
     if not folder_ours:
-        shown = ", ".join(names[:3]) + (" ..." if len(names) > 3 else "")
+        shown = _some(names)
         raise UsageError(f"{_flag(flag, path)} is not empty and not an mjbound folder (it "
                          f"holds {shown}): figures go into a new folder, an empty one or "
                          "one mjbound wrote")
@@ -262,7 +267,7 @@ def check_own_pictures(folder: str | Path, flag: str, shown_as: str | Path | Non
     names = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
     foreign = [n for n in names if _picture(n) and not is_ours(folder / n)]
     if foreign:
-        shown = ", ".join(foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+        shown = _some(foreign)
         raise UsageError(f"{_flag(flag, shown_as or folder)} holds pictures mjbound did not "
                          f"write ({shown}): mjbound replaces only its own; choose another "
                          "folder")

@@ -84,27 +84,25 @@ def stamped(path: str | Path) -> bool:
     return tail is not None and path.is_file() and _ends_with(path, tail[1])
 
 
-def save_figure(fig, path: str | Path, dpi: int = 110) -> None:
-    """Save a matplotlib figure as a PNG at path, whole or not at all, stamped."""
+def _save_stamped(path: str | Path, write) -> None:
+    """write(tmp) a PNG beside path, stamp it and move it to path: whole or not at all."""
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.partial.png")
     try:
-        fig.savefig(tmp, dpi=dpi, format="png")
+        write(tmp)
         stamp(tmp)
         tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def save_figure(fig, path: str | Path, dpi: int = 110) -> None:
+    """Save a matplotlib figure as a PNG at path, whole or not at all, stamped."""
+    _save_stamped(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
 
 
 def save_image(image, path: str | Path) -> None:
     """Save a PIL image as a PNG at path (its folder made), whole or not at all,
     stamped."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.partial.png")
-    try:
-        image.save(tmp, format="PNG")
-        stamp(tmp)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    _save_stamped(path, lambda tmp: image.save(tmp, format="PNG"))
