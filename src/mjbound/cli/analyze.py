@@ -12,6 +12,11 @@ from .options import add_run_options, build_config
 from .progress import Progress
 
 
+def _magnitudes(mags: list[float]) -> str:
+    return ("Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
+            + (" ..." if len(mags) > 6 else ""))
+
+
 def _periodic_lines(report: dict) -> list[str]:
     mags = sorted((abs(complex(*m)) for m in report["floquet_multipliers"]), reverse=True)
     check = report["jacobian_check"]
@@ -28,9 +33,8 @@ def _periodic_lines(report: dict) -> list[str]:
             + ("NOT " if not report["converged"] else "") + "found, residual "
             + ("none (no return)" if residual is None else f"{residual:.3g}")
             + f"; stride period {report['stride_period_s']:.3f} s",
-            "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
-            + (" ..." if len(mags) > 6 else "")
-            + f"; largest {mags[0]:.3g}, 95 % bound {report['max_abs_multiplier_upper95']:.3g}",
+            _magnitudes(mags) + f"; largest {mags[0]:.3g}, 95 % bound "
+            f"{report['max_abs_multiplier_upper95']:.3g}",
             "stable" if report["stable"] else
             "not shown stable (the 95 % bound of the largest |lambda| is not below 1, or "
             "no fixed point)",
@@ -48,8 +52,7 @@ def _periodic_lines(report: dict) -> list[str]:
         f"{report['iterations']} Newton iterations, residual "
         + ("none (the section was not reached again)" if residual is None else f"{residual:.3g}")
         + ("" if period is None else f"; stride period {period:.3f} s"),
-        "Floquet multipliers |lambda|: " + ", ".join(f"{m:.3g}" for m in mags[:6])
-        + (" ..." if len(mags) > 6 else ""),
+        _magnitudes(mags),
         verdict,
         f"Jacobian at {check['relative_step']:g} of a scale: {check['columns_agreeing']} of "
         f"{check['columns']} columns agree" + (
