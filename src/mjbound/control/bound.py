@@ -269,7 +269,6 @@ class BoundController(SpeedCommanded, Controller):
         now = time[:, None]
         dtc = dt[:, None]
         since = now - state.t_switch
-        contact = detector.contact
         swing, stance = mode == SWING, mode == STANCE
         td_vert = state.touchdown_angle - self.incline  # from the ground normal
         reach = phi - (td_vert - self.window)  # >= 0: the leg is within the window
