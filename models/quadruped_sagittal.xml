@@ -50,10 +50,11 @@
       <default class="collision">
         <!-- priority 1 outranks the ground's 0: a contact with the ground takes the robot
              geom's solref, solimp, friction and condim whole (a toe's: the floor). -->
-        <geom contype="2" conaffinity="1" group="3" density="0" priority="1"/>
+        <geom contype="2" conaffinity="1" group="3" density="0" priority="1"
+              solimp="0.0001 0.95 0.002 0.5 2"/>
         <default class="foot">
           <geom type="sphere" size="0.015" friction="0.35 0.005 0.0001" condim="3"
-                solref="0.0007 1" rgba="0.2 0.2 0.2 1" group="1"/>
+                solref="0.0005 1" rgba="0.2 0.2 0.2 1" group="1"/>
         </default>
       </default>
       <default class="motor">

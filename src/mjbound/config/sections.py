@@ -342,20 +342,20 @@ class SolverOptions:
                          "docs/results.md)",
                          choices=("euler", "implicit", "implicitfast", "rk4"))
     contact_impedance: str = _f(
-        "mujoco", "-", "ours: contact (and by default joint-limit) impedance at zero distance: "
+        "continuous", "-", "ours: contact (and by default joint-limit) impedance at zero distance: "
         "MuJoCo's default solimp (mujoco: 0.9 at zero distance; the toe chatters at the "
         "step's scale) or rising from zero over solver.contact_width (continuous: a toe's "
         "force grows from zero with its penetration and converges with the step; the foot "
         "pad, docs/analysis/foot_pad.json; docs/floor.md)",
         choices=("mujoco", "continuous"))
     limit_impedance: str = _f(
-        "contact", "-", "ours: joint-limit impedance at zero distance: as the contacts' "
+        "mujoco", "-", "ours: joint-limit impedance at zero distance: as the contacts' "
         "(contact: solver.contact_impedance), MuJoCo's default (mujoco) or continuous; the "
         "foot pad keeps MuJoCo's at the knees' and lower links' limits (docs/floor.md)",
         choices=("contact", "mujoco", "continuous"))
-    contact_width: float = _f(0.001, "m", "ours: penetration over which a continuous contact's "
+    contact_width: float = _f(0.002, "m", "ours: penetration over which a continuous contact's "
                               "impedance rises to 0.95 (the foot pad's soft layer)", 1e-5, 0.01)
-    floor_timeconst: float = _f(0.0007, "s", "ours: time constant of the toe-ground contact "
+    floor_timeconst: float = _f(0.0005, "s", "ours: time constant of the toe-ground contact "
                                 "(solref, at least two timesteps; keeps the toes within 3 mm: "
                                 "docs/floor.md)", 1e-4, 0.05)
     floor_dampratio: float = _f(1.0, "-", "ours: damping ratio of the toe-ground contact "
