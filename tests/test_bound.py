@@ -20,10 +20,11 @@ SPEEDS = (0.5, 1.0, 1.5)
 
 
 def bound_config(speed=1.0, duration=4.0, **values):
-    """The `bound` scenario at a constant command, from its own start."""
+    """The `bound` scenario at a constant command, from its own start at the command's
+    speed (as `mjbound run --speed V` starts)."""
     return cfg.replace(cfg.RunConfig(), {
         **SCENARIOS["bound"], "scenario.speed_command": repr(speed),
-        "scenario.duration": duration, **values})
+        "scenario.initial_speed": speed, "scenario.duration": duration, **values})
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +87,10 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
     late = np.array([x["mean_speed_mps"] for x in r.strides])[5:]
     assert len(late) >= 3
     assert abs(late.mean() / speed - 1) <= 0.05, late
-    assert r.summary["bound_cycle_fraction"] >= 0.9
+    # every cycle a true bound but, at most, the start's (one of 9 at 1.5 m/s, every one
+    # of 8 starts 1e-9 m/s apart)
+    s = r.summary
+    assert s["bound_cycle_fraction"] * s["cycles"] >= s["cycles"] - 1 - 1e-9
     names = list(r.log["actuator_names"])
     for joint, limit in (("hip", 50.0), ("knee", 100.0)):
         motors = [i for i, n in enumerate(names) if n.endswith(f"_{joint}")]

@@ -240,8 +240,9 @@ def test_the_joint_limits_impedance_follows_the_contacts_or_its_own_field(limits
     c = cfg.replace(cfg.RunConfig(), {"solver.contact_impedance": "continuous",
                                       "solver.limit_impedance": limits})
     m = build_model(c)
-    np.testing.assert_allclose(m.geom("back_toe").solimp, solimp("continuous", 0.001))
-    want = solimp(expected, 0.001)
+    width = c.solver.contact_width
+    np.testing.assert_allclose(m.geom("back_toe").solimp, solimp("continuous", width))
+    want = solimp(expected, width)
     np.testing.assert_allclose(m.joint("back_knee").solimp, want)
     np.testing.assert_allclose(m.joint("front_spring").solimp, want)
     assert m.geom("back_toe").solimp[0] < 0.01 < MUJOCO_SOLIMP[0]

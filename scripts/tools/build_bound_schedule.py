@@ -22,9 +22,11 @@ def main(argv=None) -> int:
     ap.add_argument("searches", nargs="+", help="search files (scripts/tools/search_bound.py)")
     ap.add_argument("--out", default="src/mjbound/control/bound_schedule.json")
     ap.add_argument("--hip-torque-limit", type=float, default=50.0,
-                    help="N m: the hips' limit the searches ran under (default 50)")
+                    help="N m: the hips' limit of searches that did not fix "
+                    "bound.hip_torque_limit (default 50)")
     ap.add_argument("--knee-torque-limit", type=float, default=100.0,
-                    help="N m: the knees' limit the searches ran under (default 100)")
+                    help="N m: the knees' limit of searches that did not fix "
+                    "bound.knee_torque_limit (default 100)")
     ap.add_argument("--description", default="The bound controller's searched fields at "
                     "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
@@ -39,8 +41,12 @@ def main(argv=None) -> int:
         except (OSError, ValueError, KeyError) as exc:
             print(f"{path!r} is not a search file: {exc}", file=sys.stderr)
             return 2
-        values["bound.hip_torque_limit"] = args.hip_torque_limit
-        values["bound.knee_torque_limit"] = args.knee_torque_limit
+        # a search that held a limit fixed ran under it; the options serve the others
+        fixed = dict(item.split("=", 1) for item in data.get("fixed", []) if "=" in item)
+        values["bound.hip_torque_limit"] = float(fixed.get("bound.hip_torque_limit",
+                                                           args.hip_torque_limit))
+        values["bound.knee_torque_limit"] = float(fixed.get("bound.knee_torque_limit",
+                                                            args.knee_torque_limit))
         points.append({"speed": float(data["speed"]), "search": path,
                        "produced_by": data["command"], "cost": data["best_cost"],
                        "best_summary": data["best_summary"], "values": values})
