@@ -246,3 +246,19 @@ def test_the_joint_limits_impedance_follows_the_contacts_or_its_own_field(limits
     np.testing.assert_allclose(m.joint("back_knee").solimp, want)
     np.testing.assert_allclose(m.joint("front_spring").solimp, want)
     assert m.geom("back_toe").solimp[0] < 0.01 < MUJOCO_SOLIMP[0]
+
+
+def test_the_hard_floor_files_hold_the_hard_floor():
+    """docs/analysis/hard_floor.json is HARD_FLOOR, and hard_floor_gait.json is it with
+    the open-loop gait of docs/gait_search/true_bound_10s.json (the set-up the docs
+    scripts pin)."""
+    import json
+
+    from mjbound.analysis.contact_convergence import HARD_FLOOR
+
+    floor = json.loads((ANALYSIS / "hard_floor.json").read_text())
+    assert {f"{s}.{k}": v for s, d in floor.items() for k, v in d.items()} == HARD_FLOOR
+    gait = json.loads((ANALYSIS.parent / "gait_search" / "true_bound_10s.json").read_text())
+    both = json.loads((ANALYSIS / "hard_floor_gait.json").read_text())
+    assert ({f"{s}.{k}": v for s, d in both.items() for k, v in d.items()}
+            == {**HARD_FLOOR, **gait["best_values"]})

@@ -27,6 +27,11 @@ from ..sim.loop import simulate_one
 FOOT_PAD = {"solver.contact_impedance": "continuous", "solver.contact_width": 0.002,
             "solver.floor_timeconst": 0.0005, "solver.floor_dampratio": 1.0,
             "solver.limit_impedance": "mujoco"}
+#: The hard floor (docs/analysis/hard_floor.json), the toe contact before the foot pad:
+#: MuJoCo's impedance at zero distance, at which the toe chatters at the step's scale.
+HARD_FLOOR = {"solver.contact_impedance": "mujoco", "solver.limit_impedance": "contact",
+              "solver.contact_width": 0.001, "solver.floor_timeconst": 0.0007,
+              "solver.floor_dampratio": 1.0}
 #: Contact episodes closer than this (s) belong to one stance.
 MERGE_GAP = 0.015
 #: The touchdown: the stance's first this many seconds (its impact).
