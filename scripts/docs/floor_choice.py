@@ -1,14 +1,16 @@
 """The floor's contact parameters against what they cost: the toes' peak penetration
 (at every physics step), the energy bookkeeping's residual, swing strikes and the
-gait's speed, over the floor's time constant and the physics step, on the default
-open-loop gait; writes docs/analysis/floor_choice.json and docs/figures/floor_choice.png.
+gait's speed, over the floor's time constant and the physics step, on the hard floor
+and its open-loop gait (docs/analysis/hard_floor_gait.json; MuJoCo's impedance at
+every time constant); writes docs/analysis/floor_choice.json and
+docs/figures/floor_choice.png.
 
     python scripts/docs/floor_choice.py            # about 3 minutes on 2 cores
 
-The default floor (solver.floor_timeconst 0.7 ms, critically damped, at a 0.25 ms
-step) keeps the peak penetration within 3 mm over every experiment and the
-bookkeeping's residual within 1 % (docs/floor.md); the 15 ms row is the soft pad it
-replaced.
+The hard floor (docs/analysis/hard_floor.json: solver.floor_timeconst 0.7 ms,
+critically damped, at a 0.25 ms step) keeps the peak penetration within 3 mm over
+every experiment and the bookkeeping's residual within 1 % (docs/floor.md); the 15 ms
+row is the soft pad's time constant (docs/analysis/pad_floor.json).
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import json
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TIMECONSTS = (0.015, 0.004, 0.002, 0.001, 0.0007, 0.0005)  # s (0.015: the old pad)
+BASE = ROOT / "docs/analysis/hard_floor_gait.json"  # the hard floor and its open-loop gait
+TIMECONSTS = (0.015, 0.004, 0.002, 0.001, 0.0007, 0.0005)  # s (0.015: the soft pad's)
 STEPS = (0.0005, 0.00025, 0.000125)  # s
 
 
@@ -26,9 +29,9 @@ def measure(timeconst: float, step: float, duration: float) -> dict:
     from mjbound import config as cfg  # after the argument parse: --help stays instant
     from mjbound.sim.run import run
 
-    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration,
-                                      "solver.floor_timeconst": timeconst,
-                                      "solver.timestep": step})
+    c = cfg.replace(cfg.load(BASE), {"scenario.duration": duration,
+                                     "solver.floor_timeconst": timeconst,
+                                     "solver.timestep": step})
     s = run(c, energetics=True).summary
     return {"floor_timeconst_s": timeconst, "timestep_s": step, "status": s["status"],
             "mean_speed_mps": s["mean_speed_mps"], "cycles": s["cycles"],
