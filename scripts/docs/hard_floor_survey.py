@@ -1,7 +1,9 @@
 """The paper's experiments on hard floors: how the start's drop height decides
 whether the open loop survives its first second, and each reproduce experiment's
-outcome and peak toe penetration on the default floor (0.7 ms at a 0.25 ms step) and
-two others; writes docs/analysis/hard_floor_survey.json.
+outcome and peak toe penetration on the hard floor (docs/analysis/hard_floor.json:
+MuJoCo's impedance, 0.7 ms at a 0.25 ms step) and on two other time constants and
+steps, with the hard floor's open-loop gait (docs/analysis/hard_floor_gait.json);
+writes docs/analysis/hard_floor_survey.json.
 
     python scripts/docs/hard_floor_survey.py       # about 12 minutes on 2 cores
 
@@ -18,6 +20,7 @@ import json
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+BASE = ROOT / "docs/analysis/hard_floor_gait.json"  # the hard floor and its open-loop gait
 FLOORS = {"0.7 ms at 0.25 ms (default)": {},
           "1 ms at 0.25 ms": {"solver.floor_timeconst": 0.001, "solver.timestep": 0.00025},
           "0.5 ms at 0.125 ms": {"solver.floor_timeconst": 0.0005,
@@ -37,9 +40,9 @@ def starts_survey(values: dict) -> list[dict]:
     rows = []
     for height in HEIGHTS:
         for incline in (0.0, 0.1):
-            base = cfg.replace(cfg.RunConfig(), {**values, "scenario.duration": 10.0,
-                                                 "scenario.incline": incline,
-                                                 "scenario.initial_height": height})
+            base = cfg.replace(cfg.load(BASE), {**values, "scenario.duration": 10.0,
+                                                "scenario.incline": incline,
+                                                "scenario.initial_height": height})
             rs = run_batch([base] + [cfg.replace(base, s) for s in starts])
             rows.append({"initial_height_m": height, "incline_rad": incline,
                          "default_start": rs[0].summary["status"],
@@ -60,7 +63,7 @@ def experiments(values: dict) -> list[dict]:
     rows = []
     for name, exp in [(e.name, e.values) for e in EXPERIMENTS] + [
             ("default_60s", {"scenario.duration": 60.0})]:
-        c = cfg.replace(cfg.RunConfig(), {**values, "scenario.initial_height": 0.0, **exp})
+        c = cfg.replace(cfg.load(BASE), {**values, "scenario.initial_height": 0.0, **exp})
         s = run(c, energetics=True).summary
         rows.append({"experiment": name, **{k: s[k] for k in (
             "status", "t_end_s", "mean_speed_mps", "cycles", "bound_cycle_fraction",
