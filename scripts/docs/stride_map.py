@@ -1,5 +1,8 @@
 """Why no per-stride controller holds every stride within +-10 %: the stride map's
 authority and predictability, and the chaos of the bound under every numerical setting.
+Every run starts from the hard floor and its open-loop gait
+(docs/analysis/hard_floor_gait.json: MuJoCo's impedance, 0.7 ms at a 0.25 ms step), "the
+default" below.
 
     python scripts/docs/stride_map.py [--runs 32] [--duration 30] [--dither 0.08]
         [--json docs/analysis/stride_map.json] [--out docs/figures/stride_map.png]
@@ -16,8 +19,8 @@ authority and predictability, and the chaos of the bound under every numerical s
    within +-`--limit` rad of the defaults; 20 s at 1.0, 1.4 and 1.8 m/s.
 3. Chaos against numerics: the default open loop for 20 s at the default setting, with
    the controller at every physics step, at 0.125 and 0.0625 ms steps, with MuJoCo's
-   and the continuous contact impedance, and on the soft pad the floor replaced:
-   stride speed and period scatter,
+   and the continuous contact impedance, and on the soft pad (15 ms at a 0.5 ms step,
+   docs/analysis/pad_floor.json's floor): stride speed and period scatter,
    and the rate at which pairs of starts 1e-9 apart (initial speed, pitch rate,
    height) separate (largest Lyapunov exponent, 1/s).
 4. Which rule ends each push (`mjbound.metrics.push_ends`) against the stride
@@ -59,6 +62,12 @@ NUMERICS = (  # (label, overrides)
 )
 SEPARATION = 1e-9  # m/s, rad/s or m: how far apart the two starts of a pair are
 REGULAR_SLOW = ROOT / "docs" / "analysis" / "regular_slow_gait.json"
+HARD_FLOOR_GAIT = ROOT / "docs" / "analysis" / "hard_floor_gait.json"
+
+
+def _base() -> cfg.RunConfig:
+    """The set-up every run starts from: the hard floor and its open-loop gait."""
+    return cfg.load(HARD_FLOOR_GAIT)
 
 
 def predictive_controller(model: dict) -> type:
@@ -96,7 +105,7 @@ def _predictive_run(args):
 
     model, speed, duration = args
     controller = predictive_controller({**model, "speed": speed})
-    r = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": duration}),
+    r = run(cfg.replace(_base(), {"scenario.duration": duration}),
             controller=controller)
     s = liftoff_strides(r.log, rootx=model["rootx"])["speed"][2:]
     on = np.abs(s / speed - 1) <= TRACKING_TOLERANCE
@@ -145,7 +154,7 @@ def _numerics_run(args):
     from mjbound.sim.run import run
 
     label, over, duration = args
-    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
+    base = cfg.replace(_base(), {"scenario.duration": duration, **over})
     r = run(base)
     out = {"label": label, "overrides": over, **_stride_stats(r)}
     rates = []
@@ -162,7 +171,7 @@ def _numerics_run(args):
 def _rule_survey_configs() -> list[tuple[str, dict]]:
     """Gaits around the default and the regular slow gait (touchdown angles +-0.1 rad,
     and the slow gait with the paper's torques scaled by 1.25 and 1.5)."""
-    g = cfg.RunConfig().gait
+    g = _base().gait
     out = []
     for db in (-0.05, 0.0, 0.05):
         for df in (-0.05, 0.0, 0.05):
@@ -190,7 +199,7 @@ def _rule_run(args):
     from mjbound.sim.run import run
 
     family, over, duration = args
-    c = cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **over})
+    c = cfg.replace(_base(), {"scenario.duration": duration, **over})
     r = run(c)
     ends = push_ends(r.log, after=r.summary["t_end_s"] / 4)
     return {"family": family, "overrides": over, **_stride_stats(r), "push_ends": ends,
@@ -217,7 +226,7 @@ def main(argv=None) -> int:
     from mjbound.robot.model import Layout, build_model
 
     t0 = time.time()
-    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
+    base = cfg.replace(_base(), {"scenario.duration": args.duration})
     ident, fits, train = identify(base, runs=args.runs, dither=args.dither)
     rootx = Layout.of(build_model(base)).rootx
     for m in ident["models"]:
