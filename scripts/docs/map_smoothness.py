@@ -12,7 +12,10 @@ eps * scale_i, eps = 1e-7 ... 1e-2. Below the first jump it crosses, a column do
 not depend on eps; the smooth width of column i is the largest eps whose column
 agrees with the eps = 1e-7 one within 1 %. A Newton step only lands where the
 linearisation holds, so this width bounds how far any iterate can move towards a
-fixed point in one step. Variants: MuJoCo's contact impedance (the default) and
+fixed point in one step. Each gait runs on the hard floor (docs/analysis/hard_floor.json:
+MuJoCo's impedance; the open loop with the hard floor's gait,
+docs/analysis/hard_floor_gait.json; the regular slow gait with its file's own time
+constant and step). Variants: MuJoCo's contact impedance and
 `solver.contact_impedance=continuous`, the controller at its 5 ms tick or at every
 physics step, and the three integrators.
 """
@@ -31,7 +34,9 @@ from mjbound import config as cfg  # the config layer loads no mujoco
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 EPS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
-GAITS = {  # name: (config file or None for the defaults, stored Newton iterate)
+#: the set-up under every gait's config file: the hard floor and its open-loop gait
+BASE = ROOT / "docs" / "analysis" / "hard_floor_gait.json"
+GAITS = {  # name: (config file over BASE or None for BASE itself, stored Newton iterate)
     "regular_slow": ("docs/analysis/regular_slow_gait.json", "periodic_regular_slow.json"),
     "open_loop": (None, "periodic_open_loop.json"),
 }
@@ -91,7 +96,8 @@ def main(argv=None) -> int:
         return 0
     out = {"eps": list(EPS), "command": "python scripts/docs/map_smoothness.py", "gaits": {}}
     for gait, (config_file, iterate) in GAITS.items():
-        base = cfg.load(ROOT / config_file) if config_file else cfg.RunConfig()
+        hard = cfg.load(BASE)
+        base = cfg.load(ROOT / config_file, base=hard) if config_file else hard
         rep = json.loads((ROOT / "docs" / "analysis" / iterate).read_text())
         names = list(rep["fixed_point"])
         x = np.array([rep["fixed_point"][k] for k in names])
