@@ -7,12 +7,16 @@ the paper leaves open, plus our discrete controller choices, in batches, and
 records per candidate the statistics of the run's second half (after the start's
 transient), so that the reachable region of (speed, double stance, bound share,
 stride scatter) can be plotted (scripts/docs/plot_explore.py,
-docs/figures/explore_bound.png).
+docs/figures/explore_bound.png). Every candidate runs on the hard floor
+(docs/analysis/hard_floor.json: MuJoCo's impedance, 0.7 ms at a 0.25 ms step) unless
+`--fix` sets a solver field (explore_frames.csv: the soft pad's 15 ms at a 0.5 ms
+step, from a 5 cm drop).
 
     python scripts/docs/explore_bound.py --samples 3072 --seed 1 --no-frame-choices \
         --out docs/gait_search/explore.csv
     python scripts/docs/explore_bound.py --samples 3072 --seed 2 \
-        --out docs/gait_search/explore_frames.csv
+        --fix solver.floor_timeconst=0.015 --fix solver.timestep=0.0005 \
+        --fix scenario.initial_height=0.05 --out docs/gait_search/explore_frames.csv
 
 About 6 minutes per 3072 samples on 2 cores (64 in 8 s). `--fix` holds a field at a
 value but still draws it, so the other fields' draws do not change; with
@@ -80,10 +84,12 @@ def main(argv=None) -> int:
                     help="do not draw the lift-off and touchdown frames (they keep their "
                          "defaults; how docs/gait_search/explore.csv was made)")
     args = ap.parse_args(argv)
-    from mjbound.sim.batch import run_batch  # after the parse: --help loads no mujoco
+    # after the parse: --help loads no mujoco
+    from mjbound.analysis.contact_convergence import HARD_FLOOR
+    from mjbound.sim.batch import run_batch
 
     rng = np.random.default_rng(args.seed)
-    base = cfg.replace(cfg.RunConfig(), {"scenario.duration": args.duration})
+    base = cfg.replace(cfg.RunConfig(), {**HARD_FLOOR, "scenario.duration": args.duration})
     try:  # parsed and range-checked once, by each field's type
         held = cfg.apply_overrides(cfg.RunConfig(), args.fix)
     except cfg.ConfigError as exc:
