@@ -10,7 +10,10 @@ residual |P(x) - x| along a line through the regular gait's last Newton iterate,
 how far apart two runs end 50 ms after starts 1e-3 of a coordinate step apart, at the
 default and at half the timestep (for where the jumps come from, measured, see
 scripts/docs/map_smoothness.py). The figure is drawn when the regular_slow case is
-among those run.
+among those run. Every case runs on the hard floor (docs/analysis/hard_floor.json:
+MuJoCo's impedance, 0.7 ms at a 0.25 ms step; the open loop with the hard floor's gait,
+docs/analysis/hard_floor_gait.json), or where its config file sets the floor's time
+constant and step, on those with the hard floor's impedance.
 """
 
 from __future__ import annotations
@@ -22,15 +25,19 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
+HARD_FLOOR_GAIT = "docs/analysis/hard_floor_gait.json"  # the hard floor and its open-loop gait
 #: name -> `mjbound analyze periodic` options; "{fast}" stands for `--set` options with
-#: the gait library's `fast` entry
+#: the gait library's `fast` entry, "{hard_floor}" for `--set` options with the hard
+#: floor's fields that the case's config file does not set
 CASES = {
-    "open_loop": "",
-    "open_loop_fine_step": "--set solver.timestep=0.000125",
-    "tracking_1.6": "--controller tracking --speed 1.6 --duration 12",
+    "open_loop": f"--config {HARD_FLOOR_GAIT}",
+    "open_loop_fine_step": f"--config {HARD_FLOOR_GAIT} --set solver.timestep=0.000125",
+    # the tracking controller takes its gait from its library (tracking.base)
+    "tracking_1.6": "--config docs/analysis/hard_floor.json --controller tracking --speed 1.6 "
+                    "--duration 12",
     # the library's gaits were found on its base set-up, the first searched gait's
-    "library_fast": "--config docs/gait_search/first_search_gait.json {fast}",
-    "regular_slow": "--config docs/analysis/regular_slow_gait.json",
+    "library_fast": "--config docs/gait_search/first_search_gait.json {hard_floor} {fast}",
+    "regular_slow": "--config docs/analysis/regular_slow_gait.json {hard_floor}",
 }
 
 
@@ -41,6 +48,20 @@ def fast_options() -> str:
     library = json.loads(BUILTIN.read_text())
     fast = next(e for e in library["entries"] if e["name"] == "fast")
     return " ".join(f"--set {k}={v}" for k, v in fast["values"].items())
+
+
+def hard_floor_options(options: str) -> str:
+    """`--set` options holding the hard floor's fields (HARD_FLOOR) that the config file
+    named in OPTIONS (`--config FILE`, from the repository) does not set."""
+    import shlex
+
+    from mjbound.analysis.contact_convergence import HARD_FLOOR
+
+    words = shlex.split(options)
+    data = json.loads((ROOT / words[words.index("--config") + 1]).read_text())
+    data = data.get("config", data)
+    own = {f"{section}.{name}" for section, fields in data.items() for name in fields}
+    return " ".join(f"--set {k}={v}" for k, v in HARD_FLOOR.items() if k not in own)
 
 
 def analyse(name: str, args: str, out_dir: Path) -> dict:
@@ -120,8 +141,10 @@ def main(argv=None) -> int:
     # the cases name their config files from the repository, as their stored commands do
     os.chdir(ROOT)
     names = args.case or list(CASES)
-    cases = {n: CASES[n].format(fast=fast_options() if "{fast}" in CASES[n] else "")
-             for n in names}
+    cases = {n: CASES[n].format(
+        fast=fast_options() if "{fast}" in CASES[n] else "",
+        hard_floor=hard_floor_options(CASES[n]) if "{hard_floor}" in CASES[n] else "")
+        for n in names}
     reports = {name: analyse(name, options, out_dir) for name, options in cases.items()}
     if "regular_slow" in reports:
         jumps_figure(reports["regular_slow"], cases["regular_slow"], figure)
