@@ -11,7 +11,9 @@ compression our simulated gait reaches, read from a run's log.
     python scripts/docs/paper_consistency.py [--log out/flat/log.npz]
                                              [--out docs/figures/paper_consistency.png]
 
-Without --log it runs the default gait for 10 s first (a few seconds).
+Our gait is the open loop on the hard floor (docs/analysis/hard_floor_gait.json: its
+gait on MuJoCo's impedance, 0.7 ms at a 0.25 ms step); without --log the script runs it
+for 10 s first (a few seconds).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
+BASE = ROOT / "docs" / "analysis" / "hard_floor_gait.json"  # the hard floor and its gait
 
 
 def effective_mass(model) -> tuple[float, float]:
@@ -46,7 +49,7 @@ def effective_mass(model) -> tuple[float, float]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--log", help="a run's log.npz (default: run the default gait, 10 s)")
+    ap.add_argument("--log", help="a run's log.npz (default: run the hard floor's gait, 10 s)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "paper_consistency.png"))
     args = ap.parse_args(argv)
     # after the parse: --help returns before mujoco and matplotlib load
@@ -55,13 +58,13 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mjbound.config import RunConfig
+    from mjbound.config import load
     from mjbound.metrics.contact import stance_touchdowns
     from mjbound.robot.model import GRAVITY, build_model
     from mjbound.sim.output import read_log
     from mjbound.sim.run import run
 
-    config = RunConfig()
+    config = load(BASE)
     model = build_model(config)
     mass, m_eff = effective_mass(model)
     k = config.robot.spring_k
