@@ -1,5 +1,8 @@
 """How fast can Table 2's robot bound? Per-stride speeds of every gait-library entry
-(open loop, 20 s) against the paper's commands, as a figure for the docs.
+(open loop, 20 s) against the paper's commands, as a figure for the docs. Each entry's
+values are set over the hard floor and its open-loop gait
+(docs/analysis/hard_floor_gait.json: MuJoCo's impedance, 0.7 ms at a 0.25 ms step; the
+gait's servo frequency and spring free length, which the entries do not hold).
 
     python scripts/docs/speed_envelope.py [--out docs/figures/speed_envelope.png]
 
@@ -20,6 +23,7 @@ from mjbound.config.scenarios import PAPER_SCHEDULE
 from mjbound.control.gait_library import BUILTIN
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
+BASE = ROOT / "docs" / "analysis" / "hard_floor_gait.json"  # the hard floor and its gait
 
 
 def main(argv=None) -> int:
@@ -35,10 +39,11 @@ def main(argv=None) -> int:
     from mjbound.sim.run import run
 
     lib = json.loads(BUILTIN.read_text())
+    base = cfg.load(BASE)
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [3, 1]})
     rows = []
     for k, e in enumerate(lib["entries"]):
-        c = cfg.replace(cfg.RunConfig(), {**e["values"], "scenario.duration": 20.0})
+        c = cfg.replace(base, {**e["values"], "scenario.duration": 20.0})
         r = run(c)
         t = np.array([s["t_start"] for s in r.strides])
         v = np.array([s["mean_speed_mps"] for s in r.strides])
