@@ -245,10 +245,11 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
     fields, speeds, values = bound_schedule.load("builtin")
     assert set(fields) == set(bound_schedule.SCHEDULED)
-    assert list(speeds) == [0.5, 1.0, 1.5]
+    assert list(speeds) == [0.5, 1.0, 1.5, 2.0, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
-    assert np.all(limits["hip_torque_limit"] == 50.0) and np.all(limits["knee_torque_limit"] == 100.0)
+    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 50.0, 150.0, 150.0]
+    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 100.0, 150.0, 150.0]
     assert search.LIMITS == {"bound.hip_torque_limit": 50.0, "bound.knee_torque_limit": 100.0}
 
 

@@ -107,6 +107,7 @@ def solimp(impedance: str, width: float) -> list[float]:
 def apply_solver(model: mujoco.MjModel, solver: SolverOptions) -> None:
     model.opt.timestep = solver.timestep
     model.opt.integrator = _INTEGRATORS[solver.integrator]
+    model.opt.impratio = solver.impratio
     # the toe-ground contact takes the toes' solref whole (the toes outrank the ground)
     for name in FLOOR_GEOMS:
         model.geom(name).solref[:] = (solver.floor_timeconst, solver.floor_dampratio)
