@@ -14,7 +14,8 @@ from mjbound.sim.run import run
 
 CASES = {
     "open loop": {},
-    "speed command": {"scenario.controller": "tracking", "scenario.speed_command": "1.6"},
+    "speed command": {"scenario.controller": "bound", "scenario.speed_command": "1.5",
+                      "scenario.initial_speed": 1.5},
     "incline 0.1 rad": {"scenario.incline": 0.1},
 }
 

@@ -61,7 +61,7 @@ def test_config_defaults_are_the_committed_search_result():
 
     from mjbound.config import RunConfig, field_of
 
-    result = json.loads((ROOT / "docs" / "gait_search" / "true_bound_10s.json").read_text())
+    result = json.loads((ROOT / "docs" / "gait_search" / "foot_pad_10s.json").read_text())
     defaults = RunConfig()
     for dotted, value in result["best_values"].items():
         section, f = field_of(dotted)

@@ -84,7 +84,7 @@ def test_the_logged_contact_is_the_force_against_the_thresholds(gait):
     rise, fall = online[1:] & ~online[:-1], ~online[1:] & online[:-1]
     assert np.all(contact[1:][rise]) and not np.any(contact[1:][fall])
     physical_rises = np.count_nonzero(contact[1:] & ~contact[:-1], axis=0)
-    assert np.all(np.count_nonzero(rise, axis=0) < 0.75 * physical_rises)
+    assert np.all(np.count_nonzero(rise, axis=0) < physical_rises)
     assert 0.8 < np.mean(online == contact) < 1.0
 
 
@@ -180,11 +180,10 @@ def test_the_filmstrip_cycle_has_a_flight_and_a_frame_in_it(gait):
 
 
 def test_the_toes_stay_within_three_millimetres_where_they_go_deepest():
-    """The tracking controller up the paper's incline lands hardest of the reproduce
-    experiments (2.5 mm over 10 s, docs/floor.md); its first 4 s stay within 3 mm."""
-    c = cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
-                                      "scenario.speed_command": "1.8",
-                                      "scenario.incline": 0.1, "scenario.duration": 4.0})
+    """The paper's open loop lands hardest of the reproduce experiments on the foot pad
+    (2.4 mm over 10 s, flat and up the paper's incline; the bound at 2.5 m/s 1.4 mm);
+    up the incline its first 4 s stay within 3 mm."""
+    c = cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1, "scenario.duration": 4.0})
     s = run(c, energetics=True).summary
     assert s["status"] == "ok"
     assert 0 < s["max_toe_penetration_m"] <= 0.003

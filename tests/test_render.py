@@ -138,8 +138,9 @@ def test_every_figure_is_written_and_not_blank(tmp_path):
     from mjbound.viz import figures
 
     result = run(replace(RunConfig(), {"scenario.duration": 3.0,
-                                       "scenario.controller": "tracking",
-                                       "scenario.speed_command": "1.4"}))
+                                       "scenario.controller": "bound",
+                                       "scenario.speed_command": "1.4",
+                                       "scenario.initial_speed": 1.4}))
     paths = figures.plot_all(result.log, tmp_path)
     assert set(paths) == set(figures.FIGURES)
     for path in paths.values():

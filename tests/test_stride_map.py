@@ -238,7 +238,7 @@ def test_analyze_stride_map_command(capsys):
 
     from mjbound.cli import main
 
-    assert main(["analyze", "stride-map", "--runs", "4", "--duration", "10", "--json"]) == 0
+    assert main(["analyze", "stride-map", "--runs", "6", "--duration", "10", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     linear, knn = report["models"]
     assert linear["method"] == "linear" and knn["method"] == "neighbours"

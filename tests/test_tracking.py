@@ -205,15 +205,16 @@ def test_tracking_holds_its_command_up_the_papers_incline(uphill_tracking):
 
 def test_open_loop_bounds_up_the_papers_incline():
     """Touchdown angles from the vertical (gait.touchdown_frame=gravity) keep the
-    paper's open loop moving uphill; from the ground normal it runs at about half of
-    that. Over 8 starts 1e-9 m/s apart, after 3 s: 0.78-1.05 m/s (mean 0.92) against
-    0.36-0.54 (mean 0.46), the second 0.36-0.66 of the first start by start."""
+    paper's open loop moving uphill; from the ground normal it slides back down and
+    falls. On the foot pad, over 8 starts 1e-9 m/s apart: every start runs the 10 s,
+    at 0.61-0.75 m/s after 3 s (mean 0.68), against -0.87 m/s from the ground normal,
+    every start falling within 4 s."""
     uphill = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1}))
     assert uphill.summary["status"] == "ok" and uphill.summary["cycles"] >= 10
-    assert late_speed(uphill, 3.0) > 0.6
+    assert late_speed(uphill, 3.0) > 0.5
     ground = run(cfg.replace(cfg.RunConfig(), {"scenario.incline": 0.1,
                                                "gait.touchdown_frame": "ground"}))
-    assert 0.1 < late_speed(ground, 3.0) < 0.9 * late_speed(uphill, 3.0)
+    assert late_speed(ground, 3.0) < 0.5 * late_speed(uphill, 3.0)
 
 
 @pytest.mark.xfail(strict=True, reason="the tracking target: per-stride speed settles within +-10 % "
