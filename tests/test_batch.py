@@ -33,7 +33,7 @@ def same_result(a, b) -> bool:
 @pytest.fixture(scope="module")
 def configs():
     return [short(**{"robot.spring_k": 3000.0}), short(),
-            short(**{"scenario.controller": "tracking", "scenario.speed_command": "1.6"}),
+            short(**{"scenario.controller": "paper-pd", "scenario.speed_command": "1.6"}),
             short(**DIVERGING), short(**{"scenario.incline": 0.1})]
 
 

@@ -18,8 +18,7 @@ def test_view_runs_for_three_seconds_under_xvfb():
             pytest.fail("xvfb-run is not installed (CI installs the xvfb package)")
         pytest.skip("xvfb-run is not installed")
     proc = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "mjbound", "view",
-                           "--seconds", "3", "--json", "--speed", "1.4",
-                           "--controller", "tracking"],
+                           "--seconds", "3", "--json", "--speed", "1.4"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -62,7 +61,7 @@ def test_constant_command_replaces_a_schedule():
     from mjbound.robot.model import Layout, build_model, servo_gains
     from mjbound.sim.setup import make_controller
 
-    config = replace(RunConfig(), {"scenario.controller": "tracking",
+    config = replace(RunConfig(), {"scenario.controller": "bound",
                                    "scenario.speed_command": "2.5@0,1.6@6.2"})
     model = build_model(config)
     ctrl = make_controller([config], Layout.of(model), servo_gains(model)[0][None])
