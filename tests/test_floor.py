@@ -201,6 +201,8 @@ def test_the_toe_contact_converges_with_the_step():
 
     pad = json.loads(open("docs/analysis/foot_pad.json").read())["solver"]
     assert {f"solver.{k}": v for k, v in pad.items()} == FOOT_PAD
+    defaults = cfg.RunConfig().solver
+    assert {k: getattr(defaults, k.split(".")[1]) for k in FOOT_PAD} == FOOT_PAD  # the default
     rows = contact_convergence()
     assert [r.passed for r in rows] == [True] * 3, rows
     assert 1.0 <= rows[0].measured <= 4.0  # episodes per stance

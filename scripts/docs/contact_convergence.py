@@ -6,11 +6,12 @@ docs/figures/contact_convergence.png.
 
     python scripts/docs/contact_convergence.py        # about 5 minutes on one core
 
-The contacts: MuJoCo's default impedance on the 0.7 ms floor (the toe chatters at the
-step's own scale), the continuous impedance over 1 mm on that floor, and the foot pad
-(continuous over 2 mm, 0.5 ms floor: docs/analysis/foot_pad.json). Each run is also
-repeated free at each step (no replay): a chaotic gait's samples, so its figures move
-by more than the step does. On the MuJoCo impedance and the foot pad the open loop's
+The contacts: MuJoCo's default impedance on the 0.7 ms floor (the hard floor,
+docs/analysis/hard_floor.json: the toe chatters at the step's own scale), the
+continuous impedance over 1 mm on that floor, and the foot pad (continuous over 2 mm,
+0.5 ms floor: the default, docs/analysis/foot_pad.json). Each run is also repeated
+free at each step (no replay): a chaotic gait's samples, so its figures move by more
+than the step does. On the MuJoCo impedance and the foot pad the open loop's
 chaos is measured too (`chaos`: Lyapunov exponent and predictability).
 """
 
@@ -23,8 +24,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 CONTACTS = {
     "MuJoCo impedance, 0.7 ms floor": {"solver.contact_impedance": "mujoco",
+                                       "solver.limit_impedance": "contact",
+                                       "solver.contact_width": 0.001,
                                        "solver.floor_timeconst": 0.0007},
     "continuous over 1 mm, 0.7 ms floor": {"solver.contact_impedance": "continuous",
+                                           "solver.limit_impedance": "contact",
                                            "solver.contact_width": 0.001,
                                            "solver.floor_timeconst": 0.0007},
     "foot pad: continuous over 2 mm, 0.5 ms floor": {"solver.contact_impedance": "continuous",

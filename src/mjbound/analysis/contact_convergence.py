@@ -21,14 +21,14 @@ from ..config import RunConfig
 from ..robot.model import INTEGRATION_STATE, LEGS, TOE_RADIUS, build_model
 from ..sim.loop import simulate_one
 
-#: The foot pad (docs/analysis/foot_pad.json): the toe's impedance rises from zero
+#: The foot pad, the default (docs/analysis/foot_pad.json): the toe's impedance rises from zero
 #: over 2 mm of penetration, and a critically damped 0.5 ms floor stops it beyond; the
 #: joint limits keep MuJoCo's impedance (the pad is the foot's, not the joints').
 FOOT_PAD = {"solver.contact_impedance": "continuous", "solver.contact_width": 0.002,
             "solver.floor_timeconst": 0.0005, "solver.floor_dampratio": 1.0,
             "solver.limit_impedance": "mujoco"}
-#: The hard floor (docs/analysis/hard_floor.json), the toe contact before the foot pad:
-#: MuJoCo's impedance at zero distance, at which the toe chatters at the step's scale.
+#: The hard floor (docs/analysis/hard_floor.json): MuJoCo's impedance at zero distance,
+#: at which the toe chatters at the step's scale.
 HARD_FLOOR = {"solver.contact_impedance": "mujoco", "solver.limit_impedance": "contact",
               "solver.contact_width": 0.001, "solver.floor_timeconst": 0.0007,
               "solver.floor_dampratio": 1.0}

@@ -272,8 +272,9 @@ def report_markdown(summary: dict) -> str:
               "touchdown (a toe stub after lift-off, a scuff); the swing clearance is the "
               "worse leg's median over its swings of the toe's highest point above the "
               "ground; the peak penetration is the deepest any toe went into the ground at "
-              "any physics step (the default floor: a 0.7 ms contact time constant at a "
-              "0.25 ms step). The floor, and why the paper's law strikes: docs/floor.md."]
+              "any physics step (the foot pad: a toe's contact force rises from zero over "
+              "2 mm, a 0.5 ms contact time constant beyond, at a 0.25 ms step). The floor, "
+              "and why the paper's law strikes: docs/floor.md."]
     sm = summary.get("survival_map")
     if sm:
         lines += ["", "## Survival over the touchdown angles", "",
