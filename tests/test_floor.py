@@ -263,3 +263,13 @@ def test_the_hard_floor_files_hold_the_hard_floor():
     both = json.loads((ANALYSIS / "hard_floor_gait.json").read_text())
     assert ({f"{s}.{k}": v for s, d in both.items() for k, v in d.items()}
             == {**HARD_FLOOR, **gait["best_values"]})
+
+
+def test_impratio_reaches_the_engine_and_stiffens_the_pads_grip():
+    """solver.impratio is MuJoCo's opt.impratio; on the foot pad a stiffer friction
+    slows the loaded toe's slide (docs/analysis/toe_slip.json: median 30 mm/s at 1,
+    6 mm/s at 100, over 3 s of the open loop)."""
+    assert build_model(cfg.RunConfig()).opt.impratio == 1.0
+    assert build_model(cfg.replace(cfg.RunConfig(), {"solver.impratio": 100.0})).opt.impratio == 100.0
+    with pytest.raises(cfg.ConfigError, match="solver.impratio"):
+        cfg.replace(cfg.RunConfig(), {"solver.impratio": 0.5})

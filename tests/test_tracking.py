@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mjbound import config as cfg
+from mjbound.analysis.contact_convergence import HARD_FLOOR
 from mjbound.control import gait_library
 from mjbound.control.base import STANCE
 from mjbound.control.phase import PhaseDetector
@@ -18,9 +19,12 @@ from mjbound.sim.setup import make_controller
 
 
 def tracking(command: str, duration: float, **extra) -> cfg.RunConfig:
+    """The tracking controller on the hard floor, where its library and gains were
+    searched (on the foot pad it falls: docs/tracking/README.md)."""
     return cfg.replace(cfg.RunConfig(), {"scenario.controller": "tracking",
                                          "scenario.speed_command": command,
-                                         "scenario.duration": duration, **extra})
+                                         "scenario.duration": duration, **HARD_FLOOR,
+                                         **extra})
 
 
 def late_speed(result, t0: float) -> float:

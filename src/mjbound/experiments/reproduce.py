@@ -26,6 +26,7 @@ from ..config import paths
 from ..config.commands import parse
 from ..config.scenarios import PAPER_SCHEDULE, SCENARIOS
 from ..metrics.strides import cycle_with_flight
+from ..analysis.contact_convergence import HARD_FLOOR
 from ..metrics.summary import TRACKING_TOLERANCE, tracking_summary
 from ..robot.model import build_model
 from ..scale.sweep import define, load_results, plot, run_sweep
@@ -60,14 +61,18 @@ EXPERIMENTS = (
     Experiment("incline_speed_control", "Speed control (our bound controller), paper's "
                "schedule, 0.1 rad incline",
                {**SCENARIOS["speed-control"], "scenario.incline": 0.1}, False, False),
-    # our gait-library tracking controller, which the bound does not yet match uphill
-    Experiment("flat_tracking", "Speed control (our tracking controller), paper's schedule",
+    # our gait-library tracking controller, which the bound does not yet match uphill;
+    # its library and gains were searched on the hard floor and it falls on the foot pad
+    # (docs/tracking/README.md), so it runs there
+    Experiment("flat_tracking", "Speed control (our tracking controller, on the hard "
+               "floor), paper's schedule",
                {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
-                "scenario.duration": 12.0}, False, False),
-    Experiment("incline_tracking", "Speed control (our tracking controller), paper's "
-               "schedule, 0.1 rad incline",
+                "scenario.duration": 12.0, **HARD_FLOOR}, False, False),
+    Experiment("incline_tracking", "Speed control (our tracking controller, on the hard "
+               "floor), paper's schedule, 0.1 rad incline",
                {"scenario.controller": "tracking", "scenario.speed_command": PAPER_SCHEDULE,
-                "scenario.duration": 12.0, "scenario.incline": 0.1}, False, False),
+                "scenario.duration": 12.0, "scenario.incline": 0.1, **HARD_FLOOR},
+               False, False),
 )
 
 #: The paper's reported results (its section 5 and Figs. 4-9).
