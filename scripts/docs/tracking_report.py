@@ -1,5 +1,6 @@
 """The tracking experiments in one go: per-stride speed against command for the
-tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline.
+tracking controller and the paper's eq. 9, flat and on the 0.1 rad incline, on the
+hard floor and its open-loop gait (docs/analysis/hard_floor_gait.json).
 
 Prints one line per experiment (status, strides to settle per command step, singly
 and on the 4-stride mean, the share of strides from each segment's 5th on within
@@ -33,6 +34,9 @@ from mjbound import config as cfg  # the config layer loads no mujoco
 from mjbound.config.scenarios import PAPER_SCHEDULE
 
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
+#: the hard floor and its open-loop gait, where the tracking library and gains were
+#: searched (on the foot pad, the default, the tracking controller falls)
+BASE = ROOT / "docs/analysis/hard_floor_gait.json"
 EXPERIMENTS = (  # (label, controller, command, duration s, incline rad)
     ("paper schedule, tracking", "tracking", PAPER_SCHEDULE, 12.0, 0.0),
     ("paper schedule, paper-pd (eq. 9)", "paper-pd", PAPER_SCHEDULE, 12.0, 0.0),
@@ -52,7 +56,7 @@ def one(exp):
 
     label, controller, command, duration, incline, *library = exp
     extra = {"tracking.library": library[0]} if library and library[0] else {}
-    c = cfg.replace(cfg.RunConfig(), {**extra, "scenario.controller": controller,
+    c = cfg.replace(cfg.load(BASE), {**extra, "scenario.controller": controller,
                                       "scenario.speed_command": command,
                                       "scenario.duration": duration,
                                       "scenario.incline": incline})
