@@ -22,7 +22,8 @@ CONTROLLERS: dict[str, tuple[str, str]] = {
               "rule, switches dated within the tick, latched apex thrust, neutral-point "
               "placement, pitch servo"),
     "tracking": ("tracking:TrackingController",
-                 "gait library at the command plus speed, placement and attitude feedback"),
+                 "gait library at the command plus speed, placement and attitude feedback "
+                 "(searched on the hard floor: --config docs/analysis/hard_floor.json)"),
     "passive": ("passive:PassiveController", "zero torque on every motor (validation)"),
 }
 
