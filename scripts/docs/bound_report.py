@@ -2,7 +2,8 @@
 from the `bound` scenario's start; writes docs/bound/report.json, docs/bound/tracking.png
 (for --out report_NAME.json: tracking_NAME.png) and prints one line per run.
 
-    python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts limits]
+    python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts
+        standstill model limits]
         [--set FIELD=VALUE ...] [--out docs/bound/report.json]
     python scripts/docs/bound_report.py --tables      # docs/bound.md's tables, from the JSON
 
@@ -13,8 +14,14 @@ Groups:
   shoves    1.5 m/s with forward +0.5 and −0.5 m/s and upward 0.3 m/s at 10 s, 30 s;
   starts    16 random starts (initial speed 1.0–2.0 m/s, pitch rate −1 to 2 rad/s,
             seed 0, as scripts/tools/robustness.py) at 1.5 m/s, 60 s;
+  standstill  from a standstill (scenario.initial_speed 0) to 1.0, 2.0 and 2.5 m/s, 20 s,
+            strides from the 10th;
+  model     1.5 m/s for 30 s with the robot off its nominal values, one at a time, the
+            controller not told: body mass, leg masses and spring stiffness ±10 %,
+            spring damping ±30 %; strides from the 10th;
   limits    1.0 to 2.5 m/s for 10 s: the share of control ticks at which each joint's
-            torque is at its limit (hips 50, knees 100 N m), in swing and in stance.
+            torque is at the clip the schedule sets at the command, in swing and in
+            stance.
 
 Per run: status, mean speed, the strides that count (from the 8th, or from the 4th
 after a step, the 6th after a shove) and how many lie within ±5 % of the command, the
@@ -33,7 +40,8 @@ import sys
 import numpy as np
 
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
-GROUPS = ("period", "tracking", "slopes", "shoves", "starts", "limits")
+GROUPS = ("period", "tracking", "slopes", "shoves", "starts", "standstill", "model",
+          "limits")
 
 
 def _cv(x):
@@ -66,18 +74,23 @@ def measure(result, command, counted_from) -> dict:
             "cost_of_transport": s.get("cost_of_transport")}
 
 
-def saturation(result) -> dict:
-    """Share of ticks with each joint's torque at its limit, by leg and mode (the torque
-    the joint feels at the tick: with the PDs in the servos the motor's command is not
-    the torque)."""
+def saturation(result, command: float) -> dict:
+    """Share of ticks with each joint's torque at the clip the schedule sets at a
+    constant command, by leg and mode (the torque the joint feels at the tick: with the
+    PDs in the servos the motor's command is not the torque)."""
+    from mjbound.control import bound_schedule
     from mjbound.robot.model import build_model, joint_torques
 
+    fields, speeds, values = bound_schedule.load("builtin")
+    at_command = bound_schedule.interpolate(speeds, values, np.array([command]))[0]
+    clip = {joint: float(at_command[fields.index(f"{joint}_torque_limit")])
+            for joint in ("hip", "knee")}
     log = result.log
     torque = joint_torques(build_model(result.config), log["qpos"], log["qvel"], log["ctrl"])
     out = {}
     for k, leg in enumerate(("back", "front")):
         stance = log["leg_mode"][:, k] == 1
-        for j, (joint, limit) in enumerate((("hip", 50.0), ("knee", 100.0))):
+        for j, (joint, limit) in enumerate((("hip", clip["hip"]), ("knee", clip["knee"]))):
             at = np.abs(torque[:, k, j]) >= limit - 1e-9
             out[f"{leg}_{joint}_stance"] = float(at[stance].mean()) if stance.any() else None
             out[f"{leg}_{joint}_swing"] = float(at[~stance].mean()) if (~stance).any() else None
@@ -134,10 +147,30 @@ def cases(group):
         return [(f"start v0={v:.2f} w0={w:.2f}", "1.5",
                  {"scenario.initial_speed": v, "scenario.initial_pitch_rate": w},
                  from_nth(8), 60.0) for v, w in draws]
+    if group == "standstill":
+        return [(f"standstill to {v} m/s", repr(v), {"scenario.initial_speed": 0.0},
+                 from_nth(10), 20.0) for v in (1.0, 2.0, 2.5)]
+    if group == "model":
+        r = RobotNominal()
+        return [(f"1.5 m/s, {label} {sign:+.0%}", "1.5",
+                 {"scenario.initial_speed": 1.5,
+                  **{f"robot.{f}": getattr(r, f) * (1 + sign) for f in fields}},
+                 from_nth(10), 30.0)
+                for label, fields, size in (("body mass", ("body_mass",), 0.1),
+                                            ("leg masses", ("thigh_mass", "shank_mass"), 0.1),
+                                            ("spring stiffness", ("spring_k",), 0.1),
+                                            ("spring damping", ("spring_damping",), 0.3))
+                for sign in (size, -size)]
     if group == "limits":
         return [(f"{v} m/s", repr(v), {"scenario.initial_speed": v}, from_nth(8), 10.0)
                 for v in (1.0, 1.5, 1.75, 2.0, 2.5)]
     raise ValueError(group)
+
+
+def RobotNominal():
+    """Table 2's robot, the default config's (the model-error group's nominal)."""
+    from mjbound.config import RunConfig
+    return RunConfig().robot
 
 
 def plot(results, path):
@@ -229,7 +262,7 @@ def main(argv=None) -> int:
         for (label, cmd, _, pick, _), r in zip(runs, results):
             row = {"label": label, **measure(r, cmd, pick)}
             if group == "limits":
-                row["at_limit"] = saturation(r)
+                row["at_limit"] = saturation(r, float(cmd))
             rows.append(row)
             print(group, json.dumps(row), flush=True)
         report[group] = rows
