@@ -14,6 +14,8 @@ Groups:
   shoves    1.5 m/s with forward +0.5 and −0.5 m/s and upward 0.3 m/s at 10 s, 30 s;
   starts    16 random starts (initial speed 1.0–2.0 m/s, pitch rate −1 to 2 rad/s,
             seed 0, as scripts/tools/robustness.py) at 1.5 m/s, 60 s;
+  ramp      the command ramped from 0.5 to 2.5 m/s over 20 s (bound.command_rate 0.1
+            m/s² from a 0.5 m/s start), 24 s; each stride held to the ramp at its mid-time;
   standstill  from a standstill (scenario.initial_speed 0) to 1.0, 2.0 and 2.5 m/s, 20 s,
             strides from the 10th;
   model     1.5 m/s for 30 s with the robot off its nominal values, one at a time, the
@@ -40,22 +42,27 @@ import sys
 import numpy as np
 
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
-GROUPS = ("period", "tracking", "slopes", "shoves", "starts", "standstill", "model",
-          "limits")
+GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstill",
+          "model", "limits")
+#: the ramp group's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO
+RAMP_FROM, RAMP_TO, RAMP_RATE = 0.5, 2.5, 0.1
 
 
 def _cv(x):
     return float(x.std() / x.mean()) if len(x) > 1 else None
 
 
-def measure(result, command, counted_from) -> dict:
-    """One run's row: counted_from(strides) -> the stride indices that count."""
+def measure(result, command, counted_from, want_at=None) -> dict:
+    """One run's row: counted_from(strides) -> the stride indices that count; want_at(t)
+    the speed a stride is held to at its mid-time (default: its logged command)."""
     from mjbound.metrics.contact import strikes
 
     s, log, strides = result.summary, result.log, result.strides
     idx = counted_from(strides)
     speed = np.array([strides[i]["mean_speed_mps"] for i in idx])
-    want = np.array([strides[i]["commanded_speed_mps"] for i in idx])
+    want = np.array([strides[i]["commanded_speed_mps"] if want_at is None else
+                     want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"]))
+                     for i in idx])
     period = np.array([strides[i]["duration_s"] for i in idx])
     within = np.abs(speed / want - 1) <= 0.05 if len(idx) else np.array([], bool)
     hits = strikes(log)
@@ -147,6 +154,11 @@ def cases(group):
         return [(f"start v0={v:.2f} w0={w:.2f}", "1.5",
                  {"scenario.initial_speed": v, "scenario.initial_pitch_rate": w},
                  from_nth(8), 60.0) for v, w in draws]
+    if group == "ramp":
+        return [(f"ramp {RAMP_FROM}→{RAMP_TO} m/s over "
+                 f"{(RAMP_TO - RAMP_FROM) / RAMP_RATE:g} s", repr(RAMP_TO),
+                 {"scenario.initial_speed": RAMP_FROM, "bound.command_rate": RAMP_RATE},
+                 from_nth(8), 24.0)]
     if group == "standstill":
         return [(f"standstill to {v} m/s", repr(v), {"scenario.initial_speed": 0.0},
                  from_nth(10), 20.0) for v in (1.0, 2.0, 2.5)]
@@ -260,7 +272,10 @@ def main(argv=None) -> int:
         results = run_batch(configs, nthread=2, energetics=True)
         rows = []
         for (label, cmd, _, pick, _), r in zip(runs, results):
-            row = {"label": label, **measure(r, cmd, pick)}
+            ramp = None
+            if group == "ramp":
+                ramp = lambda t: min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)  # noqa: E731
+            row = {"label": label, **measure(r, cmd, pick, ramp)}
             if group == "limits":
                 row["at_limit"] = saturation(r, float(cmd))
             rows.append(row)
