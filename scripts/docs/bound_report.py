@@ -155,8 +155,8 @@ def cases(group):
                  {"scenario.initial_speed": v, "scenario.initial_pitch_rate": w},
                  from_nth(8), 60.0) for v, w in draws]
     if group == "ramp":
-        return [(f"ramp {RAMP_FROM}→{RAMP_TO} m/s over "
-                 f"{(RAMP_TO - RAMP_FROM) / RAMP_RATE:g} s", repr(RAMP_TO),
+        label = f"ramp {RAMP_FROM}→{RAMP_TO} m/s over {(RAMP_TO - RAMP_FROM) / RAMP_RATE:g} s"
+        return [(label, repr(RAMP_TO),
                  {"scenario.initial_speed": RAMP_FROM, "bound.command_rate": RAMP_RATE},
                  from_nth(8), 24.0)]
     if group == "standstill":
@@ -274,7 +274,7 @@ def main(argv=None) -> int:
         for (label, cmd, _, pick, _), r in zip(runs, results):
             ramp = None
             if group == "ramp":
-                ramp = lambda t: min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)  # noqa: E731
+                ramp = lambda t: min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)
             row = {"label": label, **measure(r, cmd, pick, ramp)}
             if group == "limits":
                 row["at_limit"] = saturation(r, float(cmd))
