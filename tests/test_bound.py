@@ -16,7 +16,11 @@ from mjbound.sim.batch import run_batch
 from mjbound.sim.run import run
 from mjbound.sim.setup import prepare
 
-SPEEDS = (0.5, 1.0, 1.5)
+SPEEDS = (0.5, 1.0, 1.5, 2.0)
+#: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
+#: 0.5-1.5 m/s sets were searched under 50 / 100, the 2.0 and 2.5 m/s sets under 150.
+CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (50.0, 100.0), 2.0: (150.0, 150.0),
+        2.5: (150.0, 150.0)}
 
 
 def bound_config(speed=1.0, duration=4.0, **values):
@@ -29,8 +33,16 @@ def bound_config(speed=1.0, duration=4.0, **values):
 
 @pytest.fixture(scope="module")
 def bounding():
-    """4 s at each of the schedule's commands, from the scenario's start."""
-    return dict(zip(SPEEDS, run_batch([bound_config(v) for v in SPEEDS], nthread=2)))
+    """From the scenario's start: 4 s at each of the schedule's commands to 1.5 m/s, 8 s
+    at 2.0 and 2.5 m/s (their first strides accelerate from the crouch)."""
+    speeds = (*SPEEDS, 2.5)
+    configs = [bound_config(v, 4.0 if v <= 1.5 else 8.0) for v in speeds]
+    return dict(zip(speeds, run_batch(configs, nthread=2)))
+
+
+def _late(r, speed):
+    """The strides that count: from the 6th in a 4 s run, from the 8th at 2.0 m/s and up."""
+    return np.array([x["mean_speed_mps"] for x in r.strides])[5 if speed <= 1.5 else 7:]
 
 
 def test_one_bound_controller_one_scenario_and_its_fields_documented():
@@ -84,7 +96,7 @@ def test_a_speed_command_runs_the_bound_from_its_start():
 def test_it_bounds_on_command_within_its_clip(bounding, speed):
     r = bounding[speed]
     assert r.summary["status"] == "ok"
-    late = np.array([x["mean_speed_mps"] for x in r.strides])[5:]
+    late = _late(r, speed)
     assert len(late) >= 3
     assert abs(late.mean() / speed - 1) <= 0.05, late
     # every cycle a true bound but, at most, the start's (one of 9 at 1.5 m/s, every one
@@ -92,11 +104,31 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
     s = r.summary
     assert s["bound_cycle_fraction"] * s["cycles"] >= s["cycles"] - 1 - 1e-9
     names = list(r.log["actuator_names"])
-    for joint, limit in (("hip", 50.0), ("knee", 100.0)):
+    for joint, limit in zip(("hip", "knee"), CLIP[speed]):
         motors = [i for i, n in enumerate(names) if n.endswith(f"_{joint}")]
         assert np.abs(r.log["ctrl"][:, motors]).max() <= limit + 1e-9
     servos = [i for i, n in enumerate(names) if "servo" in n]
     assert servos and np.all(r.log["ctrl"][:, servos] == 0.0)
+
+
+def test_at_2_5_it_bounds_regularly_a_few_percent_short(bounding):
+    """At 2.5 m/s the schedule's set bounds regularly but short of the command: over
+    60 s from 8 starts 1e-9 m/s apart 2.380 m/s from the 8th stride (4.8 % slow), 146 of
+    158 strides within ±5 %, period CV 0.012 (docs/bound.md). Its first 8 s: strides
+    from the 8th at 2.25-2.5 m/s, every cycle a true bound but the start's."""
+    r = bounding[2.5]
+    assert r.summary["status"] == "ok"
+    late = _late(r, 2.5)
+    assert len(late) >= 8 and 2.25 <= late.mean() <= 2.5, late
+    s = r.summary
+    assert s["bound_cycle_fraction"] * s["cycles"] >= s["cycles"] - 1 - 1e-9
+
+
+@pytest.mark.xfail(strict=True, reason="at 2.5 m/s the bound runs 2.38 m/s, 4.8 % slow "
+                   "(the period-one row asks the mean within 2 %): docs/bound.md")
+def test_at_2_5_its_mean_is_within_two_percent(bounding):
+    late = _late(bounding[2.5], 2.5)
+    assert abs(late.mean() / 2.5 - 1) <= 0.02, late
 
 
 def test_every_stance_ends_by_the_spring_or_its_backstop_and_no_leg_unloads(bounding):
@@ -212,7 +244,7 @@ def test_the_summary_reports_each_joints_peak_and_rms_torque_and_the_cost():
     r = run(bound_config(1.0, 1.0), energetics=True)
     peak, rms = r.summary["joint_torque_peak_nm"], r.summary["joint_torque_rms_nm"]
     assert list(peak) == ["back_hip", "front_hip", "back_knee", "front_knee"] == list(rms)
-    for joint, limit in (("hip", 50.0), ("knee", 100.0)):
+    for joint, limit in zip(("hip", "knee"), CLIP[1.0]):
         for leg in ("back", "front"):
             name = f"{leg}_{joint}"
             assert 0 < rms[name] <= peak[name] <= limit + 1e-6, (name, peak, rms)
