@@ -97,6 +97,13 @@ class PhaseDetector:
         contact = self.contact
         crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
         pending = self.t_pending
+        if not crossing.any():
+            # the common sample: no force beyond its band, so nothing pends and nothing
+            # changes (the general case below would find just that)
+            pending.fill(np.inf)
+            self.touchdowns = np.zeros_like(contact)
+            self.liftoffs = np.zeros_like(contact)
+            return self.contact
         np.putmask(pending, ~crossing, np.inf)
         np.minimum(pending, now, out=pending, where=crossing)
         debounce = np.where(contact, self.liftoff_debounce, self.touchdown_debounce)

@@ -47,6 +47,12 @@ class SingleBackend:
         self._state = np.zeros((1, mujoco.mj_stateSize(model, INTEGRATION_STATE)))
         self._state_row = self._state[0]
         self._start = np.zeros(self._state.shape[1])  # a tick's start, to step it again
+        # live (1, ...) views of the MjData's fixed buffers, made once: a view per
+        # access is a measurable share of a 2 kHz tick
+        d = self.data
+        self._qpos, self._qvel = d.qpos[None], d.qvel[None]
+        self._ctrl, self._sensordata = d.ctrl[None], d.sensordata[None]
+        self._warnings = d.warning.number
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -66,29 +72,29 @@ class SingleBackend:
 
     @property
     def qpos(self) -> np.ndarray:
-        return self.data.qpos[None]
+        return self._qpos
 
     @property
     def qvel(self) -> np.ndarray:
-        return self.data.qvel[None]
+        return self._qvel
 
     @property
     def ctrl(self) -> np.ndarray:
-        return self.data.ctrl[None]
+        return self._ctrl
 
     @property
     def sensordata(self) -> np.ndarray:
-        return self.data.sensordata[None]
+        return self._sensordata
 
     def diverged_by_warning(self) -> np.ndarray:
-        return self.data.warning.number[None, DIVERGENCE_WARNINGS].any(axis=1)
+        return np.array([self._warnings[DIVERGENCE_WARNINGS].any()])
 
     def integration_state(self) -> np.ndarray:
         mujoco.mj_getState(self.model, self.data, self._state_row, INTEGRATION_STATE)
         return self._state
 
     def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
-        self.data.ctrl[:] = ctrl[0]
+        self._ctrl[:] = ctrl
 
     def step(self, nstep: int, active: np.ndarray) -> None:
         if active[0]:
@@ -102,13 +108,13 @@ class SingleBackend:
         if not active[0]:
             return
         model, data, row = self.model, self.data, out[0]
-        sensordata, warnings = data.sensordata, data.warning.number
+        sensordata, warnings = data.sensordata, self._warnings
         mujoco.mj_getState(model, data, self._start, INTEGRATION_STATE)
-        before = warnings.copy()
+        before = warnings.tolist()
         for j in range(nstep):
             mujoco.mj_step(model, data)
             row[j] = sensordata[cols]
-        if np.array_equal(warnings, before):
+        if warnings.tolist() == before:  # np.array_equal, without its overhead
             return
         # As Batch.rollout, a simulation whose warning counters rise stops at that step,
         # its remaining readings the last one, so that a batch member and its single run
@@ -197,10 +203,24 @@ class _Guard:
     def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> np.ndarray:
         """(nsim,) 0 ok, 1 fell, 2 diverged."""
         ly = self.layout
+        if len(qpos) == 1:
+            return np.array([self._code_one(qpos[0], qvel[0].tolist(), bool(warned[0]))])
         bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
         fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
                 | (qpos[:, ly.rootz] < self.min_rootz))
         return fell + bad * (2 - fell)
+
+    def _code_one(self, qpos: np.ndarray, qvel: list, warned: bool) -> int:
+        """`codes` of one simulation in Python numbers (a 2 kHz tick's numpy calls on a
+        row of one cost more than its physics): the same comparisons, each false on NaN."""
+        ly = self.layout
+        # every |v| <= _MAX_SPEED and none NaN (a NaN makes the sum NaN), as max(|v|) <= it
+        total = sum(qvel)
+        bad = warned or not (max(qvel) <= _MAX_SPEED and min(qvel) >= -_MAX_SPEED
+                             and total == total)
+        fell = (abs(float(qpos[ly.pitch])) > self.max_pitch[0]
+                or float(qpos[ly.rootz]) < self.min_rootz[0])
+        return 2 if bad else int(fell)
 
     def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
         """Why simulation i stopped, in words; a value is shown with as many digits
