@@ -269,3 +269,26 @@ def test_the_search_counts_strides_off_the_band_and_prices_strikes():
     struck = {**summary, "swing_strikes": 2}
     assert (search.cost(struck, 1.0, 30.0, 3.0, 5.0, strike_weight=2.0) - clean
             == pytest.approx(2.0 * 2 / 80))
+
+
+@pytest.mark.parametrize("values", [
+    # a standstill start and a step of the command: the schedule moves every tick
+    {"scenario.speed_command": "0.5@0,2.0@0.5", "scenario.initial_speed": 0.0},
+    # a tight backstop, a shove and a slope
+    {"bound.stance_limit": 0.6, "scenario.push_time": 0.4, "scenario.push_speed": -1.0,
+     "scenario.incline": 0.1, "scenario.initial_pitch_rate": 0.5},
+])
+def test_a_single_run_ticks_in_python_numbers_to_the_array_codes_bits(values, monkeypatch):
+    """A batch of one ticks in Python numbers (`control.bound_one`); its log is the
+    array code's bit for bit."""
+    from mjbound.control.bound import BoundController
+    from mjbound.sim.loop import simulate_one
+
+    config = bound_config(duration=1.0, **values)
+    raws = []
+    for scalar in (True, False):
+        monkeypatch.setattr(BoundController, "scalar_one", scalar)
+        raws.append(simulate_one(config)[2])
+    assert np.any(np.diff(raws[0]["mode"], axis=0))  # legs changed modes
+    for key, value in raws[0].items():
+        assert value.tobytes() == raws[1][key].tobytes(), key

@@ -49,7 +49,7 @@ accelerates (or slows) on the schedule's gaits to the command.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import ClassVar, Sequence
 
 import numpy as np
 
@@ -66,6 +66,7 @@ from .base import (
     column,
     per_leg,
 )
+from .bound_one import OneBound
 from .switching import Timed, clip
 
 _SPRING, _OVERDUE = PUSH_END_BIT["spring_extended"], PUSH_END_BIT["overdue"]
@@ -102,6 +103,9 @@ class BoundController(SpeedCommanded, Controller):
                     "back_touchdown_angle", "front_touchdown_angle", "back_thrusting",
                     "front_thrusting")
     memory_scales = (0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.1, 0.01, 0.01, 1.0, 1.0)
+    #: A batch of one ticks in Python numbers (`bound_one`, the same bits at a fraction
+    #: of the array code's cost on two legs); False: the array code (the tests compare).
+    scalar_one: ClassVar[bool] = True
 
     @classmethod
     def configure(cls, config: RunConfig) -> RunConfig:
@@ -171,10 +175,13 @@ class BoundController(SpeedCommanded, Controller):
         self._near_args, self._near_timed = None, None
         self._ones = np.ones((n, 2))
         self.thrusting = np.zeros((n, 2), bool)  # a latched thrust is on
+        self._one = OneBound(self) if n == 1 and self.scalar_one else None
 
     def _posture(self) -> None:
         self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
         self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
+        if getattr(self, "_one", None) is not None:
+            self._one.stale()  # its gains are read again
 
     def _ramp(self, vd: np.ndarray, v: np.ndarray, dt: np.ndarray) -> None:
         """Follow the command vd at most `bound.command_rate` fast, from the forward
@@ -184,6 +191,10 @@ class BoundController(SpeedCommanded, Controller):
         self.v_s = np.where(np.isnan(self.v_s), v, self.v_s + clip(vd - self.v_s, -step, step))
         if not self._schedules or (self.v_s == self._applied).all():
             return
+        self._reschedule()
+
+    def _reschedule(self) -> None:
+        """Set the scheduled gains at the ramped command v_s."""
         self._applied = self.v_s.copy()
         for ids, fields, speeds, values in self._schedules:
             table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
@@ -237,8 +248,12 @@ class BoundController(SpeedCommanded, Controller):
             self._before[name][ids] = False
         self._off_held[ids] = 1.0
         self.thrusting[ids] = False
+        if self._one is not None:
+            self._one.fresh()
 
     def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
+        if self._one is not None:
+            return self._one(time, qpos, qvel, detector, state)
         L = self.layout
         th = qpos[:, L.pitch:L.pitch + 1]
         thd = qvel[:, L.pitch_dof:L.pitch_dof + 1]
