@@ -215,6 +215,12 @@ class BoundController(SpeedCommanded, Controller):
         state.restart_rows(ids, time, detector.contact, np.full((self.nsim, 2), 0.1))
 
     def memory(self) -> np.ndarray:
+        if self._one is not None and self._state is not None:
+            # one simulation: a row from Python numbers, the same values as below
+            ts, thrust = self.ts[0].tolist(), self.thrust[0].tolist()
+            td, on = self._state.touchdown_angle[0].tolist(), self.thrusting[0].tolist()
+            return np.array([[float(self.v_f[0]), *ts, *thrust, float(self.e[0]),
+                              float(self.v_s[0]), *td, float(on[0]), float(on[1])]])
         m = np.empty((self.nsim, len(self.memory_names)))
         m[:, 0], m[:, 1:3], m[:, 3:5] = self.v_f, self.ts, self.thrust
         m[:, 5], m[:, 6] = self.e, self.v_s

@@ -31,6 +31,7 @@ here, as Python numbers.
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 
 import numpy as np
 
@@ -42,6 +43,8 @@ _INF = math.inf
 _NAN = math.nan
 _TWO_G = 2 * GRAVITY
 LEGS = (0, 1)
+_NO_LATE = (0.0, 0.0)  # no mode change: no share of the tick
+_HELD = (1.0, 1.0)  # `ones`: the weight of a condition that did not turn reads no date
 
 #: the gains a tick reads, by attribute of BoundController; (nsim, 1) columns but for
 #: the per-leg ones (_PER_LEG), read as floats whenever the schedule or a restart
@@ -155,6 +158,10 @@ class OneBound:
     def __init__(self, controller):
         self.c = controller
         self.gains: tuple | None = None  # None: read them again (`stale`)
+        L = controller.layout
+        # each leg's joint positions and rates from a row, in one call
+        self._joints = itemgetter(*L.hip, *L.knee, *L.spring)
+        self._rates = itemgetter(*L.hip_dof, *L.knee_dof, *L.spring_dof)
         self.fresh()
 
     def stale(self) -> None:
@@ -186,26 +193,24 @@ class OneBound:
         t = float(time[0])
         q, w = _rows(qpos), _rows(qvel)
         th_col = qpos[:, L.pitch:L.pitch + 1]  # as the array code slices it
-        th, thd = q[L.pitch], w[L.pitch_dof]
-        hip = [q[i] for i in L.hip]
-        knee = [q[i] for i in L.knee]
-        spr = [q[i] for i in L.spring]
-        hipd = [w[i] for i in L.hip_dof]
-        kneed = [w[i] for i in L.knee_dof]
-        sprd = [w[i] for i in L.spring_dof]
+        th, thd, v, rootz, rootzd = q[L.pitch], w[L.pitch_dof], w[L.rootx_dof], \
+            q[L.rootz], w[L.rootz_dof]
+        hip0, hip1, knee0, knee1, spr0, spr1 = self._joints(q)
+        hipd0, hipd1, kneed0, kneed1, sprd0, sprd1 = self._rates(w)
+        hip, knee, hipd, kneed = (hip0, hip1), (knee0, knee1), (hipd0, hipd1), (kneed0, kneed1)
+        sprd = [sprd0, sprd1]
         (td_knee, swing_knee, window, min_swing, retract, sw_kp_h, sw_kd_h, sw_kp_k,
          sw_kd_k, st_kp_k, st_kd_k, thrust_limit, apex_height, apex_gain, k_v, ts_weight,
          phi_min, phi_max, min_stance, stance_limit, pitch_kp, pitch_kd, k_s, k_i,
          model_h, model_k, lim_h, lim_k, min_flight, incline, thigh, shank, free, r_td,
          td_offset, thrust0, sweep, hip_arm, v_tau, e_max, rate) = self._gains()
-        lower = [shank + s for s in spr]
-        # leg_offset(knee, thigh, lower), its sin, cos and arctan2 in numpy
+        lower = (shank + spr0, shank + spr1)
+        # leg_offset(knee, thigh, lower): its sin, cos and arctan2 in numpy
         knee_cols = qpos[:, L.knee]
         sin_k, cos_k = _rows(np.sin(knee_cols)), _rows(np.cos(knee_cols))
-        offset = _rows(np.arctan2(np.array([[lower[j] * sin_k[j] for j in LEGS]]),
-                                  np.array([[thigh + lower[j] * cos_k[j] for j in LEGS]])))
-        phi = [th + hip[j] + offset[j] for j in LEGS]
-        v = w[L.rootx_dof]
+        offset = _rows(np.arctan2(
+            np.array([[lower[0] * sin_k[0], lower[1] * sin_k[1]]]),
+            np.array([[thigh + lower[0] * cos_k[0], thigh + lower[1] * cos_k[1]]])))
         v_f = float(c.v_f[0])
         if math.isnan(v_f):
             v_f = v
@@ -225,30 +230,35 @@ class OneBound:
              rate) = self._gains()
         e = _clip(float(c.e[0]) + dt * (v - vd), -e_max, e_max)
         c.e[0] = e
-        # hip heights and vertical speeds in the ground's frame
         sin_th = float(np.sin(th_col)[0, 0])
         cos_th = float(np.cos(th_col)[0, 0])
-        rootz, rootzd = q[L.rootz], w[L.rootz_dof]
-        z_hip = [c.h0 + rootz + hip_arm[j] * sin_th for j in LEGS]
-        zd_hip = [rootzd + hip_arm[j] * cos_th * thd for j in LEGS]
 
         mode = _rows(state.mode)
         t_switch = _rows(state.t_switch)
         tda = _rows(state.touchdown_angle)
         ts = _rows(c.ts)
-        since = [t - t_switch[j] for j in LEGS]
-        swing = [m == SWING for m in mode]
-        stance = [m == STANCE for m in mode]
-        td_vert = [a - incline for a in tda]
-        reach = [phi[j] - (td_vert[j] - window) for j in LEGS]
-        extension = [lower[j] - free for j in LEGS]
+        phi, since, swing, stance, td_vert, reach, extension, apex = ([], [], [], [], [], [],
+                                                                     [], [])
+        for j in LEGS:
+            phi.append(th + hip[j] + offset[j])
+            since.append(t - t_switch[j])
+            swing.append(mode[j] == SWING)
+            stance.append(mode[j] == STANCE)
+            td_vert.append(tda[j] - incline)
+            reach.append(phi[j] - (td_vert[j] - window))
+            extension.append(lower[j] - free)
+            # the hip's ballistic apex, in the ground's frame: read at a touchdown, and
+            # kept for dating the next one
+            z_hip = c.h0 + rootz + hip_arm[j] * sin_th
+            zd_hip = rootzd + hip_arm[j] * cos_th * thd
+            apex.append(z_hip + zd_hip * abs(zd_hip) / _TWO_G)
         self._near_args, self._near_timed = (reach, since, dt, min_swing), None
         late, touchdown, end, done = self._events(
             detector, dt, since, reach, extension, sprd, swing, stance, ts, min_swing,
             min_stance, min_flight, stance_limit)
-        changed = [touchdown[j] or end[j] for j in LEGS]
+        changed = (touchdown[0] or end[0], touchdown[1] or end[1])
         # each change dated at its event: `late` is the share of the last tick since then
-        t_event = [t - late[j] * dt for j in LEGS]
+        t_event = (t - late[0] * dt, t - late[1] * dt)
         any_end = end[0] or end[1]
         if any_end:
             state.push_end[0] = [(_SPRING if done[j] else _OVERDUE) * end[j] for j in LEGS]
@@ -260,8 +270,6 @@ class OneBound:
         elif c._ended:
             state.push_end[0] = 0
         c._ended = any_end
-        # the hip's ballistic apex: read at a touchdown, and kept for dating the next one
-        apex = [z_hip[j] + zd_hip[j] * abs(zd_hip[j]) / _TWO_G for j in LEGS]
         thrust = _rows(c.thrust)
         if touchdown[0] or touchdown[1]:
             for j in LEGS:
@@ -271,98 +279,100 @@ class OneBound:
                                       thrust_limit)
             c.thrust[0] = thrust
         # neutral-point placement (np.arcsin on the (1, 2) array the array code has)
-        x = [v_f * ts[j] / 2 + k_v * (v_f - vd) for j in LEGS]
-        ratio = np.array([[_clip(_div(x[j], r_td), -0.9, 0.9) for j in LEGS]])
+        lead = k_v * (v_f - vd)
+        ratio = np.array([[_clip(_div(v_f * ts[0] / 2 + lead, r_td), -0.9, 0.9),
+                           _clip(_div(v_f * ts[1] / 2 + lead, r_td), -0.9, 0.9)]])
         placed = [_clip(a, phi_min, phi_max) for a in _rows(np.arcsin(ratio))]
-        near_now = [reach[j] >= 0 and since[j] >= min_swing for j in LEGS]
-        froze = [swing[j] and near_now[j] and not self.b_near[j] for j in LEGS]
-        held_tda = tda
-        if froze[0] or froze[1]:
-            near = self._near()
-            held_tda = [_back(placed[j], self.b_placed[j], near[j][1]) if froze[j] else tda[j]
-                        for j in LEGS]
-        tda = [placed[j] if (swing[j] and not near_now[j]) or end[j] else held_tda[j]
-               for j in LEGS]
+        near = None
+        for j in LEGS:
+            near_now = reach[j] >= 0 and since[j] >= min_swing
+            if (swing[j] and not near_now) or end[j]:  # follow
+                tda[j] = placed[j]
+            elif swing[j] and near_now and not self.b_near[j]:  # froze within the tick
+                near = near or self._near()
+                tda[j] = _back(placed[j], self.b_placed[j], near[j][1])
+        state.touchdown_angle[0] = tda
 
         old_mode, old_since, old_td_vert = mode, since, td_vert
-        # np.putmask end then touchdown: a touchdown wins (a leg has one or the other)
-        mode = [STANCE if touchdown[j] else SWING if end[j] else mode[j] for j in LEGS]
         if changed[0] or changed[1]:
+            # np.putmask end then touchdown: a touchdown wins (a leg has one or the other)
+            mode = [STANCE if touchdown[j] else SWING if end[j] else mode[j] for j in LEGS]
             t_switch = [t_event[j] if changed[j] else t_switch[j] for j in LEGS]
             state.mode[0] = mode
             state.t_switch[0] = t_switch
-        state.touchdown_angle[0] = tda
-        # the laws' timers from the dated change
-        since = [t - t_switch[j] for j in LEGS]
-        td_vert = [a - incline for a in tda]
-        swing = [m == SWING for m in mode]
-        stance = [m == STANCE for m in mode]
-        reach = [phi[j] - (td_vert[j] - window) for j in LEGS]
-        near_b = [reach[j] >= 0 and since[j] >= min_swing for j in LEGS]
-        damp = [swing[j] and since[j] < retract for j in LEGS]
-        knee_near = [swing[j] and near_b[j] for j in LEGS]
-        # the thrust: on from the spring's first extension in this stance until its end
+        # the laws' timers from the dated change, the thrust on from the spring's first
+        # extension in this stance until its end
         thrusting = _rows(c.thrusting)
-        extending = [stance[j] and not touchdown[j] and (thrusting[j] or sprd[j] > 0)
-                     for j in LEGS]
+        since, td_vert, stance, reach, near_b, damp, knee_near, extending = (
+            [], [], [], [], [], [], [], [])
+        for j in LEGS:
+            since.append(t - t_switch[j])
+            td_vert.append(tda[j] - incline)
+            swing_j = mode[j] == SWING
+            stance.append(mode[j] == STANCE)
+            reach.append(phi[j] - (td_vert[j] - window))
+            near_b.append(reach[j] >= 0 and since[j] >= min_swing)
+            damp.append(swing_j and since[j] < retract)
+            knee_near.append(swing_j and near_b[j])
+            extending.append(stance[j] and not touchdown[j] and (thrusting[j] or sprd[j] > 0))
         c.thrusting[0] = extending
         # a condition that turned within the tick with no mode change weighs its law by
         # when it turned; a mode change is made up below
-        dated = [not ch for ch in changed]
         b_damp, b_knee_near, b_extending = self.b_damp, self.b_knee_near, self.b_extending
+        dated0, dated1 = not changed[0], not changed[1]
+        held_damp = held_near = held_ext = _HELD
         if damp != b_damp:
-            held = [dated[j] * _held_since(since[j] - retract, dt) for j in LEGS]
-        else:
-            held = (1.0, 1.0)
-        w_damp = [_weight(damp[j], b_damp[j], held[j]) for j in LEGS]
+            held_damp = (dated0 * _held_since(since[0] - retract, dt),
+                      dated1 * _held_since(since[1] - retract, dt))
         if knee_near != b_knee_near:
-            near = self._near()
-            held = [dated[j] * near[j][1] for j in LEGS]
-        else:
-            held = (1.0, 1.0)
-        w_near = [_weight(knee_near[j], b_knee_near[j], held[j]) for j in LEGS]
+            near = near or self._near()
+            held_near = (dated0 * near[0][1], dated1 * near[1][1])
         if extending != b_extending:
-            held = [dated[j] * _crossing(sprd[j], self.b_sprd[j])[1] for j in LEGS]
-        else:
-            held = (1.0, 1.0)
-        w_ext = [_weight(extending[j], b_extending[j], held[j]) for j in LEGS]
+            held_ext = (dated0 * _crossing(sprd[0], self.b_sprd[0])[1],
+                     dated1 * _crossing(sprd[1], self.b_sprd[1])[1])
         law = self._law
         gains = (td_knee, swing_knee, sw_kp_h, sw_kd_h, sw_kp_k, sw_kd_k, st_kp_k, st_kd_k,
                  pitch_kp, pitch_kd, td_offset, k_s * (v_f - vd) + k_i * e)
-        tau = [law(gains, stance[j], w_damp[j], w_near[j], w_ext[j], th, thd, hip[j],
-                   hipd[j], knee[j], kneed[j], td_vert[j], sweep[j], thrust[j])
-               for j in LEGS]
-        if changed[0] or changed[1]:
-            # the law each changed leg left, at this state, for the share of the last
-            # tick it acted past its event
-            for j in LEGS:
-                old = law(gains, old_mode[j] == STANCE,
-                          old_mode[j] == SWING and old_since[j] < retract, b_knee_near[j],
-                          extending[j], th, thd, hip[j], hipd[j], knee[j], kneed[j],
-                          old_td_vert[j], sweep[j], thrust[j])
-                gain = late[j] if changed[j] else 0.0  # switching.make_up, each torque
-                tau[j] = (tau[j][0] + gain * (tau[j][0] - old[0]),
-                          tau[j][1] + gain * (tau[j][1] - old[1]))
+        ctrl = c._ctrl
+        row = ctrl[0]
+        h, k = _min(lim_h, model_h), _min(lim_k, model_k)
+        any_changed = changed[0] or changed[1]
+        for j in LEGS:
+            tau_h, tau_k = law(gains, stance[j], _weight(damp[j], b_damp[j], held_damp[j]),
+                               _weight(knee_near[j], b_knee_near[j], held_near[j]),
+                               _weight(extending[j], b_extending[j], held_ext[j]), th, thd,
+                               hip[j], hipd[j], knee[j], kneed[j], td_vert[j], sweep[j],
+                               thrust[j])
+            if any_changed:
+                # the law the leg left, at this state, for the share of the last tick it
+                # acted past its event (make_up; 0 for a leg that did not change)
+                old_h, old_k = law(gains, old_mode[j] == STANCE,
+                                   old_mode[j] == SWING and old_since[j] < retract,
+                                   b_knee_near[j], extending[j], th, thd, hip[j], hipd[j],
+                                   knee[j], kneed[j], old_td_vert[j], sweep[j], thrust[j])
+                gain = late[j] if changed[j] else 0.0
+                tau_h = tau_h + gain * (tau_h - old_h)
+                tau_k = tau_k + gain * (tau_k - old_k)
+            row[L.hip_act[j]] = _clip(tau_h, -h, h)
+            row[L.knee_act[j]] = _clip(tau_k, -k, k)
+            row[L.hip_servo[j]] = 0.0
+            row[L.knee_servo[j]] = 0.0
         # this tick's values, which the next one compares against (`_before`)
         self.b_apex, self.b_placed, self.b_damp = apex, placed, damp
         self.b_knee_near, self.b_extending, self.b_sprd = knee_near, extending, sprd
         self.b_near, self.b_reach, self.b_extension = near_b, reach, extension
         self.b_touch, self.b_contact = self._touch, self._contact
-        ctrl = c._ctrl
-        row = ctrl[0]
-        h, k = _min(lim_h, model_h), _min(lim_k, model_k)
-        for j in LEGS:
-            row[L.hip_act[j]] = _clip(tau[j][0], -h, h)
-            row[L.knee_act[j]] = _clip(tau[j][1], -k, k)
-            row[L.hip_servo[j]] = 0.0
-            row[L.knee_servo[j]] = 0.0
         return ctrl
 
     def _ramp(self, t: float, v: float, dt: float, rate: float) -> float:
         """`BoundController._ramp` and `speed_command`: the ramped command v_s."""
         c = self.c
         times, speeds = _rows(c.command_times), _rows(c.command_speeds)
-        command = speeds[sum(x <= t for x in times) - 1]  # batch_command
+        k = -1  # batch_command: the last of the breakpoints at or before t
+        for x in times:
+            if x <= t:
+                k += 1
+        command = speeds[k]
         v_s = float(c.v_s[0])
         if math.isnan(v_s):
             v_s = v
@@ -377,14 +387,18 @@ class OneBound:
     def _events(self, detector, dt, since, reach, extension, sprd, swing, stance, ts,
                 min_swing, min_stance, min_flight, stance_limit):
         """`BoundController._events`."""
-        contact = self._contact_timed(detector, dt)
-        limit = [stance_limit * ts[j] if stance_limit > 0 else _INF for j in LEGS]
-        touchdown = [swing[j] and contact[j][0] and since[j] >= min_flight
-                     and reach[j] >= 0 and since[j] >= min_swing for j in LEGS]
-        done = [extension[j] >= 0 and sprd[j] > 0 and since[j] >= min_stance for j in LEGS]
-        end = [stance[j] and (done[j] or since[j] >= limit[j]) for j in LEGS]
+        contact = self._read_contact(detector)
+        limit, touchdown, end, done = [], [], [], []
+        for j in LEGS:
+            s = since[j]
+            limit.append(stance_limit * ts[j] if stance_limit > 0 else _INF)
+            done.append(extension[j] >= 0 and sprd[j] > 0 and s >= min_stance)
+            touchdown.append(swing[j] and contact[j] and s >= min_flight and reach[j] >= 0
+                             and s >= min_swing)
+            end.append(stance[j] and (done[j] or s >= limit[j]))
+        # most ticks change no mode: their conditions' values suffice (no date is read)
         if not (touchdown[0] or touchdown[1] or end[0] or end[1]):
-            return (0.0, 0.0), touchdown, end, done
+            return _NO_LATE, touchdown, end, done
         near = self._near()
         late, touchdown, end, done = [], [], [], []
         for j in LEGS:
@@ -392,7 +406,8 @@ class OneBound:
             in_swing = (swing[j], _held_since(s, dt))
             in_stance = (stance[j], in_swing[1])
             dwell = _timer(s, min_stance, dt)
-            td = _and(_and(_and(in_swing, contact[j]), _timer(s, min_flight, dt)), near[j])
+            td = _and(_and(_and(in_swing, self._contact_timed(j)), _timer(s, min_flight, dt)),
+                      near[j])
             dn = _and(_and(_crossing(extension[j], self.b_extension[j]),
                            _crossing(sprd[j], self.b_sprd[j])), dwell)
             dn = (dn[0] and sprd[j] > 0, dn[1])  # sprd > 0, not >= 0
@@ -411,28 +426,30 @@ class OneBound:
                                      _timer(since[j], min_swing, dt)) for j in LEGS]
         return self._near_timed
 
-    def _contact_timed(self, detector, dt) -> list:
-        """`BoundController._contact_timed`: each leg's (value, held)."""
+    def _read_contact(self, detector) -> list:
+        """The filtered contact of each leg, and the lift-off dates `_contact_timed`
+        reads (kept every tick, as `BoundController._contact_timed` keeps them)."""
         f, c = _rows(detector.touch), _rows(detector.contact)
         self._touch, self._contact = f, c
-        b_touch, b_contact, off_held = self.b_touch, self.b_contact, self.off_held
-        on, off = float(detector.touch_on[0, 0]), float(detector.touch_off[0, 0])
+        self._on = float(detector.touch_on[0, 0])
+        off = float(detector.touch_off[0, 0])
+        b_touch, off_held = self.b_touch, self.off_held
         for j in LEGS:
             if b_touch[j] >= off and f[j] < off:  # fell
                 # b_touch >= off > f: a positive divisor
                 off_held[j] = _clip((off - f[j]) / (b_touch[j] - f[j]), 0.0, 1.0)
-        out = []
-        for j in LEGS:
-            if c[j] and not b_contact[j]:  # turned on
-                held = _clip(_div(f[j] - on, f[j] - b_touch[j]), 0.0, 1.0)
-                if math.isnan(held):
-                    held = 0.0
-            elif not c[j] and b_contact[j]:  # turned off
-                held = off_held[j]
-            else:
-                held = 1.0
-            out.append((c[j], held))
-        return out
+        return c
+
+    def _contact_timed(self, j: int) -> tuple:
+        """`BoundController._contact_timed` of leg j, (value, held), after `_read_contact`."""
+        f, c, b_touch, b_contact = self._touch[j], self._contact[j], self.b_touch[j], \
+            self.b_contact[j]
+        if c and not b_contact:  # turned on
+            held = _clip(_div(f - self._on, f - b_touch), 0.0, 1.0)
+            return c, 0.0 if math.isnan(held) else held
+        if not c and b_contact:  # turned off
+            return c, self.off_held[j]
+        return c, 1.0
 
     @staticmethod
     def _law(gains, stance, w_damp, w_near, w_ext, th, thd, hip, hipd, knee, kneed,

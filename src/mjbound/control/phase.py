@@ -92,18 +92,18 @@ class PhaseDetector:
         Returns:
           (nsim, 2) bool, the filtered contact state (also `self.contact`).
         """
-        now = time[:, None]
         self.touch[:] = touch
         contact = self.contact
-        crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
-        pending = self.t_pending
-        if not crossing.any():
+        if self._quiet(touch, contact):
             # the common sample: no force beyond its band, so nothing pends and nothing
             # changes (the general case below would find just that)
-            pending.fill(np.inf)
-            self.touchdowns = np.zeros_like(contact)
-            self.liftoffs = np.zeros_like(contact)
-            return self.contact
+            self.t_pending.fill(np.inf)
+            self.touchdowns = np.zeros(contact.shape, bool)
+            self.liftoffs = np.zeros(contact.shape, bool)
+            return contact
+        now = time[:, None]
+        crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
+        pending = self.t_pending
         np.putmask(pending, ~crossing, np.inf)
         np.minimum(pending, now, out=pending, where=crossing)
         debounce = np.where(contact, self.liftoff_debounce, self.touchdown_debounce)
@@ -118,6 +118,18 @@ class PhaseDetector:
         np.putmask(pending, changed, np.inf)
         self.cycles += self.touchdowns[:, 0]
         return self.contact
+
+    def _quiet(self, touch: np.ndarray, contact: np.ndarray) -> bool:
+        """No leg's force crosses its band (a leg in contact below touch_off, one off
+        it above touch_on): `update`'s crossing nowhere true. One simulation compares
+        Python numbers (the same comparisons, false on NaN alike), a batch arrays."""
+        if len(touch) == 1:
+            on, off = self.touch_on[0, 0], self.touch_off[0, 0]
+            for f, c in zip(touch[0].tolist(), contact[0].tolist()):
+                if (f < off) if c else (f > on):
+                    return False
+            return True
+        return not np.where(contact, touch < self.touch_off, touch > self.touch_on).any()
 
 
 def hysteresis(touch: np.ndarray, touch_on, touch_off) -> np.ndarray:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import operator
 import time as _time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -34,6 +35,7 @@ OK, FELL, DIVERGED = "ok", "fell", "diverged"
 _MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a blow-up
 DIVERGENCE_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
                                  mujoco.mjtWarning.mjWARN_BADQPOS], dtype=int)
+_divergence_counts = operator.itemgetter(*DIVERGENCE_WARNINGS.tolist())  # from a list
 
 
 class SingleBackend:
@@ -87,7 +89,7 @@ class SingleBackend:
         return self._sensordata
 
     def diverged_by_warning(self) -> np.ndarray:
-        return np.array([self._warnings[DIVERGENCE_WARNINGS].any()])
+        return np.array([any(_divergence_counts(self._warnings.tolist()))])
 
     def integration_state(self) -> np.ndarray:
         mujoco.mj_getState(self.model, self.data, self._state_row, INTEGRATION_STATE)
