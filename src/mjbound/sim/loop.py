@@ -173,7 +173,7 @@ class Recorder:
         self.touch[k], self.contact[k] = touch, contact
         self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
         self.push_end[k] = state.push_end
-        self.n[active] = k + 1
+        np.copyto(self.n, k + 1, where=active)
 
     def raw(self, sim: int) -> dict[str, np.ndarray]:
         n = self.n[sim]
@@ -206,13 +206,14 @@ class _Guard:
         """(nsim,) 0 ok, 1 fell, 2 diverged."""
         ly = self.layout
         if len(qpos) == 1:
-            return np.array([self._code_one(qpos[0], qvel[0].tolist(), bool(warned[0]))])
+            return np.array([self._code_one(qpos[0].tolist(), qvel[0].tolist(),
+                                             bool(warned[0]))])
         bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
         fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
                 | (qpos[:, ly.rootz] < self.min_rootz))
         return fell + bad * (2 - fell)
 
-    def _code_one(self, qpos: np.ndarray, qvel: list, warned: bool) -> int:
+    def _code_one(self, qpos: list, qvel: list, warned: bool) -> int:
         """`codes` of one simulation in Python numbers (a 2 kHz tick's numpy calls on a
         row of one cost more than its physics): the same comparisons, each false on NaN."""
         ly = self.layout
@@ -220,8 +221,7 @@ class _Guard:
         total = sum(qvel)
         bad = warned or not (max(qvel) <= _MAX_SPEED and min(qvel) >= -_MAX_SPEED
                              and total == total)
-        fell = (abs(float(qpos[ly.pitch])) > self.max_pitch[0]
-                or float(qpos[ly.rootz]) < self.min_rootz[0])
+        fell = (abs(qpos[ly.pitch]) > self.max_pitch[0] or qpos[ly.rootz] < self.min_rootz[0])
         return 2 if bad else int(fell)
 
     def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
@@ -395,7 +395,7 @@ class Loop:
                 self.pushed |= due
         warned = backend.diverged_by_warning() if guard else None
         code = self.guard.codes(qpos, qvel, warned) * active if guard else None
-        if guard and code.any():
+        if guard and np.count_nonzero(code):  # code.any(), without its Python wrapper
             for i in np.flatnonzero(active & (code != 0)):
                 self.status[i], self.t_end[i] = code[i], t[i]
                 self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
@@ -419,7 +419,7 @@ class Loop:
         elif step:
             backend.step(self.substeps, active)
         if step:
-            self.steps += self.substeps * active
+            np.add(self.steps, self.substeps, out=self.steps, where=active)
         self.k += 1
         return True
 
