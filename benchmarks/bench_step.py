@@ -1,10 +1,10 @@
 """Physics steps per second: mjbound's loop (controller, phase detector, logging)
 against bare mujoco.mj_step on the same compiled model, side by side in one run: the
 paper's open loop (200 Hz ticks), the bound controller (the `bound` scenario, 2 kHz
-ticks, its PDs in Python, each switch dated within its tick), and the loop's floor at
-the bound's tick:
-the paper's open loop, a few array operations per tick, at 2 kHz. No controller
-ticking at 2 kHz can keep more of bare mj_step than that row does.
+ticks, its PDs in Python, each switch dated within its tick; a single run ticks in
+Python numbers, `control.bound_one`), and the paper's open loop at the bound's tick,
+2 kHz: its controller a few numpy operations a tick on arrays of one simulation, which
+on two legs cost more than the bound's Python numbers.
 
     python benchmarks/bench_step.py [--seconds 10] [--repeat 3]
 """
@@ -52,7 +52,7 @@ def main() -> None:
     cases = (("open loop", replace(base, {"scenario.duration": args.seconds})),
              ("bound controller", replace(RunConfig(), {**SCENARIOS["bound"],
                                                         "scenario.duration": args.seconds})),
-             ("open loop at 2 kHz (the loop's floor at the bound's tick)", replace(
+             ("open loop at 2 kHz (array code at the bound's tick)", replace(
                  base, {"solver.control_period": 0.0005, "scenario.duration": args.seconds})))
     for label, config in cases:
         config, model = prepare(config)
