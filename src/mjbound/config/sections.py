@@ -332,8 +332,9 @@ class BoundGains:
 class SolverOptions:
     """Numerical options of the engine and the control loop."""
 
-    timestep: float = _f(0.00025, "s", "ours: physics step (2.8 per floor time constant; "
-                         "the contact's convergence: mjbound validate; docs/floor.md)",
+    timestep: float = _f(0.00025, "s", "ours: physics step (two per floor time constant, "
+                         "MuJoCo's minimum; the contact's convergence: mjbound validate; "
+                         "docs/floor.md)",
                          1e-5, 0.01)
     control_period: float = _f(0.005, "s", "ours: controller tick (200 Hz; the servo itself "
                                "acts at every physics step), a multiple of timestep",
