@@ -245,6 +245,8 @@ def validate(workers: int = 2, progress: Callable[[float], None] | None = None, 
     ok = all(r["status"] == "ok" for r in done)
     name = (f"gait statistics, {n} starts x {duration:g} s, "
             f"{steps[0] * 1e3:g} vs {steps[1] * 1e3:g} ms")
+    if not ok:  # a fallen run has no statistics of the whole duration to compare
+        name += f" ({sum(r['status'] != 'ok' for r in done)} of {len(done)} runs fell)"
     for key, label in (("mean_speed_mps", "mean speed (m/s)"),
                        ("stride_frequency_hz", "stride frequency (Hz)")):
         a = float(np.mean([r[key] for r in coarse]))
