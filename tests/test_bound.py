@@ -106,7 +106,9 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
     names = list(r.log["actuator_names"])
     for joint, limit in zip(("hip", "knee"), CLIP[speed]):
         motors = [i for i, n in enumerate(names) if n.endswith(f"_{joint}")]
-        assert np.abs(r.log["ctrl"][:, motors]).max() <= limit + 1e-9
+        # the clip is the schedule's at the ramped command: a start nudged off a node
+        # by 1e-9 m/s moves it by 2e-7 N m toward the next node's
+        assert np.abs(r.log["ctrl"][:, motors]).max() <= limit + 1e-5
     servos = [i for i, n in enumerate(names) if "servo" in n]
     assert servos and np.all(r.log["ctrl"][:, servos] == 0.0)
 

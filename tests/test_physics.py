@@ -6,7 +6,7 @@ import pytest
 
 from mjbound import config as cfg
 from mjbound.metrics.energy import mechanical_energy
-from mjbound.robot.model import TOE_RADIUS, build_model
+from mjbound.robot.model import build_model
 from mjbound.sim.run import run
 
 G = 9.81
@@ -39,13 +39,11 @@ def test_drop_follows_the_ballistic_law_of_eqs_2_3(incline):
 
 
 def _flights(log, margin=2, shortest=0.04):
-    """Index slices of the samples well inside each flight (no toe force at all).
-
-    A sample's touch force is the last physics step's, so the samples next to a
-    flight's ends may still hold contact impulses from earlier steps of their tick.
-    """
-    clear = log["toe"][:, :, 1] > TOE_RADIUS + 0.002  # a skimming toe touches between samples
-    airborne = (log["touch"] == 0).all(axis=1) & clear.all(axis=1)
+    """Index slices of the samples well inside each flight: no toe in contact at any
+    physics step of the intervals on either side of a sample (the log's per-step
+    record), so a central difference there spans no impact."""
+    free = (np.nan_to_num(log["contact_time"]) == 0).all(axis=1)  # interval k -> k + 1
+    airborne = np.r_[False, free[:-1] & free[1:]] & (log["touch"] == 0).all(axis=1)
     edges = np.flatnonzero(np.diff(np.r_[0, airborne.astype(int), 0]))
     for start, stop in zip(edges[::2], edges[1::2]):
         start, stop = start + margin, stop - margin
