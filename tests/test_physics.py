@@ -38,16 +38,16 @@ def test_drop_follows_the_ballistic_law_of_eqs_2_3(incline):
         np.testing.assert_allclose(log["com_vel"][:, 0], log["com_vel"][0, 0], atol=1e-6)
 
 
-def _flights(log, margin=2, shortest=0.04):
+def _flights(log, margin=0, shortest=0.04):
     """Index slices of the samples well inside each flight: no toe in contact at any
     physics step of the intervals on either side of a sample (the log's per-step
     record), so a central difference there spans no impact."""
     free = (np.nan_to_num(log["contact_time"]) == 0).all(axis=1)  # interval k -> k + 1
-    airborne = np.r_[False, free[:-1] & free[1:]] & (log["touch"] == 0).all(axis=1)
+    airborne = np.r_[False, free[:-2] & free[1:-1], False] & (log["touch"] == 0).all(axis=1)
     edges = np.flatnonzero(np.diff(np.r_[0, airborne.astype(int), 0]))
     for start, stop in zip(edges[::2], edges[1::2]):
         start, stop = start + margin, stop - margin
-        if stop > start and log["time"][stop] - log["time"][start] >= shortest:
+        if stop > start and log["time"][stop - 1] - log["time"][start] >= shortest:
             yield slice(start, stop)
 
 
