@@ -322,10 +322,12 @@ class BoundGains:
     hip_torque_limit: float = _f(150.0, "N m", "ours: the hips' torque this controller "
                                  "commands at most (the model's actuatorfrcrange, "
                                  "robot.hip_torque_limit, bounds it too); the builtin "
-                                 "schedule's sets choose 50, the limit they were searched "
-                                 "under", 1.0, 1000.0)
+                                 "schedule's sets choose the limit they were searched "
+                                 "under: 50 at 0.5-1.5 m/s, 150 at 2.0 and 2.5 m/s",
+                                 1.0, 1000.0)
     knee_torque_limit: float = _f(150.0, "N m", "ours: the same for the knees; the builtin "
-                                  "schedule's sets choose 100", 1.0, 1000.0)
+                                  "schedule's sets choose 100 at 0.5-1.5 m/s, 150 at 2.0 "
+                                  "and 2.5 m/s", 1.0, 1000.0)
 
 
 @dataclass(frozen=True)
