@@ -265,11 +265,12 @@ def test_the_hard_floor_files_hold_the_hard_floor():
             == {**HARD_FLOOR, **gait["best_values"]})
 
 
-def test_impratio_reaches_the_engine_and_stiffens_the_pads_grip():
-    """solver.impratio is MuJoCo's opt.impratio; on the foot pad a stiffer friction
-    slows the loaded toe's slide (docs/analysis/toe_slip.json: median 30 mm/s at 1,
-    6 mm/s at 100, over 3 s of the open loop)."""
+def test_impratio_reaches_the_engine_within_its_range():
+    """solver.impratio is MuJoCo's opt.impratio (what it does to the pad's loaded toe,
+    median slide 30 mm/s at 1 and 5.5 mm/s at 100, is measured by
+    scripts/docs/toe_slip.py, docs/analysis/toe_slip.json)."""
     assert build_model(cfg.RunConfig()).opt.impratio == 1.0
-    assert build_model(cfg.replace(cfg.RunConfig(), {"solver.impratio": 100.0})).opt.impratio == 100.0
+    stiff = cfg.replace(cfg.RunConfig(), {"solver.impratio": 100.0})
+    assert build_model(stiff).opt.impratio == 100.0
     with pytest.raises(cfg.ConfigError, match="solver.impratio"):
         cfg.replace(cfg.RunConfig(), {"solver.impratio": 0.5})

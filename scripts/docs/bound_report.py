@@ -48,6 +48,11 @@ GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstil
 RAMP_FROM, RAMP_TO, RAMP_RATE = 0.5, 2.5, 0.1
 
 
+def ramp_speed(t: float) -> float:
+    """The ramp group's command at time t (s), what its strides are held to."""
+    return min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)
+
+
 def _cv(x):
     return float(x.std() / x.mean()) if len(x) > 1 else None
 
@@ -163,7 +168,8 @@ def cases(group):
         return [(f"standstill to {v} m/s", repr(v), {"scenario.initial_speed": 0.0},
                  from_nth(10), 20.0) for v in (1.0, 2.0, 2.5)]
     if group == "model":
-        r = RobotNominal()
+        from mjbound.config import RunConfig
+        r = RunConfig().robot  # Table 2's robot, the nominal
         return [(f"1.5 m/s, {label} {sign:+.0%}", "1.5",
                  {"scenario.initial_speed": 1.5,
                   **{f"robot.{f}": getattr(r, f) * (1 + sign) for f in fields}},
@@ -177,12 +183,6 @@ def cases(group):
         return [(f"{v} m/s", repr(v), {"scenario.initial_speed": v}, from_nth(8), 10.0)
                 for v in (1.0, 1.5, 1.75, 2.0, 2.5)]
     raise ValueError(group)
-
-
-def RobotNominal():
-    """Table 2's robot, the default config's (the model-error group's nominal)."""
-    from mjbound.config import RunConfig
-    return RunConfig().robot
 
 
 def plot(results, path):
@@ -272,10 +272,8 @@ def main(argv=None) -> int:
         results = run_batch(configs, nthread=2, energetics=True)
         rows = []
         for (label, cmd, _, pick, _), r in zip(runs, results):
-            ramp = None
-            if group == "ramp":
-                ramp = lambda t: min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)
-            row = {"label": label, **measure(r, cmd, pick, ramp)}
+            want_at = ramp_speed if group == "ramp" else None
+            row = {"label": label, **measure(r, cmd, pick, want_at)}
             if group == "limits":
                 row["at_limit"] = saturation(r, float(cmd))
             rows.append(row)

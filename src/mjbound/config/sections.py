@@ -364,9 +364,10 @@ class SolverOptions:
     floor_dampratio: float = _f(1.0, "-", "ours: damping ratio of the toe-ground contact "
                                 "(solref; 1 critical, no bounce)", 0.1, 5.0)
     impratio: float = _f(1.0, "-", "ours: MuJoCo's ratio of the friction's impedance to "
-                         "the normal's (elliptic cones; opt.impratio): above 1, a toe on "
-                         "the foot pad's soft layer grips as a rigid toe does instead of "
-                         "sliding (docs/floor.md)", 1.0, 1000.0)
+                         "the normal's (elliptic cones; opt.impratio): above 1 the foot "
+                         "pad's loaded toe creeps less, though it still slides at the "
+                         "friction cone's edge (docs/analysis/toe_slip.json; "
+                         "docs/floor.md)", 1.0, 1000.0)
 
 
 @dataclass(frozen=True)

@@ -22,11 +22,11 @@ from typing import Callable
 import numpy as np
 
 from .. import config as cfg
+from ..analysis.contact_convergence import HARD_FLOOR
 from ..config import paths
 from ..config.commands import parse
 from ..config.scenarios import PAPER_SCHEDULE, SCENARIOS
 from ..metrics.strides import cycle_with_flight
-from ..analysis.contact_convergence import HARD_FLOOR
 from ..metrics.summary import TRACKING_TOLERANCE, tracking_summary
 from ..robot.model import build_model
 from ..scale.sweep import define, load_results, plot, run_sweep
