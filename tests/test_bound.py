@@ -18,8 +18,8 @@ from mjbound.sim.setup import prepare
 
 SPEEDS = (0.5, 1.0, 1.5, 2.0)
 #: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
-#: 0.5-1.5 m/s sets were searched under 50 / 100, the 2.0 and 2.5 m/s sets under 150.
-CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (50.0, 100.0), 2.0: (150.0, 150.0),
+#: 0.5 and 1.0 m/s sets were searched under 50 / 100, the 1.5-2.5 m/s sets under 150.
+CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
         2.5: (150.0, 150.0)}
 
 
@@ -99,10 +99,9 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
     late = _late(r, speed)
     assert len(late) >= 3
     assert abs(late.mean() / speed - 1) <= 0.05, late
-    # every cycle a true bound but, at most, the start's (one of 9 at 1.5 m/s, every one
-    # of 8 starts 1e-9 m/s apart)
-    s = r.summary
-    assert s["bound_cycle_fraction"] * s["cycles"] >= s["cycles"] - 1 - 1e-9
+    # every cycle a true bound, the start's first too (as in all 60 s of 8 starts 1e-9
+    # m/s apart: docs/bound.md)
+    assert r.summary["bound_cycle_fraction"] == 1.0
     names = list(r.log["actuator_names"])
     for joint, limit in zip(("hip", "knee"), CLIP[speed]):
         motors = [i for i, n in enumerate(names) if n.endswith(f"_{joint}")]
@@ -219,19 +218,23 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
 
     path = tmp_path / "schedule.json"
     path.write_text(json.dumps({"points": [
-        {"speed": 0.5, "values": {"bound.pitch_kp": 10.0, "bound.hip_torque_limit": 40.0}},
-        {"speed": 1.5, "values": {"bound.pitch_kp": 30.0, "bound.hip_torque_limit": 80.0}}]}))
+        {"speed": 0.5, "values": {"bound.pitch_kp": 10.0, "bound.hip_torque_limit": 40.0,
+                                  "bound.speed_integral_limit": 0.1}},
+        {"speed": 1.5, "values": {"bound.pitch_kp": 30.0, "bound.hip_torque_limit": 80.0,
+                                  "bound.speed_integral_limit": 0.3}}]}))
     fields, speeds, values = bound_schedule.load(str(path))
-    assert fields == ("hip_torque_limit", "pitch_kp")
+    assert fields == ("hip_torque_limit", "pitch_kp", "speed_integral_limit")
     table = bound_schedule.interpolate(speeds, values, np.array([0.0, 1.0, 2.0]))
-    assert np.allclose(table, [[40.0, 10.0], [60.0, 20.0], [80.0, 30.0]])
+    assert np.allclose(table, [[40.0, 10.0, 0.1], [60.0, 20.0, 0.2], [80.0, 30.0, 0.3]])
     assert bound_schedule.values_at(str(path), 1.0) == pytest.approx(
-        {"bound.hip_torque_limit": 60.0, "bound.pitch_kp": 20.0})
+        {"bound.hip_torque_limit": 60.0, "bound.pitch_kp": 20.0,
+         "bound.speed_integral_limit": 0.2})
     config, model = prepare(bound_config(1.0, 0.01, **{"bound.schedule": str(path)}))
     loop = Loop([config], SingleBackend(model), model)
     loop.tick()
     assert np.isclose(loop.controller.pitch_kp[0, 0], 20.0)
     assert np.isclose(loop.controller.lim_h[0, 0], 60.0)
+    assert np.isclose(loop.controller.e_max[0], 0.2)  # a per-simulation clip, scheduled too
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"points": [{"speed": 1.0, "values": {"robot.spring_k": 1.0}}]}))
     with pytest.raises(ConfigError, match="not a bound field a schedule can set"):
@@ -282,8 +285,11 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     assert list(speeds) == [0.5, 1.0, 1.5, 2.0, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
-    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 50.0, 150.0, 150.0]
-    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 100.0, 150.0, 150.0]
+    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 150.0, 150.0, 150.0]
+    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 150.0, 150.0, 150.0]
+    # and the speed integral's clip: the default where a search left it
+    clip = values[:, fields.index("speed_integral_limit")]
+    assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 5
     assert search.LIMITS == {"bound.hip_torque_limit": 50.0, "bound.knee_torque_limit": 100.0}
 
 
@@ -303,6 +309,22 @@ def test_the_search_counts_strides_off_the_band_and_prices_strikes():
     struck = {**summary, "swing_strikes": 2}
     assert (search.cost(struck, 1.0, 30.0, 3.0, 5.0, strike_weight=2.0) - clean
             == pytest.approx(2.0 * 2 / 80))
+    pronked = {**summary, "bound_cycle_fraction": 79 / 80}  # one cycle not a true bound
+    assert (search.cost(pronked, 1.0, 30.0, 3.0, 5.0, bound_weight=5.0) - clean
+            == pytest.approx(5.0 / 80))
+
+
+def test_the_search_sees_the_lower_link_at_its_travel_limit():
+    from types import SimpleNamespace
+
+    search = _search_tool()
+    config = cfg.RunConfig()
+    end = config.robot.lower_link_min_length
+    free = np.full(10, config.robot.spring_free_length)
+    run = lambda low: SimpleNamespace(config=config, log={  # noqa: E731
+        "back_spring_length": free, "front_spring_length": np.r_[free[:-1], low]})
+    assert search.at_travel_end(run(end + 0.0005))
+    assert not search.at_travel_end(run(end + 0.002))
 
 
 @pytest.mark.parametrize("values", [

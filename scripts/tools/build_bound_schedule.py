@@ -5,7 +5,9 @@ at the file's command, with its searched values.
         [--out src/mjbound/control/bound_schedule.json] [--hip-torque-limit 50]
         [--knee-torque-limit 100] [--description TEXT]
 
-A point keeps the search's command, its cost and the summary of its best run, so the
+A point also keeps the clips its search ran under (the torque limits, and the speed
+integral's `bound.speed_integral_limit`: the search's `--set`, else the defaults). A
+point keeps the search's command, its cost and the summary of its best run, so the
 schedule says where each gain set came from.
 """
 
@@ -30,6 +32,7 @@ def main(argv=None) -> int:
     ap.add_argument("--description", default="The bound controller's searched fields at "
                     "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
+    from mjbound.config import RunConfig
     from mjbound.control.bound_schedule import SEARCHED
 
     points = []
@@ -47,6 +50,8 @@ def main(argv=None) -> int:
                                                            args.hip_torque_limit))
         values["bound.knee_torque_limit"] = float(fixed.get("bound.knee_torque_limit",
                                                             args.knee_torque_limit))
+        values["bound.speed_integral_limit"] = float(fixed.get(
+            "bound.speed_integral_limit", RunConfig().bound.speed_integral_limit))
         points.append({"speed": float(data["speed"]), "search": path,
                        "produced_by": data["command"], "cost": data["best_cost"],
                        "best_summary": data["best_summary"], "values": values})

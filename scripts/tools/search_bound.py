@@ -5,15 +5,17 @@ scenario's start at the command's speed.
     python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
         [--robust] [--up-shove] [--starts N] [--band-weight W] [--plain-weight W]
-        [--set FIELD=VALUE ...] [--nthread 2]
+        [--bound-weight W] [--travel-weight W] [--wide] [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
 CV + stride speed CV + speed-weight × |mean speed / command − 1| + strike-weight (0.05)
-per swing strike and per stance knee command flipped between its limits from one tick to the next
-(chatter, metrics/chatter.py) per cycle + the share of cycles that are not a true bound + double-stance-weight per
-unit of double stance above 10 % of the time + band-weight × the share of counted
-strides (from the 8th; after a shove, not the 6 that follow it) outside ±5 % of the
+per swing strike and per stance knee command flipped between its limits from one tick
+to the next (chatter, metrics/chatter.py) per cycle + bound-weight (1) × the share of
+cycles that are not a true bound + double-stance-weight per unit of double stance above
+10 % of the time + travel-weight (0) if the lower link comes within 1 mm of its travel
+limit + band-weight × the share of counted strides (from the 8th; after a shove, not
+the 6 that follow it) outside ±5 % of the
 command. `--starts N` adds N random starts (forward speed 2/3 to 4/3 of the command,
 pitch rate -1 to 2 rad/s, drawn with `--starts-seed`, 1 by default: the report's
 random starts, seed 0, stay unseen by the search). The output's "values" are dotted config
@@ -45,6 +47,13 @@ BOX = {
     "touchdown_window": (0.05, 0.8), "min_swing": (0.0, 0.1),
     "sweep_speed_gain": (0.0, 100.0), "sweep_integral_gain": (0.0, 200.0),
 }
+#: `--wide`: the box widened where the 2.0 and 2.5 m/s sets sat at its edge (the
+#: stance knee's stiffness, the apex gain, the sweep torques and speed feedback, a
+#: straighter touchdown knee); each field's own range still holds (`mjbound fields`).
+WIDE = {"touchdown_knee": (0.4, 2.0), "stance_knee_kp": (200.0, 4000.0),
+        "apex_gain": (0.0, 16.0), "back_sweep_torque": (-100.0, 40.0),
+        "front_sweep_torque": (-50.0, 60.0), "sweep_speed_gain": (0.0, 250.0),
+        "sweep_integral_gain": (0.0, 400.0)}
 KEYS = ("status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
         "bound_cycle_fraction", "swing_strikes", "median_swing_clearance_m",
         "double_stance_fraction", "flight_fraction", "cycles")
@@ -74,7 +83,8 @@ def start_config(speed: float, duration: float, incline: float = 0.0):
 
 
 def cost(s: dict, command: float, duration: float, speed_weight: float,
-         double_stance_weight: float, flips: int = 0, strike_weight: float = 0.05) -> float:
+         double_stance_weight: float, flips: int = 0, strike_weight: float = 0.05,
+         bound_weight: float = 1.0) -> float:
     if s["status"] != "ok":
         return 10.0 + (duration - s["t_end_s"])
     if s["cycles"] < 4 or s["stride_period_cv"] is None or s["stride_speed_cv"] is None:
@@ -82,7 +92,7 @@ def cost(s: dict, command: float, duration: float, speed_weight: float,
     return float(s["stride_period_cv"] + s["stride_speed_cv"]
                  + speed_weight * abs(s["mean_speed_mps"] / command - 1)
                  + strike_weight * (s["swing_strikes"] + flips) / s["cycles"]
-                 + (1 - s["bound_cycle_fraction"])
+                 + bound_weight * (1 - s["bound_cycle_fraction"])
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
 
@@ -95,6 +105,12 @@ def band_miss(strides: list, command: float, shove_time: float | None) -> float:
     if not counted:
         return 0.0
     return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
+
+
+def at_travel_end(r) -> bool:
+    """The lower link came within 1 mm of its travel limit (the period-one row's test)."""
+    low = min(r.log["back_spring_length"].min(), r.log["front_spring_length"].min())
+    return bool(low < r.config.robot.lower_link_min_length + 0.001)
 
 
 def random_starts(command: float, n: int, seed: int) -> list[dict]:
@@ -119,6 +135,13 @@ def main() -> None:
     ap.add_argument("--double-stance-weight", type=float, default=5.0)
     ap.add_argument("--strike-weight", type=float, default=0.05,
                     help="cost per swing strike (and knee limit flip) per cycle")
+    ap.add_argument("--wide", action="store_true",
+                    help="search the widened box (WIDE) instead of BOX's edges")
+    ap.add_argument("--travel-weight", type=float, default=0.0,
+                    help="cost of a run whose lower link comes within 1 mm of its travel "
+                         "limit (the period-one row's criterion)")
+    ap.add_argument("--bound-weight", type=float, default=1.0,
+                    help="cost per unit share of cycles that are not a true bound")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a config field held fixed through the search (repeatable)")
     ap.add_argument("--nthread", type=int, default=2)
@@ -147,6 +170,9 @@ def main() -> None:
         print(err, file=sys.stderr)
         raise SystemExit(2) from None
     import cma  # after the parse: --help stays instant
+
+    if args.wide:
+        BOX.update(WIDE)
 
     from mjbound.config import apply_overrides, presets, replace
     from mjbound.metrics.chatter import limit_flips
@@ -181,8 +207,10 @@ def main() -> None:
                         nthread=args.nthread)
         each = np.array([
             cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
-                 args.double_stance_weight, limit_flips(r.log), args.strike_weight)
+                 args.double_stance_weight, limit_flips(r.log), args.strike_weight,
+                 args.bound_weight)
             + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
+            + args.travel_weight * at_travel_end(r)
             for r, w in zip(res, variants * len(vals))])
         weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
         cs = list(each.reshape(len(vals), len(variants)) @ weights / weights.sum())

@@ -86,7 +86,8 @@ _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None)
          "pitch_kp": ("pitch_kp", None), "pitch_kd": ("pitch_kd", None),
          "back_sweep_torque": ("sweep", 0), "front_sweep_torque": ("sweep", 1),
          "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None),
-         "hip_torque_limit": ("lim_h", None), "knee_torque_limit": ("lim_k", None)}
+         "hip_torque_limit": ("lim_h", None), "knee_torque_limit": ("lim_k", None),
+         "speed_integral_limit": ("e_max", None)}
 
 #: What the dated switching keeps from the last tick (`switching`): the quantities
 #: whose crossings date events, and the conditions whose changes weigh the laws.
@@ -200,7 +201,11 @@ class BoundController(SpeedCommanded, Controller):
             table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
             for j, name in enumerate(fields):
                 attr, leg = _ATTR[name]
-                getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
+                column_of = getattr(self, attr)
+                if column_of.ndim == 1:  # a per-simulation vector (e_max)
+                    column_of[ids] = table[:, j]
+                else:
+                    column_of[ids, 0 if leg is None else leg] = table[:, j]
         self._posture()
 
     def reset(self, time: np.ndarray, detector) -> ControllerState:

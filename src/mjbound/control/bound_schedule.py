@@ -31,9 +31,9 @@ SEARCHED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "re
             "thrust_limit", "apex_height", "apex_gain", "speed_gain", "pitch_kp", "pitch_kd",
             "back_sweep_torque", "front_sweep_torque", "sweep_speed_gain",
             "sweep_integral_gain")
-#: The bound fields a schedule may set: the searched ones and the torque limits each
-#: set was searched under (its gains rely on that clip).
-SCHEDULED = SEARCHED + ("hip_torque_limit", "knee_torque_limit")
+#: The bound fields a schedule may set: the searched ones, and the torque limits and
+#: speed-integral clip each set was searched under (its gains rely on them).
+SCHEDULED = SEARCHED + ("hip_torque_limit", "knee_torque_limit", "speed_integral_limit")
 
 
 def _where(name: str) -> str:
