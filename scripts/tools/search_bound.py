@@ -4,22 +4,23 @@ scenario's start at the command's speed.
 
     python scripts/tools/search_bound.py --speed 1.0 [--generations 40] [--popsize 16]
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
-        [--robust] [--up-shove] [--starts N] [--band-weight W] [--plain-weight W]
-        [--bound-weight W] [--travel-weight W] [--wide] [--set FIELD=VALUE ...] [--nthread 2]
+        [--robust] [--up-shove] [--slopes RAD] [--starts N] [--band-weight W]
+        [--plain-weight W] [--cv-weight W] [--bound-weight W] [--travel-weight W] [--wide]
+        [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
-Cost of a run: a fall costs 10 plus the seconds it missed; a full run the stride period
-CV + stride speed CV + speed-weight × |mean speed / command − 1| + strike-weight (0.05)
-per swing strike and per stance knee command flipped between its limits from one tick
-to the next (chatter, metrics/chatter.py) per cycle + bound-weight (1) × the share of
-cycles that are not a true bound + double-stance-weight per unit of double stance above
-10 % of the time + travel-weight (0) if the lower link comes within 1 mm of its travel
-limit + band-weight × the share of counted strides (from the 8th; after a shove, not
-the 6 that follow it) outside ±5 % of the
-command. `--starts N` adds N random starts (forward speed 2/3 to 4/3 of the command,
-pitch rate -1 to 2 rad/s, drawn with `--starts-seed`, 1 by default: the report's
-random starts, seed 0, stay unseen by the search). The output's "values" are dotted config
-fields: `--config`-ready, and the form of the packaged preset bound_gains.json.
+Cost of a run: a fall costs 10 plus the seconds it missed; a full run cv-weight (1) ×
+(stride period CV + stride speed CV) + speed-weight × |mean speed / command − 1| +
+strike-weight (0.05) per swing strike and per stance knee command flipped between its
+limits from one tick to the next (chatter, metrics/chatter.py) per cycle + bound-weight
+(1) × the share of cycles that are not a true bound + double-stance-weight per unit of
+double stance above 10 % of the time + travel-weight (0) if the lower link comes within
+1 mm of its travel limit + band-weight × the share of counted strides (from the 8th;
+after a shove, not the 6 that follow it) outside ±5 % of the command. `--starts N` adds
+N random starts (forward speed 2/3 to 4/3 of the command, pitch rate -1 to 2 rad/s,
+drawn with `--starts-seed`, 1 by default: the report's random starts, seed 0, stay
+unseen by the search). The output's "values" are dotted config fields: `--config`-ready,
+and the form of the packaged preset bound_gains.json.
 """
 
 from __future__ import annotations
@@ -84,12 +85,12 @@ def start_config(speed: float, duration: float, incline: float = 0.0):
 
 def cost(s: dict, command: float, duration: float, speed_weight: float,
          double_stance_weight: float, flips: int = 0, strike_weight: float = 0.05,
-         bound_weight: float = 1.0) -> float:
+         bound_weight: float = 1.0, cv_weight: float = 1.0) -> float:
     if s["status"] != "ok":
         return 10.0 + (duration - s["t_end_s"])
     if s["cycles"] < 4 or s["stride_period_cv"] is None or s["stride_speed_cv"] is None:
         return 10.0
-    return float(s["stride_period_cv"] + s["stride_speed_cv"]
+    return float(cv_weight * (s["stride_period_cv"] + s["stride_speed_cv"])
                  + speed_weight * abs(s["mean_speed_mps"] / command - 1)
                  + strike_weight * (s["swing_strikes"] + flips) / s["cycles"]
                  + bound_weight * (1 - s["bound_cycle_fraction"])
@@ -140,6 +141,8 @@ def main() -> None:
     ap.add_argument("--travel-weight", type=float, default=0.0,
                     help="cost of a run whose lower link comes within 1 mm of its travel "
                          "limit (the period-one row's criterion)")
+    ap.add_argument("--cv-weight", type=float, default=1.0,
+                    help="weight of the stride period and speed CVs")
     ap.add_argument("--bound-weight", type=float, default=1.0,
                     help="cost per unit share of cycles that are not a true bound")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
@@ -152,6 +155,8 @@ def main() -> None:
                          "weighted by --plain-weight)")
     ap.add_argument("--up-shove", action="store_true",
                     help="also an upward shove of 0.3 m/s at 4 s")
+    ap.add_argument("--slopes", type=float, default=0.0, metavar="RAD",
+                    help="also runs on +RAD and -RAD slopes (the controller told the slope)")
     ap.add_argument("--starts", type=int, default=0,
                     help="also this many random starts, each run --start-duration s")
     ap.add_argument("--starts-seed", type=int, default=1)
@@ -194,6 +199,8 @@ def main() -> None:
                       "scenario.initial_pitch_rate": 1.5}]
     if args.up_shove:
         variants.append({"scenario.push_time": 4.0, "scenario.push_vertical_speed": 0.3})
+    if args.slopes:
+        variants += [{"scenario.incline": args.slopes}, {"scenario.incline": -args.slopes}]
     variants += [{**draw, "scenario.duration": args.start_duration}
                  for draw in random_starts(args.speed, args.starts, args.starts_seed)]
     es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
@@ -208,7 +215,7 @@ def main() -> None:
         each = np.array([
             cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
                  args.double_stance_weight, limit_flips(r.log), args.strike_weight,
-                 args.bound_weight)
+                 args.bound_weight, args.cv_weight)
             + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
             + args.travel_weight * at_travel_end(r)
             for r, w in zip(res, variants * len(vals))])
