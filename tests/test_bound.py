@@ -16,7 +16,7 @@ from mjbound.sim.batch import run_batch
 from mjbound.sim.run import run
 from mjbound.sim.setup import prepare
 
-SPEEDS = (0.5, 1.0, 1.5, 2.0)
+SPEEDS = (0.5, 1.0, 1.5, 2.0, 2.5)
 #: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
 #: 0.5 and 1.0 m/s sets were searched under 50 / 100, the 1.5-2.5 m/s sets under 150.
 CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
@@ -35,9 +35,8 @@ def bound_config(speed=1.0, duration=4.0, **values):
 def bounding():
     """From the scenario's start: 4 s at each of the schedule's commands to 1.5 m/s, 8 s
     at 2.0 and 2.5 m/s (their first strides accelerate from the crouch)."""
-    speeds = (*SPEEDS, 2.5)
-    configs = [bound_config(v, 4.0 if v <= 1.5 else 8.0) for v in speeds]
-    return dict(zip(speeds, run_batch(configs, nthread=2)))
+    configs = [bound_config(v, 4.0 if v <= 1.5 else 8.0) for v in SPEEDS]
+    return dict(zip(SPEEDS, run_batch(configs, nthread=2)))
 
 
 def _late(r, speed):
@@ -112,24 +111,15 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
     assert servos and np.all(r.log["ctrl"][:, servos] == 0.0)
 
 
-def test_at_2_5_it_bounds_regularly_a_few_percent_short(bounding):
-    """At 2.5 m/s the schedule's set bounds regularly but short of the command: over
-    60 s from 8 starts 1e-9 m/s apart 2.380 m/s from the 8th stride (4.8 % slow), 146 of
-    158 strides within ±5 %, period CV 0.012 (docs/bound.md). Its first 8 s: strides
-    from the 8th at 2.25-2.5 m/s, every cycle a true bound but the start's."""
-    r = bounding[2.5]
-    assert r.summary["status"] == "ok"
-    late = _late(r, 2.5)
-    assert len(late) >= 8 and 2.25 <= late.mean() <= 2.5, late
-    s = r.summary
-    assert s["bound_cycle_fraction"] * s["cycles"] >= s["cycles"] - 1 - 1e-9
-
-
-@pytest.mark.xfail(strict=True, reason="at 2.5 m/s the bound runs 2.38 m/s, 4.8 % slow "
-                   "(the period-one row asks the mean within 2 %): docs/bound.md")
-def test_at_2_5_its_mean_is_within_two_percent(bounding):
-    late = _late(bounding[2.5], 2.5)
-    assert abs(late.mean() / 2.5 - 1) <= 0.02, late
+@pytest.mark.parametrize("speed", (2.0, 2.5))
+def test_at_2_and_2_5_every_stride_from_the_8th_is_on_command(bounding, speed):
+    """The fast sets from the crouch, 8 s: every stride from the 8th within ±5 % and
+    their mean within ±2 % (over 60 s from 8 starts: 136-137 and 127 of 127 strides,
+    means 1.999 and 2.497 m/s; docs/bound.md)."""
+    late = _late(bounding[speed], speed)
+    assert len(late) >= 8
+    assert np.abs(late / speed - 1).max() <= 0.05, late
+    assert abs(late.mean() / speed - 1) <= 0.02, late
 
 
 def test_every_stance_ends_by_the_spring_or_its_backstop_and_no_leg_unloads(bounding):
