@@ -114,8 +114,8 @@ def test_it_bounds_on_command_within_its_clip(bounding, speed):
 @pytest.mark.parametrize("speed", (2.0, 2.5))
 def test_at_2_and_2_5_every_stride_from_the_8th_is_on_command(bounding, speed):
     """The fast sets from the crouch, 8 s: every stride from the 8th within ±5 % and
-    their mean within ±2 % (over 60 s from 8 starts: 136-137 and 127 of 127 strides,
-    means 1.999 and 2.497 m/s; docs/bound.md)."""
+    their mean within ±2 % (over 60 s from 8 starts: 150 of 150 and 127 of 127 strides,
+    means 2.001 and 2.497 m/s; docs/bound.md)."""
     late = _late(bounding[speed], speed)
     assert len(late) >= 8
     assert np.abs(late / speed - 1).max() <= 0.05, late

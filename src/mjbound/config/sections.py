@@ -307,9 +307,9 @@ class BoundGains:
                                     "stance hip torque added per m of accumulated speed "
                                     "excess (integral feedback)", -500.0, 500.0)
     speed_integral_limit: float = _f(0.12, "m", "ours: clip of the accumulated speed "
-                                     "excess (anti-windup; just above the 0.10-0.11 m it "
-                                     "settles at on the 1.5 m/s orbit, so that a shove cannot "
-                                     "wind it up: docs/bound.md)", 0.0, 10.0)
+                                     "excess (anti-windup, so that a shove cannot wind it "
+                                     "up; each schedule point sets the clip its search ran "
+                                     "under: docs/bound.md)", 0.0, 10.0)
     schedule: str = _f("builtin", "-", "ours: gain schedule, 'builtin' "
                        "(control/bound_schedule.json), 'none' (the fields here, at every "
                        "command) or a path: the searched fields found for several commands, "
