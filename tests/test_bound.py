@@ -18,7 +18,8 @@ from mjbound.sim.setup import prepare
 
 SPEEDS = (0.5, 1.0, 1.5, 2.0, 2.5)
 #: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
-#: 0.5 and 1.0 m/s sets were searched under 50 / 100, the 1.5-2.5 m/s sets under 150.
+#: 0.5 and 1.0 m/s sets were searched under 50 / 100, the 1.5-2.5 m/s sets under 150
+#: (the schedule also has a point at 2.25 m/s).
 CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
         2.5: (150.0, 150.0)}
 
@@ -272,14 +273,14 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
     fields, speeds, values = bound_schedule.load("builtin")
     assert set(fields) == set(bound_schedule.SCHEDULED)
-    assert list(speeds) == [0.5, 1.0, 1.5, 2.0, 2.5]
+    assert list(speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
-    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 150.0, 150.0, 150.0]
-    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 150.0, 150.0, 150.0]
+    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 150.0, 150.0, 150.0, 150.0]
+    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 150.0, 150.0, 150.0, 150.0]
     # and the speed integral's clip: the default where a search left it
     clip = values[:, fields.index("speed_integral_limit")]
-    assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 5
+    assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 6
     assert search.LIMITS == {"bound.hip_torque_limit": 50.0, "bound.knee_torque_limit": 100.0}
 
 
