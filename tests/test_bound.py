@@ -65,7 +65,10 @@ def test_the_model_keeps_its_range_and_the_schedule_chooses_the_clip():
     assert np.allclose(Layout.of(model).torque_limit, 150.0)  # the MJCF's actuatorfrcrange
     loop = Loop([config], SingleBackend(model), model)
     loop.tick()
-    assert loop.controller.lim_h[0, 0] == 50.0 and loop.controller.lim_k[0, 0] == 100.0
+    # the 1.0 m/s point's clip; a start nudged off it by 1e-9 m/s reads it interpolated
+    # toward the 1.5 m/s point's 150 N m, 2e-7 N m away
+    assert loop.controller.lim_h[0, 0] == pytest.approx(50.0, abs=1e-5)
+    assert loop.controller.lim_k[0, 0] == pytest.approx(100.0, abs=1e-5)
     plain, model = prepare(bound_config(duration=0.01, **{"bound.schedule": "none"}))
     loop = Loop([plain], SingleBackend(model), model)
     loop.tick()
