@@ -228,7 +228,7 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
     loop.tick()
     assert np.isclose(loop.controller.pitch_kp[0, 0], 20.0)
     assert np.isclose(loop.controller.lim_h[0, 0], 60.0)
-    assert np.isclose(loop.controller.e_max[0], 0.2)  # a per-simulation clip, scheduled too
+    assert np.isclose(loop.controller.e_max[0, 0], 0.2)  # the integral's clip, scheduled too
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"points": [{"speed": 1.0, "values": {"robot.spring_k": 1.0}}]}))
     with pytest.raises(ConfigError, match="not a bound field a schedule can set"):

@@ -35,6 +35,7 @@ def main(argv=None) -> int:
     from mjbound.config import RunConfig
     from mjbound.control.bound_schedule import SEARCHED
 
+    integral_limit = RunConfig().bound.speed_integral_limit  # a search that did not set it
     points = []
     for path in args.searches:
         try:
@@ -50,8 +51,8 @@ def main(argv=None) -> int:
                                                            args.hip_torque_limit))
         values["bound.knee_torque_limit"] = float(fixed.get("bound.knee_torque_limit",
                                                             args.knee_torque_limit))
-        values["bound.speed_integral_limit"] = float(fixed.get(
-            "bound.speed_integral_limit", RunConfig().bound.speed_integral_limit))
+        values["bound.speed_integral_limit"] = float(fixed.get("bound.speed_integral_limit",
+                                                               integral_limit))
         points.append({"speed": float(data["speed"]), "search": path,
                        "produced_by": data["command"], "cost": data["best_cost"],
                        "best_summary": data["best_summary"], "values": values})

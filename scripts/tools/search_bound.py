@@ -60,15 +60,15 @@ KEYS = ("status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed
         "double_stance_fraction", "flight_fraction", "cycles")
 
 
-def values_of(u: np.ndarray) -> dict:
-    lo = np.array([b[0] for b in BOX.values()])
-    hi = np.array([b[1] for b in BOX.values()])
-    return {f"bound.{k}": float(x) for k, x in zip(BOX, lo + np.clip(u, 0, 1) * (hi - lo))}
+def values_of(u: np.ndarray, box: dict = BOX) -> dict:
+    lo = np.array([b[0] for b in box.values()])
+    hi = np.array([b[1] for b in box.values()])
+    return {f"bound.{k}": float(x) for k, x in zip(box, lo + np.clip(u, 0, 1) * (hi - lo))}
 
 
-def point_of(values: dict) -> np.ndarray:
+def point_of(values: dict, box: dict = BOX) -> np.ndarray:
     return np.array([np.clip((values[f"bound.{k}"] - lo) / (hi - lo), 0, 1)
-                     for k, (lo, hi) in BOX.items()])
+                     for k, (lo, hi) in box.items()])
 
 
 def start_config(speed: float, duration: float, incline: float = 0.0):
@@ -176,8 +176,7 @@ def main() -> None:
         raise SystemExit(2) from None
     import cma  # after the parse: --help stays instant
 
-    if args.wide:
-        BOX.update(WIDE)
+    box = {**BOX, **WIDE} if args.wide else BOX
 
     from mjbound.config import apply_overrides, presets, replace
     from mjbound.metrics.chatter import limit_flips
@@ -203,13 +202,13 @@ def main() -> None:
         variants += [{"scenario.incline": args.slopes}, {"scenario.incline": -args.slopes}]
     variants += [{**draw, "scenario.duration": args.start_duration}
                  for draw in random_starts(args.speed, args.starts, args.starts_seed)]
-    es = cma.CMAEvolutionStrategy(point_of(start), args.sigma,
+    es = cma.CMAEvolutionStrategy(point_of(start, box), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
     best, history, t0 = (np.inf, None, None), [], time.time()
     for g in range(args.generations):
         us = es.ask()
-        vals = [dict(start, **values_of(np.asarray(u))) for u in us]
+        vals = [dict(start, **values_of(np.asarray(u), box)) for u in us]
         res = run_batch([replace(base, {**v, **w}) for v in vals for w in variants],
                         nthread=args.nthread)
         each = np.array([

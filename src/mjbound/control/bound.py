@@ -137,7 +137,7 @@ class BoundController(SpeedCommanded, Controller):
         self.pitch_kp, self.pitch_kd = g("pitch_kp"), g("pitch_kd")
         self.sweep = legs("sweep_torque")
         self.k_s, self.k_i = g("sweep_speed_gain"), g("sweep_integral_gain")
-        self.e_max = g("speed_integral_limit")[:, 0]
+        self.e_max = g("speed_integral_limit")
         # the model's range bounds the controller's own limits, also where a schedule sets them
         self.model_h = col(lambda c: c.robot.hip_torque_limit)
         self.model_k = col(lambda c: c.robot.knee_torque_limit)
@@ -201,11 +201,7 @@ class BoundController(SpeedCommanded, Controller):
             table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
             for j, name in enumerate(fields):
                 attr, leg = _ATTR[name]
-                column_of = getattr(self, attr)
-                if column_of.ndim == 1:  # a per-simulation vector (e_max)
-                    column_of[ids] = table[:, j]
-                else:
-                    column_of[ids, 0 if leg is None else leg] = table[:, j]
+                getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
         self._posture()
 
     def reset(self, time: np.ndarray, detector) -> ControllerState:
@@ -286,7 +282,8 @@ class BoundController(SpeedCommanded, Controller):
         # standstill too, accelerates on its gait) and the schedule's gains with it
         self._ramp(self.speed_command(time), v, dt)
         vd = self.v_s
-        self.e = clip(self.e + dt * (v - vd), -self.e_max, self.e_max)
+        e_max = self.e_max[:, 0]
+        self.e = clip(self.e + dt * (v - vd), -e_max, e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
         zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd

@@ -54,9 +54,9 @@ _GAINS = ("td_knee", "swing_knee", "window", "min_swing", "retract", "sw_kp_h", 
           "apex_gain", "k_v", "ts_weight", "phi_min", "phi_max", "min_stance",
           "stance_limit", "pitch_kp", "pitch_kd", "k_s", "k_i", "model_h", "model_k",
           "lim_h", "lim_k", "min_flight", "incline", "thigh", "shank", "free", "r_td",
-          "td_offset")
+          "td_offset", "e_max")
 _PER_LEG = ("thrust0", "sweep", "hip_arm")
-_PER_SIM = ("v_tau", "e_max", "rate")
+_PER_SIM = ("v_tau", "rate")
 
 
 def _max(a: float, b: float) -> float:
@@ -203,7 +203,7 @@ class OneBound:
          sw_kd_k, st_kp_k, st_kd_k, thrust_limit, apex_height, apex_gain, k_v, ts_weight,
          phi_min, phi_max, min_stance, stance_limit, pitch_kp, pitch_kd, k_s, k_i,
          model_h, model_k, lim_h, lim_k, min_flight, incline, thigh, shank, free, r_td,
-         td_offset, thrust0, sweep, hip_arm, v_tau, e_max, rate) = self._gains()
+         td_offset, e_max, thrust0, sweep, hip_arm, v_tau, rate) = self._gains()
         lower = (shank + spr0, shank + spr1)
         # leg_offset(knee, thigh, lower): its sin, cos and arctan2 in numpy
         knee_cols = qpos[:, L.knee]
@@ -226,7 +226,7 @@ class OneBound:
              sw_kd_k, st_kp_k, st_kd_k, thrust_limit, apex_height, apex_gain, k_v,
              ts_weight, phi_min, phi_max, min_stance, stance_limit, pitch_kp, pitch_kd,
              k_s, k_i, model_h, model_k, lim_h, lim_k, min_flight, incline, thigh, shank,
-             free, r_td, td_offset, thrust0, sweep, hip_arm, v_tau, e_max,
+             free, r_td, td_offset, e_max, thrust0, sweep, hip_arm, v_tau,
              rate) = self._gains()
         e = _clip(float(c.e[0]) + dt * (v - vd), -e_max, e_max)
         c.e[0] = e
