@@ -126,6 +126,40 @@ def test_at_2_and_2_5_every_stride_from_the_8th_is_on_command(bounding, speed):
     assert abs(late.mean() / speed - 1) <= 0.02, late
 
 
+@pytest.fixture(scope="module")
+def on_slopes():
+    """7 s at 1.5 and 2.0 m/s on +0.1 and -0.1 rad, the controller told the slope."""
+    cases = [(v, inc) for v in (1.5, 2.0) for inc in (0.1, -0.1)]
+    configs = [bound_config(v, 7.0, **{"scenario.incline": inc}) for v, inc in cases]
+    return dict(zip(cases, run_batch(configs, nthread=2)))
+
+
+@pytest.mark.parametrize("case", [(1.5, 0.1), (1.5, -0.1), (2.0, 0.1), (2.0, -0.1)])
+def test_on_a_slope_every_stride_from_the_8th_is_on_command(on_slopes, case):
+    """The schedule's slope points: every stride from the 8th within ±5 % (over 30 s
+    from 8 starts 1e-9 m/s apart, every stride and every cycle a true bound at 1.0,
+    1.5 and 2.0 m/s both ways; docs/bound.md). The level sets alone fall downhill at
+    1.5 m/s and uphill at 2.0 m/s."""
+    speed, _ = case
+    r = on_slopes[case]
+    assert r.summary["status"] == "ok"
+    late = np.array([x["mean_speed_mps"] for x in r.strides])[7:]
+    assert len(late) >= 6
+    assert np.abs(late / speed - 1).max() <= 0.05, late
+    assert r.summary["bound_cycle_fraction"] == 1.0
+
+
+def test_the_builtin_schedule_has_its_own_sets_on_both_slopes_at_1_5_and_2_0():
+    from mjbound.control import bound_schedule
+
+    schedule = bound_schedule.load("builtin")
+    assert list(schedule.inclines) == [-0.1, 0.0, 0.1]
+    level = schedule.values[1]
+    for i in (0, 2):
+        own = np.any(schedule.values[i] != level, axis=1)
+        assert list(schedule.speeds[own]) == [1.5, 2.0]
+
+
 def test_every_stance_ends_by_the_spring_or_its_backstop_and_no_leg_unloads(bounding):
     for r in bounding.values():
         ends = r.log["push_end"]
@@ -216,9 +250,9 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
                                   "bound.speed_integral_limit": 0.1}},
         {"speed": 1.5, "values": {"bound.pitch_kp": 30.0, "bound.hip_torque_limit": 80.0,
                                   "bound.speed_integral_limit": 0.3}}]}))
-    fields, speeds, values = bound_schedule.load(str(path))
-    assert fields == ("hip_torque_limit", "pitch_kp", "speed_integral_limit")
-    table = bound_schedule.interpolate(speeds, values, np.array([0.0, 1.0, 2.0]))
+    schedule = bound_schedule.load(str(path))
+    assert schedule.fields == ("hip_torque_limit", "pitch_kp", "speed_integral_limit")
+    table = schedule.at(np.array([0.0, 1.0, 2.0]))
     assert np.allclose(table, [[40.0, 10.0, 0.1], [60.0, 20.0, 0.2], [80.0, 30.0, 0.3]])
     assert bound_schedule.values_at(str(path), 1.0) == pytest.approx(
         {"bound.hip_torque_limit": 60.0, "bound.pitch_kp": 20.0,
@@ -237,6 +271,76 @@ def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
         prepare(bound_config(**{"bound.schedule": str(tmp_path / "missing.json")}))
     with pytest.raises(ConfigError, match="'latched'"):  # one packaged schedule now
         prepare(bound_config(**{"bound.schedule": "latched"}))
+
+
+def test_a_schedule_point_on_an_incline_sets_the_gains_there_and_the_level_gains_elsewhere(
+        tmp_path):
+    import json
+
+    from mjbound.control import bound_schedule
+    from mjbound.errors import ConfigError
+    from mjbound.sim.loop import Loop, SingleBackend
+
+    path = tmp_path / "schedule.json"
+    point = lambda v, kp, **extra: {"speed": v, **extra,  # noqa: E731
+                                    "values": {"bound.pitch_kp": kp}}
+    path.write_text(json.dumps({"points": [point(0.5, 10.0), point(1.5, 30.0),
+                                           point(1.5, 70.0, incline=-0.1)]}))
+    schedule = bound_schedule.load(str(path))
+    assert list(schedule.inclines) == [-0.1, 0.0]
+    # downhill at 1.5 m/s its own point; at 0.5 m/s, where it has none, the level gains
+    assert schedule.at(np.array([1.5, 0.5, 1.0]), -0.1)[:, 0] == pytest.approx([70, 10, 40])
+    assert schedule.at(np.array([1.5]), -0.05)[0, 0] == pytest.approx(50.0)  # halfway
+    assert schedule.at(np.array([1.5]), -0.3)[0, 0] == pytest.approx(70.0)  # held
+    assert schedule.at(np.array([1.5, 1.5]), np.array([0.0, 0.1]))[:, 0] == pytest.approx(
+        [30.0, 30.0])  # uphill has no point: the level gains
+    assert bound_schedule.values_at(str(path), 1.5, -0.1) == {"bound.pitch_kp": 70.0}
+    # the controller reads the scenario's incline
+    for incline, kp in ((-0.1, 70.0), (0.0, 30.0)):
+        config, model = prepare(bound_config(1.5, 0.01, **{"bound.schedule": str(path),
+                                                           "scenario.incline": incline}))
+        loop = Loop([config], SingleBackend(model), model)
+        loop.tick()
+        assert np.isclose(loop.controller.pitch_kp[0, 0], kp)
+    for points, match in (([point(1.0, 1.0, incline=0.1)], "no level point"),
+                          ([point(1.0, 1.0), point(1.0, 2.0)], "same speed and incline")):
+        bad = tmp_path / "bad.json"
+        bad.write_text(json.dumps({"points": points}))
+        bound_schedule.load.cache_clear()
+        with pytest.raises(ConfigError, match=match):
+            bound_schedule.load(str(bad))
+
+
+def test_the_builder_places_each_search_at_its_command_and_incline(tmp_path):
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from mjbound.control import bound_schedule
+
+    root = Path(__file__).resolve().parents[1]
+    level = bound_schedule.values_at("builtin", 1.5)
+    files = []
+    for speed, incline, kp in ((1.5, 0.0, 11.0), (2.0, 0.0, 12.0), (1.5, 0.1, 13.0)):
+        values = {**level, "bound.pitch_kp": kp}
+        path = tmp_path / f"search_{speed}_{incline}.json"
+        path.write_text(json.dumps({"speed": speed, "incline": incline, "command": "search",
+                                    "best_cost": 0.1, "best_summary": {}, "values": values,
+                                    "fixed": ["bound.hip_torque_limit=150"]}))
+        files.append(str(path))
+    out = tmp_path / "schedule.json"
+    done = subprocess.run([sys.executable, str(root / "scripts/tools/build_bound_schedule.py"),
+                           *files, "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "1.5 (+0.1 rad)" in done.stdout
+    points = json.loads(out.read_text())["points"]
+    assert [(p["speed"], p.get("incline")) for p in points] == [(1.5, None), (2.0, None),
+                                                                (1.5, 0.1)]
+    schedule = bound_schedule.load(str(out))
+    assert schedule.at(np.array([1.5, 2.0]), 0.1)[:, schedule.fields.index("pitch_kp")] \
+        == pytest.approx([13.0, 12.0])
+    assert points[0]["values"]["bound.hip_torque_limit"] == 150.0
 
 
 def test_the_summary_reports_each_joints_peak_and_rms_torque_and_the_cost():
@@ -274,9 +378,10 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     assert set(bound_schedule.SEARCHED) == set(search.BOX)
     assert set(bound_schedule.SCHEDULED) == set(bound._ATTR)
     assert set(bound_schedule.SCHEDULED) <= set(cfg.BoundGains.__dataclass_fields__)
-    fields, speeds, values = bound_schedule.load("builtin")
+    schedule = bound_schedule.load("builtin")
+    fields, values = schedule.fields, schedule.values[list(schedule.inclines).index(0.0)]
     assert set(fields) == set(bound_schedule.SCHEDULED)
-    assert list(speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5]
+    assert list(schedule.speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
     assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 150.0, 150.0, 150.0, 150.0]

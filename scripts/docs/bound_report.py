@@ -93,9 +93,9 @@ def saturation(result, command: float) -> dict:
     from mjbound.control import bound_schedule
     from mjbound.robot.model import build_model, joint_torques
 
-    fields, speeds, values = bound_schedule.load("builtin")
-    at_command = bound_schedule.interpolate(speeds, values, np.array([command]))[0]
-    clip = {joint: float(at_command[fields.index(f"{joint}_torque_limit")])
+    schedule = bound_schedule.load("builtin")
+    at_command = schedule.at(np.array([command]), result.config.scenario.incline)[0]
+    clip = {joint: float(at_command[schedule.fields.index(f"{joint}_torque_limit")])
             for joint in ("hip", "knee")}
     log = result.log
     torque = joint_torques(build_model(result.config), log["qpos"], log["qvel"], log["ctrl"])

@@ -1,5 +1,5 @@
 """Build the bound controller's gain schedule from search files: one point per file,
-at the file's command, with its searched values.
+at the file's command and incline, with its searched values.
 
     python scripts/tools/build_bound_schedule.py docs/bound/search_latched_0.5_strikes.json ... \\
         [--out src/mjbound/control/bound_schedule.json] [--hip-torque-limit 50]
@@ -53,13 +53,15 @@ def main(argv=None) -> int:
                                                             args.knee_torque_limit))
         values["bound.speed_integral_limit"] = float(fixed.get("bound.speed_integral_limit",
                                                                integral_limit))
-        points.append({"speed": float(data["speed"]), "search": path,
+        incline = float(data.get("incline", 0.0))
+        points.append({"speed": float(data["speed"]),
+                       **({"incline": incline} if incline else {}), "search": path,
                        "produced_by": data["command"], "cost": data["best_cost"],
                        "best_summary": data["best_summary"], "values": values})
     if not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
         print(f"--out {args.out!r}: no such directory", file=sys.stderr)
         return 2
-    points.sort(key=lambda p: p["speed"])
+    points.sort(key=lambda p: (p.get("incline", 0.0) != 0.0, p.get("incline", 0.0), p["speed"]))
     out = {"description": args.description,
            "produced_by": " ".join(["python scripts/tools/build_bound_schedule.py"]
                                    + (argv if argv is not None else sys.argv[1:])),
@@ -69,8 +71,9 @@ def main(argv=None) -> int:
         json.dump(out, fh, indent=1)
         fh.write("\n")
     os.replace(tmp, args.out)
-    print(f"{len(points)} points at {', '.join(str(p['speed']) for p in points)} m/s "
-          f"-> {args.out}")
+    where = lambda p: f"{p['speed']}" + (f" ({p['incline']:+g} rad)" if "incline" in p  # noqa: E731
+                                         else "")
+    print(f"{len(points)} points at {', '.join(where(p) for p in points)} m/s -> {args.out}")
     return 0
 
 

@@ -157,7 +157,7 @@ class BoundController(SpeedCommanded, Controller):
         n = self.nsim
         names = [c.bound.schedule for c in configs]
         self._schedules = [(np.array([i for i, m in enumerate(names) if m == name]),
-                            *bound_schedule.load(name))
+                            bound_schedule.load(name))
                            for name in sorted(set(names) - {"none"})]
         self.rate = g("command_rate")[:, 0]
         self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
@@ -195,11 +195,11 @@ class BoundController(SpeedCommanded, Controller):
         self._reschedule()
 
     def _reschedule(self) -> None:
-        """Set the scheduled gains at the ramped command v_s."""
+        """Set the scheduled gains at the ramped command v_s and the scenario's incline."""
         self._applied = self.v_s.copy()
-        for ids, fields, speeds, values in self._schedules:
-            table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
-            for j, name in enumerate(fields):
+        for ids, schedule in self._schedules:
+            table = schedule.at(self.v_s[ids], self.incline[ids, 0])
+            for j, name in enumerate(schedule.fields):
                 attr, leg = _ATTR[name]
                 getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
         self._posture()

@@ -1,9 +1,13 @@
 """The bound controller's gain schedule: its searched fields found for several
-commands, interpolated linearly at the (ramped) command and held beyond the ends
-(Wensing & Orin's interpolated gait family).
+commands, and on inclines, interpolated linearly at the (ramped) command and the
+scenario's incline and held beyond the ends (Wensing & Orin's interpolated gait family).
 
-A schedule file (JSON) holds "points", each a command `speed` (m/s) and the `values`
-of bound fields (dotted names) found for it; every point sets the same fields.
+A schedule file (JSON) holds "points", each a command `speed` (m/s), optionally an
+`incline` (rad, the ground slope it was found on; 0 when absent) and the `values` of
+bound fields (dotted names) found for it; every point sets the same fields. The level
+points (incline 0) make the schedule; a point on an incline sets the gains at its own
+speed there, and at a speed where that incline has no point of its own it runs the
+level gains, so a slope is searched only where the level gains do not serve it.
 `scripts/tools/build_bound_schedule.py` writes the builtin one, `bound_schedule.json`
 beside this module, from `scripts/tools/search_bound.py` runs; its provenance is in
 the file.
@@ -40,10 +44,37 @@ def _where(name: str) -> str:
     return "bound.schedule" + ("" if name in PACKAGED else f" {name!r}")
 
 
+@dataclasses.dataclass(frozen=True)
+class Schedule:
+    """A loaded schedule: `values[i, k]` the fields at `inclines[i]` and `speeds[k]`
+    (the speeds of every point; an incline's missing speeds hold the level gains)."""
+
+    fields: tuple[str, ...]
+    speeds: np.ndarray
+    inclines: np.ndarray
+    values: np.ndarray
+
+    def at(self, v: np.ndarray, incline: np.ndarray | float = 0.0) -> np.ndarray:
+        """(len(v), len(fields)) values at commands v on inclines `incline` (one per
+        command, or one for all): linear in both, held beyond the ends."""
+        v = np.asarray(v, dtype=float)
+        layers = [interpolate(self.speeds, layer, v) for layer in self.values]
+        if len(layers) == 1:
+            return layers[0]
+        slope = np.broadcast_to(np.asarray(incline, dtype=float), v.shape)
+        i = np.clip(np.searchsorted(self.inclines, slope, side="right") - 1, 0,
+                    len(self.inclines) - 2)
+        w = np.clip((slope - self.inclines[i]) / (self.inclines[i + 1] - self.inclines[i]),
+                    0.0, 1.0)[:, None]
+        stacked = np.stack(layers)  # (inclines, len(v), fields)
+        rows = np.arange(len(v))
+        return stacked[i, rows] * (1 - w) + stacked[i + 1, rows] * w
+
+
 @lru_cache(maxsize=16)
-def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-    """(fields, speeds (K,), values (K, len(fields))) of a schedule, sorted by speed,
-    fields without their "bound." prefix; name: "builtin" or a path to a schedule file."""
+def load(name: str) -> Schedule:
+    """A schedule, its fields without their "bound." prefix; name: "builtin" or a path
+    to a schedule file."""
     from ..config.sections import BoundGains  # here: the config layer imports control
 
     where = _where(name)
@@ -55,23 +86,39 @@ def load(name: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     try:
         fields = tuple(sorted(points[0]["values"]))
         speeds = np.array([float(p["speed"]) for p in points])
+        slopes = np.array([float(p.get("incline", 0.0)) for p in points])
         values = np.array([[float(p["values"][f]) for f in fields] for p in points])
         if any(sorted(p["values"]) != list(fields) for p in points):
             raise KeyError("every point must set the same fields")
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise ConfigError(f"{where}: every point needs a speed and the same values "
                           f"({exc!s})") from None
+    if not (np.isfinite(speeds).all() and np.isfinite(slopes).all()):
+        raise ConfigError(f"{where}: a point's speed or incline is not a number")
     for f in fields:
         section, _, short = f.partition(".")
         if section != "bound" or short not in SCHEDULED:
             raise ConfigError(f"{where}: {f!r} is not a bound field a schedule can set")
         for v in values[:, fields.index(f)]:
             check("bound", known[short], float(v))
-    order = np.argsort(speeds)
-    speeds, values = speeds[order], values[order]
-    if np.any(np.diff(speeds) <= 0):
-        raise ConfigError(f"{where}: two points have the same speed")
-    return tuple(f.partition(".")[2] for f in fields), speeds, values
+    if len(set(zip(speeds.tolist(), slopes.tolist()))) < len(points):
+        raise ConfigError(f"{where}: two points have the same speed and incline")
+    level = slopes == 0.0
+    if not level.any():
+        raise ConfigError(f"{where}: no level point (incline 0); the level points make "
+                          "the schedule")
+    order = np.argsort(speeds[level])
+    level_speeds, level_values = speeds[level][order], values[level][order]
+    grid = np.unique(speeds)
+    inclines = np.unique(slopes)
+    table = np.empty((len(inclines), len(grid), len(fields)))
+    for i, slope in enumerate(inclines):
+        table[i] = interpolate(level_speeds, level_values, grid)
+        for k, speed in enumerate(grid):
+            own = (slopes == slope) & (speeds == speed)
+            if own.any():
+                table[i, k] = values[own][0]
+    return Schedule(tuple(f.partition(".")[2] for f in fields), grid, inclines, table)
 
 
 def interpolate(speeds: np.ndarray, values: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -84,9 +131,10 @@ def interpolate(speeds: np.ndarray, values: np.ndarray, v: np.ndarray) -> np.nda
     return values[i] * (1 - w) + values[i + 1] * w
 
 
-def values_at(name: str, speed: float) -> dict[str, float]:
-    """A schedule's fields at one command, as dotted config values ("bound.<field>"):
-    what the controller runs at a constant command, to hold with bound.schedule none."""
-    fields, speeds, values = load(name)
-    row = interpolate(speeds, values, np.array([float(speed)]))[0]
-    return {f"bound.{f}": float(x) for f, x in zip(fields, row)}
+def values_at(name: str, speed: float, incline: float = 0.0) -> dict[str, float]:
+    """A schedule's fields at one command and incline, as dotted config values
+    ("bound.<field>"): what the controller runs at a constant command, to hold with
+    bound.schedule none."""
+    schedule = load(name)
+    row = schedule.at(np.array([float(speed)]), float(incline))[0]
+    return {f"bound.{f}": float(x) for f, x in zip(schedule.fields, row)}
