@@ -18,9 +18,9 @@ from mjbound.sim.setup import prepare
 
 SPEEDS = (0.5, 1.0, 1.5, 2.0, 2.5)
 #: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
-#: 0.5 and 1.0 m/s sets were searched under 50 / 100, the 1.5-2.5 m/s sets under 150
+#: 0.5 m/s set was searched under 50 / 100, the 1.0-2.5 m/s sets under 150
 #: (the schedule also has a point at 2.25 m/s).
-CLIP = {0.5: (50.0, 100.0), 1.0: (50.0, 100.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
+CLIP = {0.5: (50.0, 100.0), 1.0: (150.0, 150.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
         2.5: (150.0, 150.0)}
 
 
@@ -60,13 +60,13 @@ def test_one_bound_controller_one_scenario_and_its_fields_documented():
 def test_the_model_keeps_its_range_and_the_schedule_chooses_the_clip():
     from mjbound.sim.loop import Loop, SingleBackend
 
-    config, model = prepare(bound_config(duration=0.01))
+    config, model = prepare(bound_config(0.5, duration=0.01))
     assert config.solver.control_period == 0.0005
     assert np.allclose(Layout.of(model).torque_limit, 150.0)  # the MJCF's actuatorfrcrange
     loop = Loop([config], SingleBackend(model), model)
     loop.tick()
-    # the 1.0 m/s point's clip; a start nudged off it by 1e-9 m/s reads it interpolated
-    # toward the 1.5 m/s point's 150 N m, 2e-7 N m away
+    # the 0.5 m/s point's clip; a start nudged off it by 1e-9 m/s reads it interpolated
+    # toward the 1.0 m/s point's 150 N m, 2e-7 N m away
     assert loop.controller.lim_h[0, 0] == pytest.approx(50.0, abs=1e-5)
     assert loop.controller.lim_k[0, 0] == pytest.approx(100.0, abs=1e-5)
     plain, model = prepare(bound_config(duration=0.01, **{"bound.schedule": "none"}))
@@ -384,8 +384,8 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     assert list(schedule.speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
-    assert list(limits["hip_torque_limit"]) == [50.0, 50.0, 150.0, 150.0, 150.0, 150.0]
-    assert list(limits["knee_torque_limit"]) == [100.0, 100.0, 150.0, 150.0, 150.0, 150.0]
+    assert list(limits["hip_torque_limit"]) == [50.0, 150.0, 150.0, 150.0, 150.0, 150.0]
+    assert list(limits["knee_torque_limit"]) == [100.0, 150.0, 150.0, 150.0, 150.0, 150.0]
     # and the speed integral's clip: the default where a search left it
     clip = values[:, fields.index("speed_integral_limit")]
     assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 6

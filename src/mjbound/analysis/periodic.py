@@ -369,7 +369,7 @@ METHODS = ("auto", "newton", "regression")
 
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
-                  nthread: int = 0, method: str = "auto", samples: int = 200,
+                  nthread: int = 0, method: str = "auto", samples: int = 600,
                   spread: float = 0.2, seed: int = 0) -> dict:
     """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from
     x0 and its leg modes (default `start_point`); its multipliers stand where it

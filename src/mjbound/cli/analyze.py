@@ -128,8 +128,10 @@ def add_commands(sub) -> None:
                    help="periodic: newton's multipliers where it converges and the map is "
                         "smooth at 1e-3 of a scale, otherwise a least-squares fit over "
                         "perturbed strides (auto, the default); or either one")
-    p.add_argument("--samples", type=int, default=200,
-                   help="periodic, regression: perturbed strides fitted (at least 200)")
+    p.add_argument("--samples", type=int, default=600,
+                   help="periodic, regression: perturbed strides fitted (at least 200; "
+                        "600 by default, about 20 per unknown of a row of the bound's "
+                        "28-coordinate map)")
     p.add_argument("--spread", type=float, default=0.2,
                    help="periodic, regression: perturbation, of each coordinate's scale")
     p.add_argument("--runs", type=int, default=16,

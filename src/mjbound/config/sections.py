@@ -323,11 +323,11 @@ class BoundGains:
                                  "commands at most (the model's actuatorfrcrange, "
                                  "robot.hip_torque_limit, bounds it too); the builtin "
                                  "schedule's sets choose the limit they were searched "
-                                 "under: 50 at 0.5 and 1.0 m/s, 150 from 1.5 m/s",
+                                 "under: 50 at 0.5 m/s, 150 from 1.0 m/s",
                                  1.0, 1000.0)
     knee_torque_limit: float = _f(150.0, "N m", "ours: the same for the knees; the builtin "
-                                  "schedule's sets choose 100 at 0.5 and 1.0 m/s, 150 from "
-                                  "1.5 m/s", 1.0, 1000.0)
+                                  "schedule's sets choose 100 at 0.5 m/s, 150 from "
+                                  "1.0 m/s", 1.0, 1000.0)
 
 
 @dataclass(frozen=True)
