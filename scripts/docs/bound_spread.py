@@ -98,9 +98,12 @@ def plot(report: dict, path: str) -> None:
         ax.set_xlabel("command (m/s)")
         ax.set_ylabel(label)
         ax.set_yscale("log")
-        ax.set_ylim(1e-3, max([0.1] + [r[key] or 0 for r in rows]) * 1.2)
+        shown = [r[key] for r in rows if r[key]]
+        ax.set_ylim(min([1e-3] + shown) / 2, max([0.1] + shown) * 1.2)
+    ground = ", ".join(report.get("set") or [])
     axes[0].set_title(f"{report['scenario']}: {report['copies']} starts {report['eps_mps']:g} m/s"
-                      " apart, 60 s", fontsize=9)
+                      f" apart, {report['duration_s']:g} s" + (f", {ground}" if ground else ""),
+                      fontsize=9)
     axes[1].set_title("blue: row met, orange: missed, x: fell; dashed: 0.02", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
