@@ -312,9 +312,9 @@ class BoundGains:
                                      "under: docs/bound.md)", 0.0, 10.0)
     schedule: str = _f("builtin", "-", "ours: gain schedule, 'builtin' "
                        "(control/bound_schedule.json), 'none' (the fields here, at every "
-                       "command) or a path: the searched fields found for several commands, "
-                       "interpolated at the ramped command; the fields it sets replace this "
-                       "section's")
+                       "command) or a path: the searched fields found for several commands "
+                       "and inclines, interpolated at the ramped command and "
+                       "scenario.incline; the fields it sets replace this section's")
     command_rate: float = _f(1.0, "m/s^2", "ours: the laws and the schedule follow the "
                              "command at most this fast, from the speed the run starts at "
                              "(a start away from the command, and a step, become a ramp)",
