@@ -155,10 +155,16 @@ class BoundController(SpeedCommanded, Controller):
         self._configured = {attr: getattr(self, attr).copy() for attr, _ in _ATTR.values()}
         self.h0 = layout.trunk_height0
         n = self.nsim
-        names = [c.bound.schedule for c in configs]
-        self._schedules = [(np.array([i for i, m in enumerate(names) if m == name]),
-                            bound_schedule.load(name))
-                           for name in sorted(set(names) - {"none"})]
+        # a run's incline is fixed: each (schedule, incline) group reads one speed table
+        keys = [(c.bound.schedule, float(c.scenario.incline)) for c in configs]
+        self._schedules = []
+        for name, incline in sorted(set(keys)):
+            if name != "none":
+                schedule = bound_schedule.load(name)
+                self._schedules.append((np.array([i for i, k in enumerate(keys)
+                                                  if k == (name, incline)]),
+                                        schedule.fields, schedule.speeds,
+                                        schedule.on(incline)))
         self.rate = g("command_rate")[:, 0]
         self.v_s = np.full(n, np.nan)  # the ramped command the schedule is read at
         self._applied = np.full(n, np.nan)  # the ramped command the gains were set at
@@ -197,9 +203,9 @@ class BoundController(SpeedCommanded, Controller):
     def _reschedule(self) -> None:
         """Set the scheduled gains at the ramped command v_s and the scenario's incline."""
         self._applied = self.v_s.copy()
-        for ids, schedule in self._schedules:
-            table = schedule.at(self.v_s[ids], self.incline[ids, 0])
-            for j, name in enumerate(schedule.fields):
+        for ids, fields, speeds, values in self._schedules:
+            table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
+            for j, name in enumerate(fields):
                 attr, leg = _ATTR[name]
                 getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
         self._posture()

@@ -54,21 +54,27 @@ class Schedule:
     inclines: np.ndarray
     values: np.ndarray
 
+    def on(self, incline: float) -> np.ndarray:
+        """(len(speeds), len(fields)) table on one incline: linear between the inclines'
+        tables, held beyond the ends."""
+        if len(self.inclines) == 1:
+            return self.values[0]
+        i = int(np.clip(np.searchsorted(self.inclines, incline, side="right") - 1, 0,
+                        len(self.inclines) - 2))
+        w = float(np.clip((incline - self.inclines[i])
+                          / (self.inclines[i + 1] - self.inclines[i]), 0.0, 1.0))
+        return self.values[i] * (1 - w) + self.values[i + 1] * w
+
     def at(self, v: np.ndarray, incline: np.ndarray | float = 0.0) -> np.ndarray:
         """(len(v), len(fields)) values at commands v on inclines `incline` (one per
         command, or one for all): linear in both, held beyond the ends."""
         v = np.asarray(v, dtype=float)
-        layers = [interpolate(self.speeds, layer, v) for layer in self.values]
-        if len(layers) == 1:
-            return layers[0]
         slope = np.broadcast_to(np.asarray(incline, dtype=float), v.shape)
-        i = np.clip(np.searchsorted(self.inclines, slope, side="right") - 1, 0,
-                    len(self.inclines) - 2)
-        w = np.clip((slope - self.inclines[i]) / (self.inclines[i + 1] - self.inclines[i]),
-                    0.0, 1.0)[:, None]
-        stacked = np.stack(layers)  # (inclines, len(v), fields)
-        rows = np.arange(len(v))
-        return stacked[i, rows] * (1 - w) + stacked[i + 1, rows] * w
+        out = np.empty((len(v), len(self.fields)))
+        for s in np.unique(slope):
+            rows = slope == s
+            out[rows] = interpolate(self.speeds, self.on(float(s)), v[rows])
+        return out
 
 
 @lru_cache(maxsize=16)
