@@ -237,6 +237,22 @@ def test_the_memory_is_logged_restored_and_part_of_the_return_map(bounding):
     assert np.array_equal(again.log["controller_memory"][0][:7], memory[i][:7])
 
 
+def test_the_speed_integral_waits_while_the_ramp_is_on_its_way():
+    from mjbound.control.bound import BoundController
+
+    names = list(BoundController.memory_names)
+    r = run(bound_config(2.0, 3.0, **{"scenario.speed_command": "0.5@0,2.0@1.0",
+                                      "scenario.initial_speed": 0.5}))
+    memory, t = r.log["controller_memory"], r.log["time"]
+    e, ramp = memory[:, names.index("speed_integral")], memory[:, names.index("command_ramped")]
+    rate = r.config.bound.command_rate
+    on_way = (t > 1.01) & (ramp < 2.0 - rate * 0.0006)  # a tick's step short of the command
+    assert on_way.sum() > 1000  # 1.5 s of ramp at 2 kHz
+    assert np.ptp(e[on_way]) == 0.0  # held through the ramp
+    assert np.ptp(e[(t < 0.99) & (t > 0.2)]) > 0  # and integrating at a constant command
+    assert np.ptp(e[t > 2.55]) > 0  # and again once the ramp has arrived (at 2.5 s)
+
+
 def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
     import json
 
@@ -411,6 +427,33 @@ def test_the_search_counts_strides_off_the_band_and_prices_strikes():
     pronked = {**summary, "bound_cycle_fraction": 79 / 80}  # one cycle not a true bound
     assert (search.cost(pronked, 1.0, 30.0, 3.0, 5.0, bound_weight=5.0) - clean
             == pytest.approx(5.0 / 80))
+
+
+def test_the_search_in_the_schedule_runs_its_candidate_in_place_of_the_point():
+    import json
+
+    from mjbound.control.bound_schedule import load, values_at
+
+    search = _search_tool()
+    held = ["bound.hip_torque_limit=150", "bound.knee_torque_limit=150"]
+    candidates = search.CandidateSchedules(2.5, 0.0, held)
+    builtin = values_at("builtin", 2.5)
+    same = candidates.write(builtin)
+    # the builtin point written back is the builtin schedule: a ramp through it runs
+    # bit for bit, so a candidate's runs differ from a user's only by the candidate
+    config = cfg.replace(search.start_config(2.5, 0.4), {"scenario.initial_speed": 1.0})
+    a, b = run(cfg.replace(config, {"bound.schedule": same})).log, run(config).log
+    assert all(np.array_equal(a[k], b[k]) for k in ("qpos", "qvel", "ctrl"))
+    moved = candidates.write({**builtin, "bound.pitch_kp": 77.0})
+    assert values_at(moved, 2.5)["bound.pitch_kp"] == 77.0
+    assert values_at(moved, 1.5) == values_at("builtin", 1.5)  # the other points kept
+    assert values_at(moved, 2.5)["bound.knee_torque_limit"] == 150.0  # the clip held
+    # a speed without a point gets one; the file is a schedule the loader accepts
+    beyond = search.CandidateSchedules(3.0, 0.0, held)  # its files live as long as it
+    added = beyond.write(builtin)
+    assert list(load(added).speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5, 3.0]
+    with open(added) as fh:
+        assert len(json.load(fh)["points"]) == 11
 
 
 def test_the_search_sees_the_lower_link_at_its_travel_limit():

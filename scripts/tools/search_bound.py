@@ -6,7 +6,7 @@ scenario's start at the command's speed.
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
         [--robust] [--up-shove] [--slopes RAD] [--starts N] [--band-weight W]
         [--plain-weight W] [--cv-weight W] [--bound-weight W] [--travel-weight W] [--wide]
-        [--set FIELD=VALUE ...] [--nthread 2]
+        [--from V0 ...] [--in-schedule] [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run cv-weight (1) ×
@@ -19,7 +19,11 @@ double stance above 10 % of the time + travel-weight (0) if the lower link comes
 after a shove, not the 6 that follow it) outside ±5 % of the command. `--starts N` adds
 N random starts (forward speed 2/3 to 4/3 of the command, pitch rate -1 to 2 rad/s,
 drawn with `--starts-seed`, 1 by default: the report's random starts, seed 0, stay
-unseen by the search). The output's "values" are dotted config fields: `--config`-ready,
+unseen by the search). `--from V0 ...` adds runs from those start speeds (0: a standstill)
+to the command, their band counted from the 10th stride. With `--in-schedule` every run
+reads the builtin schedule with the candidate in place of its point at the command and
+incline, so a run from another speed ramps through the other points as a user's does
+(without it, the candidate's gains act at every speed). The output's "values" are dotted config fields: `--config`-ready,
 and the form of the packaged preset bound_gains.json.
 """
 
@@ -97,12 +101,13 @@ def cost(s: dict, command: float, duration: float, speed_weight: float,
                  + double_stance_weight * max(0.0, s["double_stance_fraction"] - 0.1))
 
 
-def band_miss(strides: list, command: float, shove_time: float | None) -> float:
-    """The share of counted strides outside ±5 % of the command (0 when none count)."""
+def band_miss(strides: list, command: float, shove_time: float | None, first: int = 8) -> float:
+    """The share of counted strides (from the first-th; after a shove, not the 6 that
+    follow it) outside ±5 % of the command (0 when none count)."""
     after = [] if shove_time is None else [
         i for i, s in enumerate(strides) if s["t_start"] >= shove_time]
     skip = set(after[:6])
-    counted = [s for i, s in enumerate(strides) if i >= 7 and i not in skip]
+    counted = [s for i, s in enumerate(strides) if i >= first - 1 and i not in skip]
     if not counted:
         return 0.0
     return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
@@ -119,6 +124,42 @@ def random_starts(command: float, n: int, seed: int) -> list[dict]:
     rng = np.random.default_rng(seed)
     return [{"scenario.initial_speed": float(rng.uniform(2 / 3, 4 / 3) * command),
              "scenario.initial_pitch_rate": float(rng.uniform(-1.0, 2.0))} for _ in range(n)]
+
+
+class CandidateSchedules:
+    """Schedule files, one per candidate: the builtin schedule with the point at the
+    search's speed and incline replaced (or added) by the candidate's values and the
+    clips the search holds (its --set, else the defaults), as the builder writes them."""
+
+    def __init__(self, speed: float, incline: float, fixed: list[str]):
+        import tempfile
+
+        from mjbound.config import RunConfig
+        from mjbound.control.bound_schedule import BUILTIN, SEARCHED
+        with open(BUILTIN) as fh:
+            self.points = json.load(fh)["points"]
+        self.speed, self.incline = float(speed), float(incline)
+        self.searched = [f"bound.{k}" for k in SEARCHED]
+        held = {**LIMITS,
+                **dict(item.split("=", 1) for item in fixed if "=" in item)}
+        defaults = RunConfig().bound
+        self.clips = {f"bound.{k}": float(held.get(f"bound.{k}", getattr(defaults, k)))
+                      for k in ("hip_torque_limit", "knee_torque_limit",
+                                "speed_integral_limit")}
+        self._dir = tempfile.TemporaryDirectory(prefix="search_bound_")  # gone at exit
+        self.dir, self.count = self._dir.name, 0
+
+    def write(self, values: dict) -> str:
+        point = {"speed": self.speed, **({"incline": self.incline} if self.incline else {}),
+                 "values": {**{k: float(values[k]) for k in self.searched}, **self.clips}}
+        same = lambda p: (float(p["speed"]), float(p.get("incline", 0.0))) == (  # noqa: E731
+            self.speed, self.incline)
+        points = [p for p in self.points if not same(p)] + [point]
+        self.count += 1
+        path = os.path.join(self.dir, f"candidate_{self.count}.json")
+        with open(path, "w") as fh:
+            json.dump({"points": points}, fh)
+        return path
 
 
 def main() -> None:
@@ -161,6 +202,15 @@ def main() -> None:
                     help="also this many random starts, each run --start-duration s")
     ap.add_argument("--starts-seed", type=int, default=1)
     ap.add_argument("--start-duration", type=float, default=6.0)
+    ap.add_argument("--from", dest="from_speeds", type=float, nargs="+", default=[],
+                    metavar="V0", help="also runs from these start speeds (0: a standstill) "
+                    "up or down the ramp to the command, each --duration s, their band "
+                    "counted from the 10th stride (the report's standstill rows)")
+    ap.add_argument("--in-schedule", action="store_true",
+                    help="each candidate replaces (or adds) the builtin schedule's point at "
+                         "--speed and --incline and every run reads that schedule, so a run "
+                         "from another speed ramps through the other points' gains as a "
+                         "user's run does")
     ap.add_argument("--band-weight", type=float, default=0.0)
     ap.add_argument("--plain-weight", type=float, default=1.0,
                     help="the plain run's weight in a candidate's mean cost (the other "
@@ -202,6 +252,10 @@ def main() -> None:
         variants += [{"scenario.incline": args.slopes}, {"scenario.incline": -args.slopes}]
     variants += [{**draw, "scenario.duration": args.start_duration}
                  for draw in random_starts(args.speed, args.starts, args.starts_seed)]
+    first = [8] * len(variants) + [10] * len(args.from_speeds)  # as the report counts
+    variants += [{"scenario.initial_speed": v0} for v0 in args.from_speeds]
+    candidates = CandidateSchedules(args.speed, args.incline, args.set) \
+        if args.in_schedule else None
     es = cma.CMAEvolutionStrategy(point_of(start, box), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -209,15 +263,18 @@ def main() -> None:
     for g in range(args.generations):
         us = es.ask()
         vals = [dict(start, **values_of(np.asarray(u), box)) for u in us]
-        res = run_batch([replace(base, {**v, **w}) for v in vals for w in variants],
+        runs = [{**v, "bound.schedule": candidates.write(v)} if candidates else v
+                for v in vals]
+        res = run_batch([replace(base, {**v, **w}) for v in runs for w in variants],
                         nthread=args.nthread)
         each = np.array([
             cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
                  args.double_stance_weight, limit_flips(r.log), args.strike_weight,
                  args.bound_weight, args.cv_weight)
-            + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"))
+            + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"),
+                                           f)
             + args.travel_weight * at_travel_end(r)
-            for r, w in zip(res, variants * len(vals))])
+            for r, w, f in zip(res, variants * len(vals), first * len(vals))])
         weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
         cs = list(each.reshape(len(vals), len(variants)) @ weights / weights.sum())
         res = res[::len(variants)]  # the plain runs: the summary kept for the best
