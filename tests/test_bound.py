@@ -126,6 +126,42 @@ def test_at_2_and_2_5_every_stride_from_the_8th_is_on_command(bounding, speed):
     assert abs(late.mean() / speed - 1) <= 0.02, late
 
 
+#: random starts at 1.5 m/s (scripts/docs/bound_report.py's, seed 0) that fell in the
+#: first hops before the 1.5 m/s set was searched from random starts too
+STARTS = ((1.61, 1.19), (1.54, 1.81), (2.00, 1.94))
+
+
+@pytest.fixture(scope="module")
+def disturbed():
+    """6 s at 1.5 m/s from pitching starts; 7 s with a -0.5 m/s shove at 2 s."""
+    configs = [bound_config(1.5, 6.0, **{"scenario.initial_speed": v0,
+                                         "scenario.initial_pitch_rate": w0})
+               for v0, w0 in STARTS]
+    configs.append(bound_config(1.5, 7.0, **{"scenario.push_time": 2.0,
+                                             "scenario.push_speed": -0.5}))
+    return run_batch(configs, nthread=2)
+
+
+@pytest.mark.parametrize("k", range(len(STARTS)))
+def test_from_a_pitching_start_it_settles_on_command(disturbed, k):
+    """Over 60 s, 15 of the report's 16 random starts run (docs/bound.md)."""
+    r = disturbed[k]
+    assert r.summary["status"] == "ok", STARTS[k]
+    late = np.array([x["mean_speed_mps"] for x in r.strides if x["t_start"] >= 4.0])
+    assert len(late) >= 3
+    assert np.abs(late / 1.5 - 1).max() <= 0.05, late
+
+
+def test_after_a_backward_shove_every_stride_from_the_6th_is_on_command(disturbed):
+    r = disturbed[-1]
+    assert r.summary["status"] == "ok"
+    t, v = r.log["time"], r.log["com_vel"][:, 0]
+    assert v[t > 2.0][0] - v[t < 2.0][-1] == pytest.approx(-0.5, abs=0.05)  # the shove
+    after = np.array([x["mean_speed_mps"] for x in r.strides if x["t_start"] >= 2.0])
+    assert len(after[5:]) >= 4
+    assert np.abs(after[5:] / 1.5 - 1).max() <= 0.05, after
+
+
 @pytest.fixture(scope="module")
 def on_slopes():
     """7 s at 1.5 and 2.0 m/s on +0.1 and -0.1 rad, the controller told the slope."""
