@@ -273,22 +273,6 @@ def test_the_memory_is_logged_restored_and_part_of_the_return_map(bounding):
     assert np.array_equal(again.log["controller_memory"][0][:7], memory[i][:7])
 
 
-def test_the_speed_integral_waits_while_the_ramp_is_on_its_way():
-    from mjbound.control.bound import BoundController
-
-    names = list(BoundController.memory_names)
-    r = run(bound_config(2.0, 3.0, **{"scenario.speed_command": "0.5@0,2.0@1.0",
-                                      "scenario.initial_speed": 0.5}))
-    memory, t = r.log["controller_memory"], r.log["time"]
-    e, ramp = memory[:, names.index("speed_integral")], memory[:, names.index("command_ramped")]
-    rate = r.config.bound.command_rate
-    on_way = (t > 1.01) & (ramp < 2.0 - rate * 0.0006)  # a tick's step short of the command
-    assert on_way.sum() > 1000  # 1.5 s of ramp at 2 kHz
-    assert np.ptp(e[on_way]) == 0.0  # held through the ramp
-    assert np.ptp(e[(t < 0.99) & (t > 0.2)]) > 0  # and integrating at a constant command
-    assert np.ptp(e[t > 2.55]) > 0  # and again once the ramp has arrived (at 2.5 s)
-
-
 def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
     import json
 

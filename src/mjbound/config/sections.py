@@ -305,9 +305,7 @@ class BoundGains:
                                  -500.0, 500.0)
     sweep_integral_gain: float = _f(_b("sweep_integral_gain"), "N m/m", "ours (searched): "
                                     "stance hip torque added per m of accumulated speed "
-                                    "excess (integral feedback; it integrates only while "
-                                    "the ramped command has reached the command)",
-                                    -500.0, 500.0)
+                                    "excess (integral feedback)", -500.0, 500.0)
     speed_integral_limit: float = _f(0.12, "m", "ours: clip of the accumulated speed "
                                      "excess (anti-windup, so that a shove cannot wind it "
                                      "up; each schedule point sets the clip its search ran "

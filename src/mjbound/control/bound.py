@@ -195,9 +195,7 @@ class BoundController(SpeedCommanded, Controller):
         speed v the run starts at; set the scheduled gains at the ramped command where
         it moved."""
         step = self.rate * dt
-        gap = vd - self.v_s
-        self._ramping = np.abs(gap) > step  # False on a fresh row (NaN)
-        self.v_s = np.where(np.isnan(self.v_s), v, self.v_s + clip(gap, -step, step))
+        self.v_s = np.where(np.isnan(self.v_s), v, self.v_s + clip(vd - self.v_s, -step, step))
         if not self._schedules or (self.v_s == self._applied).all():
             return
         self._reschedule()
@@ -291,10 +289,7 @@ class BoundController(SpeedCommanded, Controller):
         self._ramp(self.speed_command(time), v, dt)
         vd = self.v_s
         e_max = self.e_max[:, 0]
-        # the integral waits while the ramp is still on its way: the lag behind a moving
-        # command is the transient's, and integrated it brakes (or drives) past the new
-        # command once the ramp arrives
-        self.e = clip(self.e + np.where(self._ramping, 0.0, dt * (v - vd)), -e_max, e_max)
+        self.e = clip(self.e + dt * (v - vd), -e_max, e_max)
         # hip heights and vertical speeds in the ground's frame
         z_hip = self.h0 + qpos[:, L.rootz:L.rootz + 1] + self.hip_arm * np.sin(th)
         zd_hip = qvel[:, L.rootz_dof:L.rootz_dof + 1] + self.hip_arm * np.cos(th) * thd

@@ -228,7 +228,7 @@ class OneBound:
              k_s, k_i, model_h, model_k, lim_h, lim_k, min_flight, incline, thigh, shank,
              free, r_td, td_offset, e_max, thrust0, sweep, hip_arm, v_tau,
              rate) = self._gains()
-        e = _clip(float(c.e[0]) + (0.0 if self.ramping else dt * (v - vd)), -e_max, e_max)
+        e = _clip(float(c.e[0]) + dt * (v - vd), -e_max, e_max)
         c.e[0] = e
         sin_th = float(np.sin(th_col)[0, 0])
         cos_th = float(np.cos(th_col)[0, 0])
@@ -374,14 +374,11 @@ class OneBound:
                 k += 1
         command = speeds[k]
         v_s = float(c.v_s[0])
-        self.ramping = False
         if math.isnan(v_s):
             v_s = v
         else:
             step = rate * dt
-            gap = command - v_s
-            self.ramping = abs(gap) > step
-            v_s = v_s + _clip(gap, -step, step)
+            v_s = v_s + _clip(command - v_s, -step, step)
         c.v_s[0] = v_s
         if c._schedules and not v_s == float(c._applied[0]):
             c._reschedule()  # the array code's, which marks the gains stale
