@@ -19,12 +19,13 @@ double stance above 10 % of the time + travel-weight (0) if the lower link comes
 after a shove, not the 6 that follow it) outside ±5 % of the command. `--starts N` adds
 N random starts (forward speed 2/3 to 4/3 of the command, pitch rate -1 to 2 rad/s,
 drawn with `--starts-seed`, 1 by default: the report's random starts, seed 0, stay
-unseen by the search). `--from V0 ...` adds runs from those start speeds (0: a standstill)
-to the command, their band counted from the 10th stride. With `--in-schedule` every run
-reads the builtin schedule with the candidate in place of its point at the command and
-incline, so a run from another speed ramps through the other points as a user's does
-(without it, the candidate's gains act at every speed). The output's "values" are dotted config fields: `--config`-ready,
-and the form of the packaged preset bound_gains.json.
+unseen by the search). `--from V0 ...` adds runs from those start speeds (0: a
+standstill) to the command, their band counted from the 10th stride. With
+`--in-schedule` every run reads the builtin schedule with the candidate in place of its
+point at the command and incline, so a run from another speed ramps through the other
+points as a user's does (without it, the candidate's gains act at every speed). The
+output's "values" are dotted config fields: `--config`-ready, and the form of the
+packaged preset bound_gains.json.
 """
 
 from __future__ import annotations
@@ -147,7 +148,7 @@ class CandidateSchedules:
                       for k in ("hip_torque_limit", "knee_torque_limit",
                                 "speed_integral_limit")}
         self._dir = tempfile.TemporaryDirectory(prefix="search_bound_")  # gone at exit
-        self.dir, self.count = self._dir.name, 0
+        self.count = 0
 
     def write(self, values: dict) -> str:
         point = {"speed": self.speed, **({"incline": self.incline} if self.incline else {}),
@@ -156,7 +157,7 @@ class CandidateSchedules:
             self.speed, self.incline)
         points = [p for p in self.points if not same(p)] + [point]
         self.count += 1
-        path = os.path.join(self.dir, f"candidate_{self.count}.json")
+        path = os.path.join(self._dir.name, f"candidate_{self.count}.json")
         with open(path, "w") as fh:
             json.dump({"points": points}, fh)
         return path
