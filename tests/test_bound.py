@@ -376,7 +376,13 @@ def test_the_builder_places_each_search_at_its_command_and_incline(tmp_path):
     schedule = bound_schedule.load(str(out))
     assert schedule.at(np.array([1.5, 2.0]), 0.1)[:, schedule.fields.index("pitch_kp")] \
         == pytest.approx([13.0, 12.0])
-    assert points[0]["values"]["bound.hip_torque_limit"] == 150.0
+    # a clip the search fixed is kept; one it did not, the option's or the config's
+    clips = {k: v for k, v in points[0]["values"].items() if k in (
+        "bound.hip_torque_limit", "bound.knee_torque_limit", "bound.speed_integral_limit")}
+    assert clips == {"bound.hip_torque_limit": 150.0, "bound.knee_torque_limit": 100.0,
+                     "bound.speed_integral_limit": cfg.RunConfig().bound.speed_integral_limit}
+    assert bound_schedule.clips_held(["bound.speed_integral_limit=0.2", "junk"], {
+        "bound.hip_torque_limit": 60.0})["bound.speed_integral_limit"] == 0.2
 
 
 def test_the_summary_reports_each_joints_peak_and_rms_torque_and_the_cost():

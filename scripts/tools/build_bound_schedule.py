@@ -32,10 +32,10 @@ def main(argv=None) -> int:
     ap.add_argument("--description", default="The bound controller's searched fields at "
                     "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
-    from mjbound.config import RunConfig
-    from mjbound.control.bound_schedule import SEARCHED
+    from mjbound.control.bound_schedule import SEARCHED, clips_held
 
-    integral_limit = RunConfig().bound.speed_integral_limit  # a search that did not set it
+    torque = {"bound.hip_torque_limit": args.hip_torque_limit,
+              "bound.knee_torque_limit": args.knee_torque_limit}
     points = []
     for path in args.searches:
         try:
@@ -46,13 +46,7 @@ def main(argv=None) -> int:
             print(f"{path!r} is not a search file: {exc}", file=sys.stderr)
             return 2
         # a search that held a limit fixed ran under it; the options serve the others
-        fixed = dict(item.split("=", 1) for item in data.get("fixed", []) if "=" in item)
-        values["bound.hip_torque_limit"] = float(fixed.get("bound.hip_torque_limit",
-                                                           args.hip_torque_limit))
-        values["bound.knee_torque_limit"] = float(fixed.get("bound.knee_torque_limit",
-                                                            args.knee_torque_limit))
-        values["bound.speed_integral_limit"] = float(fixed.get("bound.speed_integral_limit",
-                                                               integral_limit))
+        values.update(clips_held(data.get("fixed", []), torque))
         incline = float(data.get("incline", 0.0))
         points.append({"speed": float(data["speed"]),
                        **({"incline": incline} if incline else {}), "search": path,

@@ -135,18 +135,12 @@ class CandidateSchedules:
     def __init__(self, speed: float, incline: float, fixed: list[str]):
         import tempfile
 
-        from mjbound.config import RunConfig
-        from mjbound.control.bound_schedule import BUILTIN, SEARCHED
+        from mjbound.control.bound_schedule import BUILTIN, SEARCHED, clips_held
         with open(BUILTIN) as fh:
             self.points = json.load(fh)["points"]
         self.speed, self.incline = float(speed), float(incline)
         self.searched = [f"bound.{k}" for k in SEARCHED]
-        held = {**LIMITS,
-                **dict(item.split("=", 1) for item in fixed if "=" in item)}
-        defaults = RunConfig().bound
-        self.clips = {f"bound.{k}": float(held.get(f"bound.{k}", getattr(defaults, k)))
-                      for k in ("hip_torque_limit", "knee_torque_limit",
-                                "speed_integral_limit")}
+        self.clips = clips_held(fixed, LIMITS)
         self._dir = tempfile.TemporaryDirectory(prefix="search_bound_")  # gone at exit
         self.count = 0
 

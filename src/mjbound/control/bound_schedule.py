@@ -37,7 +37,19 @@ SEARCHED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "re
             "sweep_integral_gain")
 #: The bound fields a schedule may set: the searched ones, and the torque limits and
 #: speed-integral clip each set was searched under (its gains rely on them).
-SCHEDULED = SEARCHED + ("hip_torque_limit", "knee_torque_limit", "speed_integral_limit")
+CLIPS = ("hip_torque_limit", "knee_torque_limit", "speed_integral_limit")
+SCHEDULED = SEARCHED + CLIPS
+
+
+def clips_held(fixed, defaults=None) -> dict[str, float]:
+    """The clips a search ran under, as its schedule point keeps them ("bound.<field>"
+    for each of CLIPS): the search's fixed `bound.<field>=VALUE` items, else `defaults`
+    (dotted names), else the config's own default."""
+    from ..config import RunConfig  # here: the config package imports the controllers
+
+    held = {**(defaults or {}), **dict(item.split("=", 1) for item in fixed if "=" in item)}
+    own = RunConfig().bound
+    return {f"bound.{k}": float(held.get(f"bound.{k}", getattr(own, k))) for k in CLIPS}
 
 
 def _where(name: str) -> str:
