@@ -234,6 +234,23 @@ def test_the_regression_fits_a_rough_maps_multipliers_with_a_bound():
     assert regression(step, star, scale)["max_abs_multiplier_upper95"] > 1.0
 
 
+def test_the_regression_passes_its_progress_to_the_perturbed_strides_batch():
+    from mjbound.analysis.periodic import regression
+
+    rough, star, scale = _rough_map([0.9, 0.5, -0.3, 0.2], 1e-4)
+    batches, shown = [], []
+
+    def step(xs, progress=None):
+        batches.append((len(xs), progress is not None))
+        if progress is not None:
+            progress(1.0)
+        return rough(xs)
+
+    regression(step, star, scale, samples=250, progress=shown.append)
+    assert batches[0] == (250, True) and shown == [1.0]
+    assert all(not reported for _, reported in batches[1:])  # the fixed point's one run
+
+
 def test_the_regression_needs_enough_returning_strides():
     from mjbound.analysis.periodic import regression
     from mjbound.errors import ConfigError

@@ -124,3 +124,22 @@ def test_config_from_args_builds_what_the_options_say():
     assert c.robot.spring_k == 4000.0
     with pytest.raises(UsageError, match="--nope"):
         config_from_args("--nope")
+
+
+def test_the_progress_bar_draws_on_a_terminal_and_stays_silent_when_unused():
+    import io
+
+    from mjbound.cli.progress import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    used, unused = Terminal(), Terminal()
+    with Progress("strides", stream=used) as bar:
+        bar.update(0.5)
+    assert "strides" in used.getvalue() and " 50%" in used.getvalue()
+    assert used.getvalue().rstrip().split("\r")[-1].split("]")[1].strip().startswith("100%")
+    with Progress("strides", stream=unused):
+        pass
+    assert unused.getvalue() == ""

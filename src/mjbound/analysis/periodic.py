@@ -37,6 +37,7 @@ of a constant command with its integral reset.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import mujoco
 import numpy as np
@@ -190,12 +191,14 @@ def _exact_crossing(model, state: np.ndarray, substeps: int):
 
 
 def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
-               nthread: int = 0, mode: np.ndarray | None = None
+               nthread: int = 0, mode: np.ndarray | None = None,
+               progress: Callable[[float], None] | None = None
                ) -> tuple[np.ndarray, np.ndarray]:
     """P(x) for each row of xs, and the return times (NaN where no return).
 
     mode: (2,) the leg modes on the section (the discrete part of the state; default:
-    guessed from contact). A return whose modes differ from it is no return."""
+    guessed from contact). A return whose modes differ from it is no return.
+    progress: called with the batch's fraction done."""
     config, model = prepare(config)  # the model the runs below simulate
     co = Coordinates.of(config, model)
     c = cfg.replace(config, {"scenario.duration": horizon})
@@ -203,7 +206,7 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
     for x in xs:
         qpos, qvel = co.expand(x)
         initial.append((qpos, qvel, mode, co.memory_of(x)))
-    results = run_batch([c] * len(xs), nthread=nthread, initial=initial)
+    results = run_batch([c] * len(xs), nthread=nthread, initial=initial, progress=progress)
     px = np.full_like(xs, np.nan)
     times = np.full(len(xs), np.nan)
     for k, r in enumerate(results):
@@ -312,7 +315,8 @@ def multipliers_of(jac: np.ndarray | None) -> np.ndarray:
 
 
 def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
-               spread: float = 0.2, seed: int = 0, resamples: int = 400) -> dict:
+               spread: float = 0.2, seed: int = 0, resamples: int = 400,
+               progress: Callable[[float], None] | None = None) -> dict:
     """The stride map's linear part, fitted by least squares over `samples` strides
     from starts x0 + dz * scale, dz ~ N(0, spread^2) per coordinate (one batch), where
     the map is too rough for finite differences: P(x0 + dz s) = c + J dz s + noise.
@@ -321,12 +325,13 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
     |P(x) - x|), misfit (the fit's RMS scaled residual: the map's roughness at this
     spread), jacobian, multipliers, max_abs_multiplier_upper95 (the 95th percentile of
     the largest |multiplier| over `resamples` bootstrap refits), period, samples (the
-    strides that returned)}."""
+    strides that returned)}. progress: passed to step for the perturbed strides' batch
+    (step(xs, progress)), the bulk of the work."""
     x0 = np.asarray(x0, dtype=float)
     n = len(x0)
     rng = np.random.default_rng(seed)
     dz = rng.normal(size=(samples, n)) * spread
-    px, times = step(x0 + dz * scale)
+    px, times = step(x0 + dz * scale) if progress is None else step(x0 + dz * scale, progress)
     ok = np.isfinite(px).all(axis=1)
     if ok.sum() <= n + 1:
         raise cfg.ConfigError(f"only {int(ok.sum())} of {samples} perturbed strides returned "
@@ -370,14 +375,16 @@ METHODS = ("auto", "newton", "regression")
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
                   nthread: int = 0, method: str = "auto", samples: int = 600,
-                  spread: float = 0.2, seed: int = 0) -> dict:
+                  spread: float = 0.2, seed: int = 0,
+                  progress: Callable[[float], None] | None = None) -> dict:
     """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from
     x0 and its leg modes (default `start_point`); its multipliers stand where it
     converges and the map is smooth at `SMOOTH_STEP` of a scale about the fixed point
     (every Jacobian column reproduced). Otherwise (or with method "regression") the
     map is fitted over `samples` perturbed strides about Newton's last point
     (`regression`), and the orbit is stable only if the 95 % bound of the largest
-    |multiplier| is below 1."""
+    |multiplier| is below 1. progress: called with the fraction of the regression's
+    strides run (the bulk of a regression's time)."""
     if method not in METHODS:
         raise cfg.ConfigError(f"method = {method!r} is not one of {', '.join(METHODS)}")
     if samples < 200:
@@ -388,8 +395,8 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     if x0 is None:
         x0, mode = start_point(config)
 
-    def step(xs):
-        return return_map(config, xs, nthread=nthread, mode=mode)
+    def step(xs, progress=None):
+        return return_map(config, xs, nthread=nthread, mode=mode, progress=progress)
 
     sol = newton(step, np.asarray(x0, dtype=float), co.scale,
                  iterations=iterations if method != "regression" else 1, tol=tol)
@@ -405,7 +412,8 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
             (history[-1] if history else None), newton_ok
         period = sol["period"]
     else:
-        fit = regression(step, sol["x"], co.scale, samples=samples, spread=spread, seed=seed)
+        fit = regression(step, sol["x"], co.scale, samples=samples, spread=spread, seed=seed,
+                         progress=progress)
         x, jac, residual, period = fit["x"], fit["jacobian"], fit["residual"], fit["period"]
         upper95 = fit["max_abs_multiplier_upper95"]
         # the fitted fixed point returns to itself within the map's roughness there

@@ -97,8 +97,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     config = build_config(args)
     from ..analysis.periodic import find_periodic  # loads mujoco: after the checks
 
-    report = find_periodic(config, iterations=args.iterations, nthread=args.threads,
-                           method=args.method, samples=args.samples, spread=args.spread)
+    with Progress(f"fitting the stride map over {args.samples} strides",
+                  enabled=not args.json) as bar:
+        report = find_periodic(config, iterations=args.iterations, nthread=args.threads,
+                               method=args.method, samples=args.samples, spread=args.spread,
+                               progress=bar.update)
     print(json.dumps(report) if args.json else "\n".join(_periodic_lines(report)))
     return 0
 

@@ -34,7 +34,8 @@ class Progress:
         self.stream.flush()
 
     def __exit__(self, kind, *exc) -> None:
-        if self.enabled:
+        # a bar never drawn (the work it would show did not run) stays unwritten
+        if self.enabled and self._last >= 0:
             if kind is None:  # an error or an interrupt leaves the bar where it stopped
                 self.update(1.0)
             self.stream.write("\n")
