@@ -268,6 +268,11 @@ def test_analyze_periodic_refuses_too_few_samples(capsys):
     assert main(["analyze", "periodic", "--samples", "100"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--samples 100" in err[0]
+    # the default the help names is the one the fit uses
+    from mjbound.analysis.periodic import SAMPLES
+    with pytest.raises(SystemExit):
+        main(["analyze", "--help"])
+    assert f"{SAMPLES} by default" in " ".join(capsys.readouterr().out.split())
 
 
 def test_smooth_columns_counts_the_columns_without_a_jump_nearby():

@@ -129,3 +129,19 @@ def test_the_spread_scores_a_run_against_every_criterion_of_the_period_row():
         found = misses({**met, key: value}, 0.125)
         assert len(found) == 1 and words in found[0], (key, found)
     assert misses({**met, "status": "fell", "t_end_s": 8.5}, 0.125) == ["fell at 8.5 s"]
+
+
+def test_the_speed_curve_draws_the_highest_bound_of_the_seeds_fits():
+    import importlib.util
+    import math
+
+    path = SCRIPTS / "docs" / "bound_speed_curve.py"
+    spec = importlib.util.spec_from_file_location("bound_speed_curve", path)
+    curve = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(curve)
+    seeds = {"max_abs_multiplier_upper95": 0.7, "by_seed": [
+        {"seed": 0, "max_abs_multiplier_upper95": 0.7},
+        {"seed": 1, "max_abs_multiplier_upper95": 1.1}]}
+    assert curve._highest_bound(seeds) == 1.1
+    assert curve._highest_bound({"max_abs_multiplier_upper95": 0.8}) == 0.8  # one fit
+    assert math.isnan(curve._highest_bound({"max_abs_multiplier_upper95": None}))  # Newton

@@ -3,14 +3,16 @@ stride period CV, largest |Floquet multiplier|, peak hip and knee torque and cos
 transport against the commanded speed.
 
     python scripts/docs/bound_speed_curve.py [--speeds 0.5 1.0 1.5 2.0 2.5]
-        [--duration 20] [--no-stability] [--out docs/bound/speed_curve.json] [--replot]
+        [--duration 20] [--no-stability] [--seeds 0 1 2] [--samples N]
+        [--out docs/bound/speed_curve.json] [--replot]
 
 The bound runs each command from `mjbound run --speed V`'s start; eq. 9 (`paper-pd`)
 runs the same constant commands from the paper's start; the open loop is one point at
 the speed it reaches. Speeds and CVs count the strides from the 8th. The multipliers
 are `mjbound analyze periodic --speed V`'s (Newton where the stride map is smooth,
-otherwise the regression's estimate with its 95 % bound, drawn as an error bar).
-About 10 minutes on 2 cores with the stability fits, 2 without.
+otherwise the regression's estimate), its fit rerun with each of `--seeds`: the error
+bar reaches the highest of their 95 % bounds, and `stable_every_seed` holds only if
+each is below 1. About an hour on 2 cores with three seeds' fits, 2 minutes without.
 """
 
 from __future__ import annotations
@@ -59,7 +61,8 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
                                          "scenario.duration": duration})
 
 
-def measure(speeds, duration: float, stability: bool) -> dict:
+def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
+            samples: int | None = None) -> dict:
     from mjbound.analysis.periodic import find_periodic
     from mjbound.sim.batch import run_batch
 
@@ -79,12 +82,29 @@ def measure(speeds, duration: float, stability: bool) -> dict:
     for v, row in zip(speeds, out["bound"]):
         if not stability:
             break
-        print(f"stability at {v:g} m/s", file=sys.stderr, flush=True)
-        rep = find_periodic(_bound(v, duration), iterations=1, nthread=2)
-        row["stability"] = {k: rep[k] for k in ("method", "max_abs_multiplier",
-                                                "max_abs_multiplier_upper95", "stable",
-                                                "converged", "residual")}
+        reps = []
+        for seed in seeds:
+            print(f"stability at {v:g} m/s, seed {seed}", file=sys.stderr, flush=True)
+            reps.append(find_periodic(_bound(v, duration), iterations=1, nthread=2,
+                                      seed=seed, **({} if samples is None
+                                                    else {"samples": samples})))
+        row["stability"] = {k: reps[0][k] for k in ("method", "max_abs_multiplier",
+                                                    "max_abs_multiplier_upper95", "stable",
+                                                    "converged", "residual")}
+        # the claim stands only if every seed's fit makes it
+        row["stability"]["by_seed"] = [
+            {"seed": seed, **{k: r[k] for k in ("max_abs_multiplier",
+                                                "max_abs_multiplier_upper95", "stable")}}
+            for seed, r in zip(seeds, reps)]
+        row["stability"]["stable_every_seed"] = all(r["stable"] for r in reps)
+        row["stability"]["samples"] = (reps[0]["regression"] or {}).get("samples")
     return out
+
+
+def _highest_bound(stability: dict) -> float:
+    """The highest 95 % bound of the fits (every seed's; a Newton estimate has none)."""
+    bounds = [b["max_abs_multiplier_upper95"] for b in stability.get("by_seed", [stability])]
+    return np.nan if None in bounds else max(bounds)
 
 
 def plot(data: dict, path: Path) -> None:
@@ -122,10 +142,10 @@ def plot(data: dict, path: Path) -> None:
     if any(stab):
         lam = np.array([np.nan if s is None or s["max_abs_multiplier"] is None
                         else s["max_abs_multiplier"] for s in stab])
-        hi = np.array([np.nan if s is None or s["max_abs_multiplier_upper95"] is None
-                       else s["max_abs_multiplier_upper95"] for s in stab])
+        hi = np.array([np.nan if s is None else _highest_bound(s) for s in stab])
         ax.errorbar(v, lam, yerr=[np.zeros_like(lam), np.nan_to_num(hi - lam)], fmt="o",
-                    capsize=3, label="bound: largest |multiplier| (bar: 95 % bound)")
+                    capsize=3, label="bound: largest |multiplier|\n(bar: highest 95 % "
+                    "bound of the seeds' fits)")
         ax.axhline(1.0, color="C3", lw=1, ls=":")
         ax.set_yscale("log")
         ax.legend(fontsize=7)
@@ -148,6 +168,11 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0, 2.5])
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--no-stability", action="store_true")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2],
+                    help="the regression's seeds: `stable_every_seed` needs every fit's "
+                         "95 %% bound below 1")
+    ap.add_argument("--samples", type=int,
+                    help="the regression's perturbed strides (default analyze periodic's)")
     ap.add_argument("--out", default=str(ROOT / "docs/bound/speed_curve.json"),
                     help="the JSON; its figure is written beside it (.png)")
     ap.add_argument("--replot", action="store_true", help="redraw the figure from --out")
@@ -157,7 +182,8 @@ def main(argv=None) -> int:
     return write_or_replot(
         "scripts/docs/bound_speed_curve.py", sys.argv[1:] if argv is None else argv,
         args.out, args.replot,
-        lambda: measure(args.speeds, args.duration, not args.no_stability),
+        lambda: measure(args.speeds, args.duration, not args.no_stability, args.seeds,
+                        args.samples),
         lambda data, figure: plot(data, Path(figure)))
 
 

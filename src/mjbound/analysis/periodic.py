@@ -370,11 +370,18 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
 #: taken as smooth; above it, it is fitted (`regression`).
 SMOOTH_STEP = 1e-3
 METHODS = ("auto", "newton", "regression")
+#: Perturbed strides a regression fits by default: about 70 per unknown of a row of the
+#: bound's 28-coordinate map. Its multipliers cluster near the largest (0.59-0.66 at
+#: 2.0 m/s), and an eigenvalue of a cluster moves far more than the fit's coefficients,
+#: so the bootstrap's 95 % bound needs many more strides than the estimate does: over
+#: 600 it ranged 0.74-1.11 with the subset drawn, over 1500 0.69-0.73
+#: (scripts/docs/bound_speed_curve.py reruns the fit with several seeds).
+SAMPLES = 2000
 
 
 def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
                   x0: np.ndarray | None = None, mode: np.ndarray | None = None,
-                  nthread: int = 0, method: str = "auto", samples: int = 600,
+                  nthread: int = 0, method: str = "auto", samples: int = SAMPLES,
                   spread: float = 0.2, seed: int = 0,
                   progress: Callable[[float], None] | None = None) -> dict:
     """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from

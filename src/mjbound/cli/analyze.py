@@ -90,17 +90,18 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         return _stride_map(args)
     if args.iterations < 1:
         raise UsageError(f"--iterations {args.iterations} must be at least 1")
-    if args.samples < 200:
+    if args.samples is not None and args.samples < 200:
         raise UsageError(f"--samples {args.samples} must be at least 200")
     if not 0 < args.spread <= 0.5:
         raise UsageError(f"--spread {args.spread!r} must be in (0, 0.5] of a scale")
     config = build_config(args)
-    from ..analysis.periodic import find_periodic  # loads mujoco: after the checks
+    from ..analysis.periodic import SAMPLES, find_periodic  # loads mujoco: after the checks
 
-    with Progress(f"fitting the stride map over {args.samples} strides",
+    samples = SAMPLES if args.samples is None else args.samples
+    with Progress(f"fitting the stride map over {samples} strides",
                   enabled=not args.json) as bar:
         report = find_periodic(config, iterations=args.iterations, nthread=args.threads,
-                               method=args.method, samples=args.samples, spread=args.spread,
+                               method=args.method, samples=samples, spread=args.spread,
                                progress=bar.update)
     print(json.dumps(report) if args.json else "\n".join(_periodic_lines(report)))
     return 0
@@ -131,10 +132,10 @@ def add_commands(sub) -> None:
                    help="periodic: newton's multipliers where it converges and the map is "
                         "smooth at 1e-3 of a scale, otherwise a least-squares fit over "
                         "perturbed strides (auto, the default); or either one")
-    p.add_argument("--samples", type=int, default=600,
+    p.add_argument("--samples", type=int, default=None,
                    help="periodic, regression: perturbed strides fitted (at least 200; "
-                        "600 by default, about 20 per unknown of a row of the bound's "
-                        "28-coordinate map)")
+                        "2000 by default, about 70 per unknown of a row of the bound's "
+                        "28-coordinate map: fewer widen the 95 %% bound)")
     p.add_argument("--spread", type=float, default=0.2,
                    help="periodic, regression: perturbation, of each coordinate's scale")
     p.add_argument("--runs", type=int, default=16,
