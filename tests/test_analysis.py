@@ -251,6 +251,23 @@ def test_the_regression_passes_its_progress_to_the_perturbed_strides_batch():
     assert all(not reported for _, reported in batches[1:])  # the fixed point's one run
 
 
+def test_the_fit_of_strides_already_run_recovers_a_linear_map_and_skips_lost_strides():
+    from mjbound.analysis.periodic import fit_map
+
+    rough, star, scale = _rough_map([0.9, 0.5, -0.3, 0.2], 0.0)  # exactly linear
+    rng = np.random.default_rng(1)
+    dz = rng.normal(size=(60, 4)) * 0.2
+    x0 = star + 0.01 * scale
+    px, _ = rough(x0 + dz * scale)
+    px[::7] = np.nan  # strides that did not return
+    fit = fit_map(dz, px, x0, scale, rng=rng, resamples=50)
+    assert fit["samples"] == 60 - len(range(0, 60, 7))
+    assert fit["max_abs_multiplier"] == pytest.approx(0.9, abs=1e-9)
+    assert fit["max_abs_multiplier_upper95"] == pytest.approx(0.9, abs=1e-9)
+    np.testing.assert_allclose(x0 + fit["z_star"] * scale, star, atol=1e-9)
+    assert fit["misfit"] < 1e-9
+
+
 def test_the_regression_needs_enough_returning_strides():
     from mjbound.analysis.periodic import regression
     from mjbound.errors import ConfigError

@@ -328,13 +328,32 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
     strides that returned)}. progress: passed to step for the perturbed strides' batch
     (step(xs, progress)), the bulk of the work."""
     x0 = np.asarray(x0, dtype=float)
-    n = len(x0)
     rng = np.random.default_rng(seed)
-    dz = rng.normal(size=(samples, n)) * spread
+    dz = rng.normal(size=(samples, len(x0))) * spread
     px, times = step(x0 + dz * scale) if progress is None else step(x0 + dz * scale, progress)
+    fit = fit_map(dz, px, x0, scale, rng=rng, resamples=resamples)
+    x_star = x0 + fit["z_star"] * scale
+    p_star, t_star = step(x_star[None])
+    residual = (float(np.linalg.norm((p_star[0] - x_star) / scale))
+                if np.isfinite(p_star[0]).all() else None)
+    return {"x": x_star, "residual": residual, "misfit": fit["misfit"],
+            "jacobian": fit["jacobian"],
+            "max_abs_multiplier_upper95": fit["max_abs_multiplier_upper95"],
+            "period": float(t_star[0]) if residual is not None else float(np.nanmean(times)),
+            "samples": fit["samples"]}
+
+
+def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *,
+            rng: np.random.Generator, resamples: int = 400) -> dict:
+    """`regression`'s fit of strides already run: P(x0 + dz s) = px (rows NaN where a
+    stride did not return). Returns {jacobian (unscaled), misfit, z_star (the fit's
+    fixed point, scaled offsets from x0), max_abs_multiplier (the fit's),
+    max_abs_multiplier_upper95 (over `resamples` bootstrap refits drawn from rng),
+    samples}."""
+    n = len(x0)
     ok = np.isfinite(px).all(axis=1)
     if ok.sum() <= n + 1:
-        raise cfg.ConfigError(f"only {int(ok.sum())} of {samples} perturbed strides returned "
+        raise cfg.ConfigError(f"only {int(ok.sum())} of {len(px)} perturbed strides returned "
                               f"to the section: too few to fit the {n}-coordinate map "
                               "(the orbit is not attracting at this spread)")
     design = np.c_[np.ones(ok.sum()), dz[ok]]
@@ -347,22 +366,17 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
 
     jac = linear_part(coef)
     # fixed point of the fit: c + J dz = dz (scaled)
-    a_mat = coef[1:].T - np.eye(n)
-    z_star = np.linalg.lstsq(a_mat, -coef[0], rcond=None)[0]
-    x_star = x0 + z_star * scale
-    p_star, t_star = step(x_star[None])
-    residual = (float(np.linalg.norm((p_star[0] - x_star) / scale))
-                if np.isfinite(p_star[0]).all() else None)
-    idx = np.flatnonzero(ok)
+    z_star = np.linalg.lstsq(coef[1:].T - np.eye(n), -coef[0], rcond=None)[0]
+    count = int(ok.sum())
     largest = np.empty(resamples)
     for k in range(resamples):
-        pick = rng.choice(len(idx), size=len(idx))
+        pick = rng.choice(count, size=count)
         c, *_ = np.linalg.lstsq(design[pick], target[pick], rcond=None)
         largest[k] = np.abs(np.linalg.eigvals(linear_part(c))).max()
-    return {"x": x_star, "residual": residual, "misfit": misfit, "jacobian": jac,
+    return {"jacobian": jac, "misfit": misfit, "z_star": z_star,
+            "max_abs_multiplier": float(np.abs(np.linalg.eigvals(jac)).max()),
             "max_abs_multiplier_upper95": float(np.percentile(largest, 95)),
-            "period": float(t_star[0]) if residual is not None else float(np.nanmean(times)),
-            "samples": int(ok.sum())}
+            "samples": count}
 
 
 #: The relative step (of each coordinate's scale) at which a converged Newton iterate's
