@@ -146,8 +146,8 @@ def plot(data: dict, path: Path) -> None:
         ax.errorbar(v, lam, yerr=[np.zeros_like(lam), np.nan_to_num(hi - lam)], fmt="o",
                     capsize=3, label="bound: largest |multiplier|\n(bar: highest 95 % "
                     "bound of the seeds' fits)")
-        ax.axhline(1.0, color="C3", lw=1, ls=":")
-        ax.set_yscale("log")
+        ax.axhline(1.0, color="C3", lw=1, ls=":", label="stable below 1")
+        ax.set_ylim(0.0, max(1.1, 1.05 * float(np.nanmax(np.r_[hi, lam, 1.0]))))
         ax.legend(fontsize=7)
     ax.set_ylabel("largest |Floquet multiplier|")
     ax = axes[3]
