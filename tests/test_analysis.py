@@ -265,7 +265,10 @@ def test_the_fit_of_strides_already_run_recovers_a_linear_map_and_skips_lost_str
     assert fit["max_abs_multiplier"] == pytest.approx(0.9, abs=1e-9)
     assert fit["max_abs_multiplier_upper95"] == pytest.approx(0.9, abs=1e-9)
     np.testing.assert_allclose(x0 + fit["z_star"] * scale, star, atol=1e-9)
-    assert fit["misfit"] < 1e-9
+    assert fit["misfit"] < 1e-9 and fit["stride_misfit_max"] < 1e-9
+    px[1] += 0.5 * scale  # one stride across a jump
+    rough_fit = fit_map(dz, px, x0, scale, rng=rng, resamples=10)
+    assert rough_fit["stride_misfit_max"] > 10 * rough_fit["stride_misfit_median"]
 
 
 def test_the_regression_needs_enough_returning_strides():

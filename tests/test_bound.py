@@ -273,6 +273,25 @@ def test_the_memory_is_logged_restored_and_part_of_the_return_map(bounding):
     assert np.array_equal(again.log["controller_memory"][0][:7], memory[i][:7])
 
 
+def test_the_return_map_runs_in_chunks_with_the_returns_of_one_batch(bounding, monkeypatch):
+    from mjbound.analysis import periodic
+
+    r = bounding[1.0]
+    config, model = prepare(r.config)
+    co = periodic.Coordinates.of(config, model)
+    secs = periodic.crossings(r.log, model, after=2.0, substeps=config.substeps)[:3]
+    xs = np.array([co.reduce(x.qpos, x.qvel, x.memory) for x in secs])
+    xs = np.vstack([xs, xs[0] + 1e-4 * co.scale])
+    one = periodic.return_map(config, xs, mode=secs[0].mode, horizon=0.6, nthread=2)
+    monkeypatch.setattr(periodic, "CHUNK", 3)
+    shown = []
+    chunked = periodic.return_map(config, xs, mode=secs[0].mode, horizon=0.6, nthread=2,
+                                  progress=shown.append)
+    assert np.isfinite(one[0]).all()  # every start returned
+    assert np.array_equal(one[0], chunked[0]) and np.array_equal(one[1], chunked[1])
+    assert shown == sorted(shown) and shown[-1] == pytest.approx(1.0) and 0.75 in shown
+
+
 def test_a_schedule_interpolates_its_fields_at_the_command(tmp_path):
     import json
 

@@ -63,8 +63,9 @@ def measure(speed: float, pool: int, sizes: list[int], subsets: int, spread: flo
     whole = periodic.fit_map(dz, px, x0, scale, rng=np.random.default_rng(0))
     return {"speed": speed, "pool": pool, "spread_of_scale": spread, "subsets": subsets,
             "returned": int(np.isfinite(px).all(axis=1).sum()),
-            "pool_fit": {k: whole[k] for k in ("max_abs_multiplier",
-                                               "max_abs_multiplier_upper95", "misfit")},
+            "pool_fit": {k: whole[k] for k in (
+                "max_abs_multiplier", "max_abs_multiplier_upper95", "misfit",
+                "stride_misfit_median", "stride_misfit_max")},
             "sizes": rows}
 
 

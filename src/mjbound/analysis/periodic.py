@@ -49,6 +49,8 @@ from ..sim.run import run
 from ..sim.setup import prepare
 
 SECTION_HEIGHT = 0.01  # m, back toe (its sphere's bottom) above the ground
+#: Runs per batch of the return map: memory for one chunk's logs (about 3 MB a run)
+CHUNK = 250
 #: Typical size of a position (m or rad) and of a velocity (m/s or rad/s) coordinate:
 #: the units of scaled steps, residuals and distances between states.
 POSITION_SCALE, VELOCITY_SCALE = 0.01, 0.1
@@ -198,23 +200,33 @@ def return_map(config: cfg.RunConfig, xs: np.ndarray, *, horizon: float = 1.0,
 
     mode: (2,) the leg modes on the section (the discrete part of the state; default:
     guessed from contact). A return whose modes differ from it is no return.
-    progress: called with the batch's fraction done."""
+    progress: called with the batch's fraction done.
+
+    The runs go in batches of at most `CHUNK`, each one's logs dropped once its
+    crossings are read, so memory stays that of one chunk (a run's log is about 3 MB)
+    whatever len(xs); a run's result does not depend on the batch it is in."""
     config, model = prepare(config)  # the model the runs below simulate
     co = Coordinates.of(config, model)
     c = cfg.replace(config, {"scenario.duration": horizon})
-    initial = []
-    for x in xs:
-        qpos, qvel = co.expand(x)
-        initial.append((qpos, qvel, mode, co.memory_of(x)))
-    results = run_batch([c] * len(xs), nthread=nthread, initial=initial, progress=progress)
     px = np.full_like(xs, np.nan)
     times = np.full(len(xs), np.nan)
-    for k, r in enumerate(results):
-        secs = crossings(r.log, model, after=0.05, substeps=c.substeps)
-        if (secs and r.summary["status"] in ("ok",)
-                and (mode is None or np.array_equal(secs[0].mode, mode))):
-            px[k] = co.reduce(secs[0].qpos, secs[0].qvel, secs[0].memory)
-            times[k] = secs[0].t
+    for lo in range(0, len(xs), CHUNK):
+        chunk = xs[lo:lo + CHUNK]
+        initial = []
+        for x in chunk:
+            qpos, qvel = co.expand(x)
+            initial.append((qpos, qvel, mode, co.memory_of(x)))
+        done = (None if progress is None else
+                lambda f, lo=lo, m=len(chunk): progress((lo + f * m) / len(xs)))
+        results = run_batch([c] * len(chunk), nthread=nthread, initial=initial,
+                            progress=done)
+        for k, r in enumerate(results, start=lo):
+            secs = crossings(r.log, model, after=0.05, substeps=c.substeps)
+            if (secs and r.summary["status"] in ("ok",)
+                    and (mode is None or np.array_equal(secs[0].mode, mode))):
+                px[k] = co.reduce(secs[0].qpos, secs[0].qvel, secs[0].memory)
+                times[k] = secs[0].t
+        del results  # before the next chunk's runs, not after them
     return px, times
 
 
@@ -346,7 +358,8 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
 def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *,
             rng: np.random.Generator, resamples: int = 400) -> dict:
     """`regression`'s fit of strides already run: P(x0 + dz s) = px (rows NaN where a
-    stride did not return). Returns {jacobian (unscaled), misfit, z_star (the fit's
+    stride did not return). Returns {jacobian (unscaled), misfit (and the median and
+    largest of the strides' own scaled misses), z_star (the fit's
     fixed point, scaled offsets from x0), max_abs_multiplier (the fit's),
     max_abs_multiplier_upper95 (over `resamples` bootstrap refits drawn from rng),
     samples}."""
@@ -359,7 +372,9 @@ def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *
     design = np.c_[np.ones(ok.sum()), dz[ok]]
     target = (px[ok] - x0) / scale
     coef, *_ = np.linalg.lstsq(design, target, rcond=None)
-    misfit = float(np.sqrt(np.mean(np.sum((design @ coef - target) ** 2, axis=1))))
+    squared = np.sum((design @ coef - target) ** 2, axis=1)
+    misfit = float(np.sqrt(np.mean(squared)))
+    off = np.sqrt(squared)  # each stride's own miss
 
     def linear_part(c):  # in the unscaled coordinates
         return (c[1:].T * scale[:, None]) / scale[None, :]
@@ -374,6 +389,8 @@ def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *
         c, *_ = np.linalg.lstsq(design[pick], target[pick], rcond=None)
         largest[k] = np.abs(np.linalg.eigvals(linear_part(c))).max()
     return {"jacobian": jac, "misfit": misfit, "z_star": z_star,
+            "stride_misfit_median": float(np.median(off)),
+            "stride_misfit_max": float(off.max()),
             "max_abs_multiplier": float(np.abs(np.linalg.eigvals(jac)).max()),
             "max_abs_multiplier_upper95": float(np.percentile(largest, 95)),
             "samples": count}
@@ -385,11 +402,11 @@ def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *
 SMOOTH_STEP = 1e-3
 METHODS = ("auto", "newton", "regression")
 #: Perturbed strides a regression fits by default: about 70 per unknown of a row of the
-#: bound's 28-coordinate map. Its multipliers cluster near the largest (0.59-0.66 at
+#: bound's 28-coordinate map. Its multipliers cluster near the largest (0.58-0.66 at
 #: 2.0 m/s), and an eigenvalue of a cluster moves far more than the fit's coefficients,
-#: so the bootstrap's 95 % bound needs many more strides than the estimate does: over
-#: 600 it ranged 0.74-1.11 with the subset drawn, over 1500 0.69-0.73
-#: (scripts/docs/bound_speed_curve.py reruns the fit with several seeds).
+#: so the bootstrap's 95 % bound needs many more strides than the estimate does: at
+#: 2.0 m/s it ranged 0.75-1.11 over 600, 0.68-0.85 over 2000
+#: (scripts/docs/regression_samples.py, docs/bound.md).
 SAMPLES = 2000
 
 
