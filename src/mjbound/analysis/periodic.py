@@ -330,8 +330,8 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
                spread: float = 0.2, seed: int = 0, resamples: int = 400,
                progress: Callable[[float], None] | None = None) -> dict:
     """The stride map's linear part, fitted by least squares over `samples` strides
-    from starts x0 + dz * scale, dz ~ N(0, spread^2) per coordinate (one batch), where
-    the map is too rough for finite differences: P(x0 + dz s) = c + J dz s + noise.
+    from starts x0 + dz * scale, dz ~ N(0, spread^2) per coordinate (one call of step),
+    where the map is too rough for finite differences: P(x0 + dz s) = c + J dz s + noise.
 
     Returns {x (the fit's fixed point, evaluated once more), residual (its scaled
     |P(x) - x|), misfit (the fit's RMS scaled residual: the map's roughness at this
@@ -358,9 +358,9 @@ def regression(step, x0: np.ndarray, scale: np.ndarray, *, samples: int = 200,
 def fit_map(dz: np.ndarray, px: np.ndarray, x0: np.ndarray, scale: np.ndarray, *,
             rng: np.random.Generator, resamples: int = 400) -> dict:
     """`regression`'s fit of strides already run: P(x0 + dz s) = px (rows NaN where a
-    stride did not return). Returns {jacobian (unscaled), misfit (and the median and
-    largest of the strides' own scaled misses), z_star (the fit's
-    fixed point, scaled offsets from x0), max_abs_multiplier (the fit's),
+    stride did not return). Returns {jacobian (unscaled), misfit, stride_misfit_median
+    and stride_misfit_max (of the strides' own scaled misses), z_star (the fit's fixed
+    point, scaled offsets from x0), max_abs_multiplier (the fit's),
     max_abs_multiplier_upper95 (over `resamples` bootstrap refits drawn from rng),
     samples}."""
     n = len(x0)
