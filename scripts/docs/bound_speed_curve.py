@@ -63,8 +63,9 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
 
 def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
             samples: int | None = None) -> dict:
-    from mjbound.analysis.periodic import find_periodic
+    from mjbound.analysis.periodic import SAMPLES, find_periodic, start_point
     from mjbound.sim.batch import run_batch
+    from mjbound.sim.setup import prepare
 
     def eq9(v):
         return cfg.replace(cfg.RunConfig(), {"scenario.controller": "paper-pd",
@@ -82,12 +83,15 @@ def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
     for v, row in zip(speeds, out["bound"]):
         if not stability:
             break
+        config = _bound(v, duration)
+        # one start for every seed's fit: find_periodic would find the same one each time
+        x0, mode = start_point(prepare(config)[0])
         reps = []
         for seed in seeds:
             print(f"stability at {v:g} m/s, seed {seed}", file=sys.stderr, flush=True)
-            reps.append(find_periodic(_bound(v, duration), iterations=1, nthread=2,
-                                      seed=seed, **({} if samples is None
-                                                    else {"samples": samples})))
+            reps.append(find_periodic(config, iterations=1, nthread=2, seed=seed,
+                                      x0=x0, mode=mode,
+                                      samples=SAMPLES if samples is None else samples))
         row["stability"] = {k: reps[0][k] for k in ("method", "max_abs_multiplier",
                                                     "max_abs_multiplier_upper95", "stable",
                                                     "converged", "residual")}

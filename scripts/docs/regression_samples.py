@@ -7,8 +7,9 @@ across the subsets.
         [--sizes 300 600 1000 1500 2000] [--subsets 6] [--spread 0.2]
         [--out docs/bound/regression_samples.json] [--replot]
 
-The orbit, section and fit are `mjbound analyze periodic --speed V`'s (its
-`regression`, here `fit_map` on the pool's strides). Subsets of one pool overlap (2000
+The config, section and fit are `bound_speed_curve.py`'s: the regression of
+`find_periodic` (here its `fit_map` on the pool's strides) about the point one Newton
+iteration from the run's best section state. Subsets of one pool overlap (2000
 of 3000 share two thirds), so the range at the larger sizes is narrower than that of
 independent draws; `scripts/docs/bound_speed_curve.py --seeds` fits independent ones.
 About 6 minutes on 2 cores with a pool of 3000.
@@ -22,20 +23,17 @@ from pathlib import Path
 
 import numpy as np
 
-from mjbound import config as cfg  # the config layer loads no mujoco
-from mjbound.config.scenarios import SCENARIOS
-
 ROOT = Path(__file__).resolve().parents[2]  # scripts/docs/ -> the repository
 
 
 def measure(speed: float, pool: int, sizes: list[int], subsets: int, spread: float) -> dict:
+    import bound_speed_curve  # this folder's: the speed curve's config of a command
+
     from mjbound.analysis import periodic
     from mjbound.cli.progress import Progress
     from mjbound.sim.setup import prepare
 
-    config, model = prepare(cfg.replace(cfg.RunConfig(), {
-        **SCENARIOS["bound"], "scenario.speed_command": f"{speed:g}",
-        "scenario.initial_speed": speed}))
+    config, model = prepare(bound_speed_curve._bound(speed, 20.0))
     scale = periodic.Coordinates.of(config, model).scale
     x0, mode = periodic.start_point(config)
 
