@@ -145,3 +145,21 @@ def test_the_speed_curve_draws_the_highest_bound_of_the_seeds_fits():
     assert curve._highest_bound(seeds) == 1.1
     assert curve._highest_bound({"max_abs_multiplier_upper95": 0.8}) == 0.8  # one fit
     assert math.isnan(curve._highest_bound({"max_abs_multiplier_upper95": None}))  # Newton
+
+
+@pytest.mark.parametrize("script, args, words", [
+    ("docs/regression_samples.py", ["--sizes", "100"], "--sizes 100"),
+    ("docs/regression_samples.py", ["--pool", "500", "--sizes", "600"], "--sizes 600"),
+    ("docs/regression_samples.py", ["--subsets", "0"], "--subsets 0"),
+    ("docs/regression_samples.py", ["--spread", "0.9"], "--spread 0.9"),
+    ("docs/bound_speed_curve.py", ["--samples", "50"], "--samples 50")])
+def test_the_stability_scripts_refuse_an_option_out_of_range_before_any_run(
+        script, args, words, tmp_path):
+    out_file = tmp_path / "out.json"
+    out = subprocess.run([sys.executable, str(SCRIPTS / script), *args, "--out",
+                          str(out_file)], capture_output=True, text=True, timeout=30,
+                         cwd=ROOT, check=False)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0]
+    assert not out_file.exists()

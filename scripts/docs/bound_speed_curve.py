@@ -181,6 +181,9 @@ def main(argv=None) -> int:
                     help="the JSON; its figure is written beside it (.png)")
     ap.add_argument("--replot", action="store_true", help="redraw the figure from --out")
     args = ap.parse_args(argv)
+    if args.samples is not None and args.samples < 200:
+        print(f"--samples {args.samples} must be at least 200", file=sys.stderr)
+        return 2
     from mjbound.cli.report_files import write_or_replot
 
     return write_or_replot(

@@ -98,6 +98,18 @@ def plot(data: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _bad_option(args) -> str | None:
+    """The first option out of its range, in one line (None if all are in range)."""
+    bad = [s for s in args.sizes if not 200 <= s <= args.pool]
+    if bad:
+        return f"--sizes {bad[0]}: a subset needs 200 to --pool {args.pool} strides"
+    if args.subsets < 1:
+        return f"--subsets {args.subsets} must be at least 1"
+    if not 0 < args.spread <= 0.5:
+        return f"--spread {args.spread!r} must be in (0, 0.5] of a scale"
+    return None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, default=2.0)
@@ -109,19 +121,22 @@ def main(argv=None) -> int:
                     help="the JSON; its figure is written beside it (.png)")
     ap.add_argument("--replot", action="store_true", help="redraw the figure from --out")
     args = ap.parse_args(argv)
-    if not args.replot:
-        bad = [s for s in args.sizes if not 200 <= s <= args.pool]
-        if bad:
-            print(f"--sizes {bad[0]}: a subset needs 200 to --pool {args.pool} strides",
-                  file=sys.stderr)
-            return 2
+    problem = None if args.replot else _bad_option(args)
+    if problem:
+        print(problem, file=sys.stderr)
+        return 2
     from mjbound.cli.report_files import write_or_replot
+    from mjbound.errors import ConfigError
 
-    return write_or_replot(
-        "scripts/docs/regression_samples.py", sys.argv[1:] if argv is None else argv,
-        args.out, args.replot,
-        lambda: measure(args.speed, args.pool, args.sizes, args.subsets, args.spread),
-        lambda data, figure: plot(data, Path(figure)))
+    try:
+        return write_or_replot(
+            "scripts/docs/regression_samples.py", sys.argv[1:] if argv is None else argv,
+            args.out, args.replot,
+            lambda: measure(args.speed, args.pool, args.sizes, args.subsets, args.spread),
+            lambda data, figure: plot(data, Path(figure)))
+    except ConfigError as err:  # a --speed with no orbit to fit: nothing is written
+        print(f"--speed {args.speed:g}: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
