@@ -68,6 +68,12 @@ class PhaseDetector:
     cycles: np.ndarray
     touch: np.ndarray
 
+    def __post_init__(self) -> None:
+        # no crossing pends and no event stands (t_pending all inf, touchdowns and
+        # liftoffs all False): a quiet sample has nothing to clear. Writing a fresh
+        # detector's rows into these arrays (`Loop.reset_some`) keeps that true.
+        self._settled = False
+
     @classmethod
     def create(cls, touch_on, touch_off, min_stance, min_flight, touchdown_debounce,
                liftoff_debounce, *,
@@ -96,11 +102,15 @@ class PhaseDetector:
         contact = self.contact
         if self._quiet(touch, contact):
             # the common sample: no force beyond its band, so nothing pends and nothing
-            # changes (the general case below would find just that)
-            self.t_pending.fill(np.inf)
-            self.touchdowns = np.zeros(contact.shape, bool)
-            self.liftoffs = np.zeros(contact.shape, bool)
+            # changes (the general case below would find just that); after one such
+            # sample, nothing is left to clear until a crossing
+            if not self._settled:
+                self.t_pending.fill(np.inf)
+                self.touchdowns = np.zeros(contact.shape, bool)
+                self.liftoffs = np.zeros(contact.shape, bool)
+                self._settled = True
             return contact
+        self._settled = False
         now = time[:, None]
         crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
         pending = self.t_pending

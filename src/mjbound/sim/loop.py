@@ -55,8 +55,13 @@ class SingleBackend:
         self._qpos, self._qvel = d.qpos[None], d.qvel[None]
         self._ctrl, self._sensordata = d.ctrl[None], d.sensordata[None]
         self._warnings = d.warning.number
+        # `integration_state` at a tick's start is also where `step_sensing` would
+        # step the tick again from: one mj_getState, not two (the loop changes nothing
+        # between them; any backend call that could clears it)
+        self._start_read = False
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        self._start_read = False
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos[0]
         self.data.qvel[:] = qvel[0]
@@ -89,16 +94,23 @@ class SingleBackend:
         return self._sensordata
 
     def diverged_by_warning(self) -> np.ndarray:
-        return np.array([any(_divergence_counts(self._warnings.tolist()))])
+        return np.array([self.warned()])
+
+    def warned(self) -> bool:
+        """`diverged_by_warning` of the one simulation, a Python bool."""
+        return any(_divergence_counts(self._warnings.tolist()))
 
     def integration_state(self) -> np.ndarray:
         mujoco.mj_getState(self.model, self.data, self._state_row, INTEGRATION_STATE)
+        self._start_read = True
         return self._state
 
     def set_ctrl(self, ctrl: np.ndarray, active: np.ndarray) -> None:
+        self._start_read = False
         self._ctrl[:] = ctrl
 
     def step(self, nstep: int, active: np.ndarray) -> None:
+        self._start_read = False
         if active[0]:
             mujoco.mj_step(self.model, self.data, nstep)
 
@@ -107,11 +119,14 @@ class SingleBackend:
         (1, nstep, ncols): row j holds them at the state before step j (MuJoCo computes
         sensors before it integrates), so the nstep rows are the states t, t + dt, ...
         one timestep apart, the step's own physics untouched."""
+        start_read, self._start_read = self._start_read, False
         if not active[0]:
             return
         model, data, row = self.model, self.data, out[0]
         sensordata, warnings = data.sensordata, self._warnings
-        mujoco.mj_getState(model, data, self._start, INTEGRATION_STATE)
+        start = self._state_row if start_read else self._start
+        if not start_read:
+            mujoco.mj_getState(model, data, start, INTEGRATION_STATE)
         before = warnings.tolist()
         for j in range(nstep):
             mujoco.mj_step(model, data)
@@ -122,7 +137,7 @@ class SingleBackend:
         # its remaining readings the last one, so that a batch member and its single run
         # end at the same step: the tick again from its start, watching every step
         # (rare, so the common tick pays no check per step).
-        mujoco.mj_setState(model, data, self._start, INTEGRATION_STATE)
+        mujoco.mj_setState(model, data, start, INTEGRATION_STATE)
         warnings[:] = before
         for j in range(nstep):
             mujoco.mj_step(model, data)
@@ -173,7 +188,11 @@ class Recorder:
         self.touch[k], self.contact[k] = touch, contact
         self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
         self.push_end[k] = state.push_end
-        np.copyto(self.n, k + 1, where=active)
+        if self.nsim == 1:  # np.copyto's where costs a microsecond on one element
+            if active[0]:
+                self.n[0] = k + 1
+        else:
+            np.copyto(self.n, k + 1, where=active)
 
     def raw(self, sim: int) -> dict[str, np.ndarray]:
         n = self.n[sim]
@@ -206,17 +225,18 @@ class _Guard:
         """(nsim,) 0 ok, 1 fell, 2 diverged."""
         ly = self.layout
         if len(qpos) == 1:
-            return np.array([self._code_one(qpos[0].tolist(), qvel[0].tolist(),
-                                             bool(warned[0]))])
+            return np.array([self.code_one(qpos, qvel, bool(warned[0]))])
         bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
         fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
                 | (qpos[:, ly.rootz] < self.min_rootz))
         return fell + bad * (2 - fell)
 
-    def _code_one(self, qpos: list, qvel: list, warned: bool) -> int:
-        """`codes` of one simulation in Python numbers (a 2 kHz tick's numpy calls on a
-        row of one cost more than its physics): the same comparisons, each false on NaN."""
+    def code_one(self, qpos: np.ndarray, qvel: np.ndarray, warned: bool) -> int:
+        """`codes` of one simulation ((1, nq), (1, nv)) in Python numbers (a 2 kHz
+        tick's numpy calls on a row of one cost more than its physics): the same
+        comparisons, each false on NaN."""
         ly = self.layout
+        qpos, qvel = qpos[0].tolist(), qvel[0].tolist()
         # every |v| <= _MAX_SPEED and none NaN (a NaN makes the sum NaN), as max(|v|) <= it
         total = sum(qvel)
         bad = warned or not (max(qvel) <= _MAX_SPEED and min(qvel) >= -_MAX_SPEED
@@ -292,6 +312,7 @@ class Loop:
         kp = np.array([servo_gains(m)[0] for m in models])
         self.controller: Controller = make_controller(configs, layout, kp, controller)
         self.guard = _Guard(layout, configs)
+        self._single = isinstance(backend, SingleBackend)
         # The contact filter runs for a controller that reads it and for the log (its
         # `contact_online`); an unrecorded loop of one that does not skips it.
         self._detect = record or getattr(self.controller, "uses_contact", True)
@@ -393,16 +414,19 @@ class Loop:
                 qvel[due, ly.rootx_dof] += self._push[due, 0]
                 qvel[due, ly.rootz_dof] += self._push[due, 1]
                 self.pushed |= due
-        warned = backend.diverged_by_warning() if guard else None
-        code = self.guard.codes(qpos, qvel, warned) * active if guard else None
-        if guard and np.count_nonzero(code):  # code.any(), without its Python wrapper
-            for i in np.flatnonzero(active & (code != 0)):
-                self.status[i], self.t_end[i] = code[i], t[i]
-                self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
-                log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], self.reasons[i])
-            active = self.active = self.status == 0
-            if not active.any():
-                return False
+        if guard and self._single:
+            # one simulation: the same check in Python numbers
+            warned_one = backend.warned()
+            if active[0] and self.guard.code_one(qpos, qvel, warned_one):
+                return self._stop(t, qpos, qvel, np.array([warned_one]),
+                                  self.guard.codes(qpos, qvel, np.array([warned_one])))
+        elif guard:
+            warned = backend.diverged_by_warning()
+            code = self.guard.codes(qpos, qvel, warned) * active
+            if np.count_nonzero(code):  # code.any(), without its Python wrapper
+                if not self._stop(t, qpos, qvel, warned, code):
+                    return False
+                active = self.active
         touch = backend.sensordata[:, self._touch_cols]
         if self._detect:
             self.detector.update(t, touch)
@@ -422,6 +446,16 @@ class Loop:
             np.add(self.steps, self.substeps, out=self.steps, where=active)
         self.k += 1
         return True
+
+    def _stop(self, t, qpos, qvel, warned, code) -> bool:
+        """Stop the active simulations whose guard code is not 0; False once none is
+        active."""
+        for i in np.flatnonzero(self.active & (code != 0)):
+            self.status[i], self.t_end[i] = code[i], t[i]
+            self.reasons[i] = self.guard.reason(i, qpos, qvel, warned)
+            log.info("simulation %d stopped at t=%.3f s: %s", i, t[i], self.reasons[i])
+        self.active = self.status == 0
+        return bool(self.active.any())
 
     def outcome(self, wall_time_s: float) -> Outcome:
         rec, nsim = self.rec, self.nsim
