@@ -28,6 +28,27 @@ def test_run_json_prints_one_object_with_every_key(capsys):
     assert s["config"]["robot"]["spring_k"] == 3600.0
 
 
+@pytest.mark.parametrize("speed, noted", [("3.0", "3"), ("0.2@0,1.5@1", "0.2"),
+                                           ("1.5", None), ("0.5@0,2.5@1", None)])
+def test_a_command_beyond_the_schedules_sets_is_noted_once_and_still_runs(capsys, speed,
+                                                                          noted):
+    from mjbound.control import bound_schedule
+
+    assert main(["run", "--speed", speed, "--duration", "0.02", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["status"] == "ok"
+    lo, hi = (float(x) for x in (bound_schedule.load("builtin").speeds[[0, -1]]))
+    notes = [line for line in captured.err.splitlines() if "note:" in line]
+    if noted is None:
+        assert notes == []
+    else:
+        assert notes == [f"mjbound: note: speed command {noted} m/s lies beyond the "
+                         f"bound's sets ({lo:g}-{hi:g} m/s, bound.schedule): there it "
+                         "holds the nearest set, where no regular bound was shown"]
+    assert main(["run", "--speed", speed, "--duration", "0.02", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""  # --quiet: no note either
+
+
 def test_run_out_writes_summary_log_and_strides(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["run", "--duration", "2", "--out", str(out), "--quiet",

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import zipfile
 from pathlib import Path
 
@@ -81,8 +82,29 @@ def _mark_figures(folder: str) -> None:
                            [p.name for p in Path(folder).iterdir() if p.suffix == ".png"])
 
 
+def _note_beyond_schedule(config: cfg.RunConfig) -> None:
+    """One line on stderr when the bound is commanded beyond its schedule's sets (a
+    valid run, but of a gait nobody has shown there)."""
+    from ..config.commands import parse
+
+    command = parse(config.scenario.speed_command, name="scenario.speed_command")
+    if config.scenario.controller != "bound" or config.bound.schedule == "none" or \
+            command is None:
+        return
+    from ..control import bound_schedule
+
+    outside, lo, hi = bound_schedule.beyond(config.bound.schedule, command.speeds)
+    if outside:
+        listed = ", ".join(f"{v:g}" for v in outside)
+        print(f"mjbound: note: speed command {listed} m/s lies beyond the bound's sets "
+              f"({lo:g}-{hi:g} m/s, bound.schedule): there it holds the nearest set, "
+              "where no regular bound was shown", file=sys.stderr)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     config = build_config(args)
+    if not args.quiet:
+        _note_beyond_schedule(config)
     replacing = (paths.check_output_folder(args.out, paths.RUN_OUTPUTS)
                  if args.out is not None else False)
     _prepare_render(args)
@@ -194,6 +216,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     if args.seconds is not None and not args.seconds > 0:
         raise UsageError(f"--seconds {args.seconds!r} must be positive")
     config = build_config(args)
+    _note_beyond_schedule(config)
     from ..viz.viewer import view  # mujoco with its default (windowed) GL backend
 
     summary = view(config, seconds=args.seconds)

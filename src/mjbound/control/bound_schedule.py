@@ -149,6 +149,15 @@ def interpolate(speeds: np.ndarray, values: np.ndarray, v: np.ndarray) -> np.nda
     return values[i] * (1 - w) + values[i + 1] * w
 
 
+def beyond(name: str, speeds) -> tuple[list[float], float, float]:
+    """The commands among speeds (m/s) outside the schedule's sets, and the sets'
+    lowest and highest speed: there the bound holds the nearest set, where no regular
+    bound was shown."""
+    grid = load(name).speeds
+    lo, hi = float(grid.min()), float(grid.max())
+    return sorted({float(v) for v in speeds if not lo <= float(v) <= hi}), lo, hi
+
+
 def values_at(name: str, speed: float, incline: float = 0.0) -> dict[str, float]:
     """A schedule's fields at one command and incline, as dotted config values
     ("bound.<field>"): what the controller runs at a constant command, to hold with
