@@ -85,13 +85,13 @@ def _mark_figures(folder: str) -> None:
 def _note_beyond_schedule(config: cfg.RunConfig) -> None:
     """One line on stderr when the bound is commanded beyond its schedule's sets (a
     valid run, but of a gait nobody has shown there)."""
-    from ..config.commands import parse
+    from ..config.commands import parse  # here, as the handlers import: --help stays light
 
     command = parse(config.scenario.speed_command, name="scenario.speed_command")
     if config.scenario.controller != "bound" or config.bound.schedule == "none" or \
             command is None:
         return
-    from ..control import bound_schedule
+    from ..control import bound_schedule  # only for a bound run, after its config is good
 
     outside, lo, hi = bound_schedule.beyond(config.bound.schedule, command.speeds)
     if outside:
