@@ -204,11 +204,14 @@ def test_regular_gait_ends_its_pushes_by_one_rule_and_the_default_does_not(defau
     stances end at the other leg's touchdown and its stride period is steady; the
     default chaotic bound mixes rules and its period scatters. Over 8 starts 1e-9 m/s
     apart (20 s each): the regular gait's consistency 0.987-1 (one push of its ~76 by
-    another rule, or none), period CV 0.037-0.062; the default's consistency
-    0.64-0.77 (0.52-0.81 over 32 starts of 10 s), period CV 0.20-0.31, speed CV
-    0.11-0.20."""
+    another rule, or none), period CV 0.037-0.062. Over 16 starts 1e-9 m/s apart
+    (20 s): the default's consistency 0.55-0.76, period CV 0.23-0.48, speed CV
+    0.14-0.52; 5 of the 16 fall, after 12.5-19.6 s, every one after 45 strides or
+    more: the default's figures are its strides', fall or not."""
     chaotic, regular = (r.summary for r in default_and_regular)
-    assert regular["status"] == chaotic["status"] == "ok"
+    assert regular["status"] == "ok"
+    assert chaotic["status"] in ("ok", "fell")
+    assert len(default_and_regular[0].strides) >= 40
     assert regular["push_end_consistency"] >= 0.95
     assert regular["stride_period_cv"] < 0.1
     assert chaotic["push_end_consistency"] < 0.9
