@@ -204,6 +204,43 @@ def test_analyze_periodic_reports_multipliers_and_a_verdict(capsys):
     assert f"|lambda|: {max(mags):.3g}, " in text
 
 
+def test_seeds_share_the_newton_step_and_each_gets_its_own_regression(monkeypatch):
+    """find_periodic_seeds gives, seed by seed, what find_periodic gives with that seed,
+    bit for bit, and runs the start's Newton iteration and smoothness check once. The
+    stride map is a stand-in: linear about a point, rough at 1e-3 of a scale, and a
+    function of the state alone (a real map's runs are too)."""
+    from mjbound.analysis import periodic
+    from mjbound.sim.setup import prepare
+
+    config, model = prepare(cfg.load(str(REGULAR)))
+    n = len(periodic.Coordinates.of(config, model).names)
+    rng = np.random.default_rng(5)
+    a = np.diag(np.linspace(0.2, 0.7, n)) + 0.01 * rng.normal(size=(n, n))
+    star, w = rng.normal(size=n), rng.normal(size=n)
+    scale = periodic.Coordinates.of(config, model).scale
+    calls = []
+
+    def stand_in(config, xs, *, nthread=0, mode=None, progress=None, horizon=1.0):
+        calls.append(len(xs))
+        rough = 1e-3 * np.sin(1e4 * (xs @ w))[:, None] * scale
+        return star + (xs - star) @ a.T + rough, np.full(len(xs), 0.4)
+
+    monkeypatch.setattr(periodic, "return_map", stand_in)
+    start = dict(x0=star + 0.01 * scale, mode=np.array([0, 0]), iterations=1,
+                 samples=200)
+    shared = periodic.find_periodic_seeds(config, (0, 1), **start)
+    runs_shared = sum(calls)
+    calls.clear()
+    alone = [periodic.find_periodic(config, seed=seed, **start) for seed in (0, 1)]
+    assert json.dumps(shared) == json.dumps(alone)
+    assert [r["method"] for r in shared] == ["regression"] * 2
+    assert [r["regression"]["seed"] for r in shared] == [0, 1]
+    assert shared[0]["floquet_multipliers"] != shared[1]["floquet_multipliers"]
+    # Newton's step and the check once instead of twice: the second seed adds only its
+    # 200 strides and its fitted point's return
+    assert runs_shared == sum(calls) / 2 + 200 + 1 < sum(calls)
+
+
 def _rough_map(lam, noise, seed=3):
     """A linear map about a known fixed point with the given eigenvalues, plus noise
     (scaled units) on every return: a stride map too rough for finite differences."""

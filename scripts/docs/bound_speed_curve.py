@@ -63,9 +63,8 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
 
 def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
             samples: int | None = None) -> dict:
-    from mjbound.analysis.periodic import SAMPLES, find_periodic, start_point
+    from mjbound.analysis.periodic import SAMPLES, find_periodic_seeds
     from mjbound.sim.batch import run_batch
-    from mjbound.sim.setup import prepare
 
     def eq9(v):
         return cfg.replace(cfg.RunConfig(), {"scenario.controller": "paper-pd",
@@ -84,14 +83,12 @@ def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
         if not stability:
             break
         config = _bound(v, duration)
-        # one start for every seed's fit: find_periodic would find the same one each time
-        x0, mode = start_point(prepare(config)[0])
-        reps = []
-        for seed in seeds:
-            print(f"stability at {v:g} m/s, seed {seed}", file=sys.stderr, flush=True)
-            reps.append(find_periodic(config, iterations=1, nthread=2, seed=seed,
-                                      x0=x0, mode=mode,
-                                      samples=SAMPLES if samples is None else samples))
+        # one start, Newton step and smoothness check for every seed's fit: each
+        # seed draws its own strides
+        print(f"stability at {v:g} m/s, seeds {', '.join(map(str, seeds))}",
+              file=sys.stderr, flush=True)
+        reps = find_periodic_seeds(config, seeds, iterations=1, nthread=2,
+                                   samples=SAMPLES if samples is None else samples)
         row["stability"] = {k: reps[0][k] for k in ("method", "max_abs_multiplier",
                                                     "max_abs_multiplier_upper95", "stable",
                                                     "converged", "residual")}

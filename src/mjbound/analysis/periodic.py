@@ -37,7 +37,7 @@ of a constant command with its integral reset.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -410,19 +410,29 @@ METHODS = ("auto", "newton", "regression")
 SAMPLES = 2000
 
 
-def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1e-6,
-                  x0: np.ndarray | None = None, mode: np.ndarray | None = None,
-                  nthread: int = 0, method: str = "auto", samples: int = SAMPLES,
-                  spread: float = 0.2, seed: int = 0,
-                  progress: Callable[[float], None] | None = None) -> dict:
+def find_periodic(config: cfg.RunConfig, *, seed: int = 0, **options) -> dict:
     """The orbit's fixed point and Floquet multipliers. Newton's method on P(x) - x from
     x0 and its leg modes (default `start_point`); its multipliers stand where it
     converges and the map is smooth at `SMOOTH_STEP` of a scale about the fixed point
     (every Jacobian column reproduced). Otherwise (or with method "regression") the
     map is fitted over `samples` perturbed strides about Newton's last point
-    (`regression`), and the orbit is stable only if the 95 % bound of the largest
-    |multiplier| is below 1. progress: called with the fraction of the regression's
-    strides run (the bulk of a regression's time)."""
+    (`regression`, its strides drawn with `seed`), and the orbit is stable only if the
+    95 % bound of the largest |multiplier| is below 1. progress: called with the
+    fraction of the regression's strides run (the bulk of a regression's time).
+    options: those of `find_periodic_seeds`."""
+    return find_periodic_seeds(config, (seed,), **options)[0]
+
+
+def find_periodic_seeds(config: cfg.RunConfig, seeds: Sequence[int], *,
+                        iterations: int = 12, tol: float = 1e-6,
+                        x0: np.ndarray | None = None, mode: np.ndarray | None = None,
+                        nthread: int = 0, method: str = "auto", samples: int = SAMPLES,
+                        spread: float = 0.2,
+                        progress: Callable[[float], None] | None = None) -> list[dict]:
+    """`find_periodic` once per seed, in that order: the start, Newton's iterations and
+    the smoothness check (the same runs whatever the seed) run once, and each seed's
+    regression draws its own strides. Each report is the one `find_periodic` gives
+    with that seed, bit for bit."""
     if method not in METHODS:
         raise cfg.ConfigError(f"method = {method!r} is not one of {', '.join(METHODS)}")
     if samples < 200:
@@ -444,14 +454,27 @@ def find_periodic(config: cfg.RunConfig, *, iterations: int = 12, tol: float = 1
     smooth = agreeing == len(sol["x"])
     use = ("newton" if method == "newton" or (method == "auto" and newton_ok and smooth)
            else "regression")
-    upper95, fit = None, None
+    reports = []
+    for k, seed in enumerate(seeds):
+        fit = None
+        if use == "regression":
+            share = (None if progress is None else
+                     lambda f, k=k: progress((k + f) / len(seeds)))
+            fit = regression(step, sol["x"], co.scale, samples=samples, spread=spread,
+                             seed=seed, progress=share)
+        reports.append(_report(co, sol, agreeing, newton_ok, mode, use, fit, spread, seed))
+    return reports
+
+
+def _report(co, sol, agreeing, newton_ok, mode, use, fit, spread, seed) -> dict:
+    """`find_periodic`'s report from Newton's result and, for a regression, its fit."""
+    history = sol["residual_history"]
+    upper95 = None
     if use == "newton":
         x, jac, residual, converged = sol["x"], sol["jacobian"], \
             (history[-1] if history else None), newton_ok
         period = sol["period"]
     else:
-        fit = regression(step, sol["x"], co.scale, samples=samples, spread=spread, seed=seed,
-                         progress=progress)
         x, jac, residual, period = fit["x"], fit["jacobian"], fit["residual"], fit["period"]
         upper95 = fit["max_abs_multiplier_upper95"]
         # the fitted fixed point returns to itself within the map's roughness there
