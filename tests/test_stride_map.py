@@ -181,7 +181,7 @@ def default_and_regular():
 
 def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
     from mjbound.control.base import PUSH_ENDS
-    from mjbound.metrics.push_ends import push_ends
+    from mjbound.metrics.push_ends import push_end_events, push_ends
     from mjbound.metrics.strides import STRIDE_COLUMNS
 
     r = default_and_regular[0]
@@ -189,7 +189,11 @@ def test_every_run_reports_which_rule_ended_each_push(default_and_regular):
     masks = np.array([[s["back_push_end"], s["front_push_end"]] for s in r.strides])
     assert masks.min() >= 0 and masks.max() < 2 ** len(PUSH_ENDS)
     assert np.count_nonzero(masks[:, 0]) >= 0.9 * len(r.strides)  # a push ends each stride
-    counts = push_ends(r.log)
+    # the strides tile the run from the first back touchdown to the last: a push that
+    # ended before it or after it (in the last hop of a run that falls) is in no stride
+    lo, hi = r.strides[0]["t_start"], r.strides[-1]["t_end"]
+    counts = push_ends(r.log, events=[(t[(t >= lo) & (t < hi)], m[(t >= lo) & (t < hi)])
+                                      for t, m in push_end_events(r.log)])
     for leg, col in (("back", 0), ("front", 1)):
         per_rule = [np.count_nonzero(masks[:, col] & (1 << k)) for k in range(len(PUSH_ENDS))]
         total = [counts[leg][rule] for rule in PUSH_ENDS]
