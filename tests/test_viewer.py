@@ -22,9 +22,9 @@ def test_view_runs_for_three_seconds_under_xvfb():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert summary["status"] == "ok"
-    assert summary["ticks"] > 20  # the controller ran in the loop
-    assert 2.5 < summary["wall_time_s"] < 20
+    assert summary["status"] == "ok", summary
+    assert summary["ticks"] > 20, summary  # the controller ran in the loop
+    assert 2.5 < summary["wall_time_s"] < 20, summary
     # the real-time factor is what the summary's own times say, and pacing to the wall
     # clock never runs ahead of real time
     assert summary["real_time_factor"] == pytest.approx(

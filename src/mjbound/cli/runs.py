@@ -256,6 +256,6 @@ def add_commands(sub) -> None:
 
     p = sub.add_parser("view", help="watch a scenario live in mujoco.viewer")
     add_run_options(p)
-    p.add_argument("--seconds", type=float, metavar="N", help="close by itself after N s")
+    p.add_argument("--seconds", type=float, metavar="N", help="close by itself N s after its first frame")
     p.add_argument("--json", action="store_true", help="print the session summary as JSON")
     p.set_defaults(func=cmd_view)

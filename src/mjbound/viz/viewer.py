@@ -64,7 +64,8 @@ class _Keys:
 
 
 def view(config: RunConfig, *, seconds: float | None = None) -> dict:
-    """Run config live in the viewer until the window closes or `seconds` of wall time.
+    """Run config live in the viewer until the window closes or `seconds` of wall time
+    from its first frame.
 
     Returns a summary: {"sim_time_s", "wall_time_s", "ticks", "resets", "status",
     "reason", "real_time_factor"}.
@@ -89,12 +90,15 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
         return float(controller.speed_command(backend.time)[0])
 
     ticks, resets, status, reason = 0, 0, "ok", ""
-    wall0 = time.perf_counter()
     with mujoco.viewer.launch_passive(model, backend.data, key_callback=keys,
                                       show_left_ui=False, show_right_ui=False) as handle:
         handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         handle.cam.fixedcamid = model.camera("track").id
-        sim0, wall_sync, last_sync = backend.data.time, time.perf_counter(), -1.0
+        # the clock (`seconds`, the real-time factor) starts once the window shows the
+        # robot: opening it can take seconds on a loaded machine's software GL
+        handle.sync()
+        wall0 = time.perf_counter()
+        sim0, wall_sync, last_sync = backend.data.time, wall0, wall0
         while handle.is_running():
             now = time.perf_counter()
             if seconds is not None and now - wall0 >= seconds:
@@ -143,8 +147,8 @@ def view(config: RunConfig, *, seconds: float | None = None) -> dict:
     # give its thread a moment to finish.
     time.sleep(0.5)
     sim_time = ticks * period
-    # simulated time over the wall time of the same span (the one reported): pauses,
-    # the window opening and a machine too slow for real time all lower it
+    # simulated time over the wall time of the same span (the one reported, from the
+    # first frame): pauses and a machine too slow for real time lower it
     return {"sim_time_s": sim_time, "wall_time_s": wall,
             "ticks": ticks, "resets": resets, "status": status, "reason": reason,
             "real_time_factor": sim_time / wall if wall > 0 else 0.0}
