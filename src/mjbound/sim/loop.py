@@ -417,9 +417,9 @@ class Loop:
         if guard and self._single:
             # one simulation: the same check in Python numbers
             warned_one = backend.warned()
-            if active[0] and self.guard.code_one(qpos, qvel, warned_one):
-                return self._stop(t, qpos, qvel, np.array([warned_one]),
-                                  self.guard.codes(qpos, qvel, np.array([warned_one])))
+            code = self.guard.code_one(qpos, qvel, warned_one) if active[0] else 0
+            if code:
+                return self._stop(t, qpos, qvel, np.array([warned_one]), np.array([code]))
         elif guard:
             warned = backend.diverged_by_warning()
             code = self.guard.codes(qpos, qvel, warned) * active
