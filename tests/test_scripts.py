@@ -80,7 +80,8 @@ def test_every_tools_script_is_in_the_readme():
 
 
 @pytest.mark.parametrize("script", ["tools/search_bound.py", "docs/bound_basin.py",
-                                    "docs/bound_windup.py", "docs/bound_spread.py"])
+                                    "docs/bound_windup.py", "docs/bound_spread.py",
+                                    "docs/bound_friction.py"])
 def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     """A folder given as --out: exit 2 and one line naming it, before the search or
     the runs begin."""
@@ -92,7 +93,8 @@ def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     assert len(lines) == 1 and str(tmp_path) in lines[0] and "is a folder" in lines[0]
 
 
-@pytest.mark.parametrize("script", ["docs/bound_windup.py", "docs/bound_spread.py"])
+@pytest.mark.parametrize("script", ["docs/bound_windup.py", "docs/bound_spread.py",
+                                    "docs/bound_friction.py"])
 def test_a_replot_of_a_missing_file_is_refused(script, tmp_path):
     missing = tmp_path / "scan.json"
     out = subprocess.run([sys.executable, str(SCRIPTS / script), "--replot",

@@ -19,8 +19,6 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-#: the loaded toe: contact normal force above this, N
-LOADED = 50.0
 
 
 def cases() -> dict[str, dict]:
@@ -32,39 +30,16 @@ def cases() -> dict[str, dict]:
 
 
 def measure(job: tuple[str, dict, float]) -> dict:
-    import mujoco  # after the argument parse: --help stays instant
-    import numpy as np
+    import numpy as np  # after the argument parse: --help stays instant
 
     from mjbound import config as cfg
-    from mjbound.robot.model import INTEGRATION_STATE, build_model
+    from mjbound.analysis.friction import LOADED, replay_toe_friction
     from mjbound.sim.run import run
 
     label, overrides, duration = job
     result = run(cfg.replace(cfg.RunConfig(), {"scenario.duration": duration, **overrides}))
-    log, config = result.log, result.config
-    model = build_model(config)
-    data = mujoco.MjData(model)
-    toes = {model.geom("back_toe").id, model.geom("front_toe").id}
-    force, velocity, speeds = np.zeros(6), np.zeros(6), []
-    for k in range(len(log["time"]) - 1):
-        mujoco.mj_setState(model, data, log["state"][k], INTEGRATION_STATE)
-        for _ in range(config.substeps):
-            mujoco.mj_forward(model, data)
-            for i in range(data.ncon):
-                con = data.contact[i]
-                toe = con.geom1 if con.geom1 in toes else con.geom2
-                if toe not in toes:
-                    continue
-                mujoco.mj_contactForce(model, data, i, force)
-                if force[0] < LOADED:
-                    continue
-                mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_GEOM, toe,
-                                         velocity, 0)
-                point = velocity[3:] + np.cross(velocity[:3], con.pos - data.geom_xpos[toe])
-                normal = con.frame[:3]
-                speeds.append(np.linalg.norm(point - point @ normal * normal))
-            mujoco.mj_step(model, data)
-    s = np.array(speeds)
+    steps = replay_toe_friction(result.config, result.log)
+    s = steps["slip_speed"][steps["normal"] >= LOADED]
     return {"contact": label, "overrides": overrides, "status": result.summary["status"],
             "mean_speed_mps": result.summary["mean_speed_mps"],
             "loaded_steps": int(s.size),
@@ -78,6 +53,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=3.0, help="s of open loop")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "analysis" / "toe_slip.json")
     args = parser.parse_args()
+    from mjbound.analysis.friction import LOADED  # after the parse: --help stays instant
     jobs = [(label, over, args.duration) for label, over in cases().items()]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(measure, jobs))
