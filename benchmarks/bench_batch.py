@@ -5,7 +5,7 @@ by one through `mjbound run`'s code path; then the bound controller (2 kHz ticks
 a batch against bare rollout of its models, where the batch shares each tick's
 Python work among its simulations.
 
-    python benchmarks/bench_batch.py [--nsim 64] [--seconds 2]
+    python benchmarks/bench_batch.py [--nsim 64] [--seconds 2] [--pairs 3]
 """
 
 from __future__ import annotations
@@ -83,6 +83,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nsim", type=int, default=64)
     ap.add_argument("--seconds", type=float, default=2.0)
+    ap.add_argument("--pairs", type=int, default=3, help="bound: bare and ours, this many times")
     args = ap.parse_args()
     cs = configs(args.nsim, args.seconds)
     rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(cs, 2)),
@@ -94,12 +95,17 @@ def main() -> None:
     report(rows)
     print(f"{'2 threads / 1 thread':34s} {rows[1][2] / rows[1][1] / (rows[2][2] / rows[2][1]):12.2f}")
     bound = bound_configs(args.nsim, args.seconds)
-    rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2)),
-            ("mjbound batch, bound, 2 threads", *ours(bound, 2))]
     print(f"{args.nsim} simulations x {args.seconds:g} s of the bound controller (commands "
-          f"0.5-1.5 m/s), control every {CONTROL_PERIOD * 1e3:g} ms")
-    report(rows)
-
+          f"0.5-1.5 m/s), control every {CONTROL_PERIOD * 1e3:g} ms; {args.pairs} pairs "
+          "timed in turn (the host's speed drifts between runs)")
+    ratios = []
+    for k in range(args.pairs):
+        rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2)),
+                ("mjbound batch, bound, 2 threads", *ours(bound, 2))]
+        report(rows)
+        ratios.append((rows[1][2] / rows[1][1]) / (rows[0][2] / rows[0][1]))
+    print(f"{'median ratio of the pairs':34s} {np.median(ratios):12.2f}   (each: "
+          + ", ".join(f"{r:.2f}" for r in ratios) + ")")
 
 if __name__ == "__main__":
     main()

@@ -516,22 +516,66 @@ def test_the_search_sees_the_lower_link_at_its_travel_limit():
 
 @pytest.mark.parametrize("values", [
     # a standstill start and a step of the command: the schedule moves every tick
-    {"scenario.speed_command": "0.5@0,2.0@0.5", "scenario.initial_speed": 0.0},
+    {"scenario.speed_command": "0.5@0,2.0@0.2", "scenario.initial_speed": 0.0},
     # a tight backstop, a shove and a slope
-    {"bound.stance_limit": 0.6, "scenario.push_time": 0.4, "scenario.push_speed": -1.0,
+    {"bound.stance_limit": 0.6, "scenario.push_time": 0.2, "scenario.push_speed": -1.0,
      "scenario.incline": 0.1, "scenario.initial_pitch_rate": 0.5},
 ])
-def test_a_single_run_ticks_in_python_numbers_to_the_array_codes_bits(values, monkeypatch):
-    """A batch of one ticks in Python numbers (`control.bound_one`); its log is the
-    array code's bit for bit."""
-    from mjbound.control.bound import BoundController
+def test_the_compiled_tick_is_the_python_it_compiles_bit_for_bit(values, monkeypatch):
+    """The kernels of `control.bound_tick` run as Python (every compiled function's
+    py_func, on numpy's scalars) give the compiled run's log bit for bit: the compiler
+    fused and reordered no arithmetic."""
+    import numba
+
+    from mjbound.control import bound_tick
     from mjbound.sim.loop import simulate_one
 
-    config = bound_config(duration=1.0, **values)
-    raws = []
-    for scalar in (True, False):
-        monkeypatch.setattr(BoundController, "scalar_one", scalar)
-        raws.append(simulate_one(config)[2])
-    assert np.any(np.diff(raws[0]["mode"], axis=0))  # legs changed modes
-    for key, value in raws[0].items():
-        assert value.tobytes() == raws[1][key].tobytes(), key
+    config = bound_config(duration=0.6, **values)
+    compiled = simulate_one(config)[2]
+    for name, obj in vars(bound_tick).copy().items():
+        if isinstance(obj, numba.core.registry.CPUDispatcher):
+            monkeypatch.setattr(bound_tick, name, obj.py_func)
+    python = simulate_one(config)[2]
+    assert np.any(np.diff(compiled["mode"], axis=0))  # legs changed modes
+    for key, value in compiled.items():
+        assert value.tobytes() == python[key].tobytes(), key
+
+
+def test_a_crossing_is_dated_by_linear_interpolation():
+    from mjbound.control.bound_tick import _crossing
+
+    # g went from -1 to 3 over the tick: it crossed zero a quarter in, 3/4 of a tick ago
+    assert _crossing(3.0, -1.0) == (True, 0.75)
+    assert _crossing(3.0, 1.0) == (True, 1.0) and _crossing(-2.0, 2.0) == (False, 0.5)
+    assert _crossing(1.0, np.nan) == (True, 1.0)
+
+
+def test_a_compound_condition_changes_when_its_last_part_does():
+    from mjbound.control.bound_tick import _and, _or
+
+    # true since the later part turned true; false since the first part turned false
+    assert _and(True, 0.2, True, 0.6) == (True, 0.2)
+    assert _and(False, 0.3, True, 1.0) == (False, 0.3)
+    assert _or(False, 0.4, True, 0.7) == (True, 0.7)
+    assert _or(False, 0.4, False, 0.7) == (False, 0.4)
+
+
+def test_a_timer_is_dated_exactly():
+    from mjbound.control.bound_tick import _timer
+
+    value, held = _timer(0.0107, 0.01, 0.001)
+    assert value and held == pytest.approx(0.7)
+    assert _timer(0.009, 0.01, 0.001) == (False, 1.0)
+
+
+def test_the_make_up_gives_the_impulse_of_a_switch_at_the_event():
+    from mjbound.control.bound_tick import _make_up, _weight
+
+    # law a until the event, b after; the event 0.3 of a tick before the tick that sees it
+    a, b, h, late = 2.0, -5.0, 1e-3, 0.3
+    exact = (1 - late) * h * a + late * h * b + h * b  # over the two ticks around it
+    sampled = h * a + h * _make_up(b, a, late)
+    assert abs(sampled - exact) < 1e-15
+    # a condition turned true 0.3 of a tick ago weighs its law 1.3 for a tick
+    assert [_weight(True, False, 0.3), _weight(False, True, 0.4), _weight(True, True, 0.9)] \
+        == pytest.approx([1.3, -0.4, 1.0])

@@ -66,16 +66,24 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     thighs = [model.body(f"{leg}_thigh").id for leg in LEGS]
     com = np.zeros((n, 3))
     com_vel = np.zeros((n, 3))
-    toe = np.zeros((n, 2, 3))
-    hip = np.zeros((n, 2, 3))
-    for i in range(n):
-        data.qpos[:], data.qvel[:] = raw["qpos"][i], raw["qvel"][i]
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        mujoco.mj_comVel(model, data)
-        mujoco.mj_subtreeVel(model, data)
-        com[i], com_vel[i] = data.subtree_com[trunk], data.subtree_linvel[trunk]
-        toe[i], hip[i] = data.site_xpos[toe_sites], data.xpos[thighs]
+    sites = np.zeros((n, model.nsite, 3))
+    bodies = np.zeros((n, model.nbody, 3))
+    # MjData's arrays are fixed buffers: their views, and the functions, bound once (a
+    # sample's Python work is most of this loop's time)
+    qpos_in, qvel_in = data.qpos, data.qvel
+    subtree_com, subtree_linvel = data.subtree_com[trunk], data.subtree_linvel[trunk]
+    site_xpos, xpos = data.site_xpos, data.xpos
+    kinematics, com_pos, com_vel_of, subtree_vel = (
+        mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_comVel, mujoco.mj_subtreeVel)
+    for i, (q, v) in enumerate(zip(raw["qpos"], raw["qvel"])):
+        qpos_in[:], qvel_in[:] = q, v
+        kinematics(model, data)
+        com_pos(model, data)
+        com_vel_of(model, data)
+        subtree_vel(model, data)
+        com[i], com_vel[i] = subtree_com, subtree_linvel
+        sites[i], bodies[i] = site_xpos, xpos
+    toe, hip = sites[:, toe_sites], bodies[:, thighs]
     # Express in the slope frame: x along the ground, z along its normal.
     slope = model.body("slope").id
     mujoco.mj_kinematics(model, data)

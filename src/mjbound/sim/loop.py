@@ -442,7 +442,10 @@ class Loop:
                                  self.rec.touch_steps[self.k])
         elif step:
             backend.step(self.substeps, active)
-        if step:
+        if step and self._single:  # np.add's where costs two microseconds on one element
+            if active[0]:
+                self.steps[0] += self.substeps
+        elif step:
             np.add(self.steps, self.substeps, out=self.steps, where=active)
         self.k += 1
         return True
