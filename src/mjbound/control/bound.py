@@ -15,7 +15,9 @@ Per leg (0 back, 1 front), modes SWING -> STANCE -> SWING:
   its chaotic stride (docs/results.md).
 
 Every mode change is dated within its tick and the late switch's impulse made up on
-the next one (`switching`), so the stride map is continuous in the state.
+the next one, so the stride map is continuous in the state. The tick is compiled
+(`bound_tick`: numba; numpy computes its transcendentals), the same kernels for a
+single run and a batch.
 
 Laws, every torque clipped to `bound.hip_torque_limit` / `bound.knee_torque_limit`
 (within the model's actuatorfrcrange) and evaluated at every tick of `CONTROL_PERIOD`,
