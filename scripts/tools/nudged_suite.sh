@@ -22,7 +22,7 @@ done
 cd "$(dirname "$0")/../.."
 GAIT_TESTS=(tests/test_gait.py tests/test_tracking.py tests/test_stride_map.py
             tests/test_analysis.py tests/test_speed.py tests/test_floor.py
-            tests/test_physics.py tests/test_batch.py tests/test_switching.py
+            tests/test_physics.py tests/test_batch.py tests/test_friction.py
             tests/test_gym.py tests/test_controller.py tests/test_bound.py)
 if [[ -n ${TESTS:-} ]]; then read -r -a GAIT_TESTS <<< "$TESTS"; fi
 ks=("$@")
