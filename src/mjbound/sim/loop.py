@@ -147,9 +147,17 @@ class SingleBackend:
                 break
 
 
+#: mjSTATE_INTEGRATION's components before its controls, in the state vector's order
+_BEFORE_CTRL = (mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS
+                | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT
+                | mujoco.mjtState.mjSTATE_HISTORY | mujoco.mjtState.mjSTATE_WARMSTART)
+
+
 @dataclass
 class Recorder:
-    """Preallocated per-tick samples of every simulation."""
+    """Preallocated per-tick samples of every simulation. Time, qpos, qvel and the
+    controls are read from the recorded mjSTATE_INTEGRATION state (its first entries,
+    and its controls from ctrl_at): the sample's own values, kept once."""
 
     nsim: int
     nmax: int
@@ -159,14 +167,11 @@ class Recorder:
     nstate: int = 0
     nmemory: int = 0
     substeps: int = 1
+    ctrl_at: int = 0
     n: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         shape = (self.nmax, self.nsim)
-        self.time = np.zeros(shape)
-        self.qpos = np.zeros(shape + (self.nq,))
-        self.qvel = np.zeros(shape + (self.nv,))
-        self.ctrl = np.zeros(shape + (self.nu,))
         self.touch = np.zeros(shape + (2,))
         self.contact = np.zeros(shape + (2,), bool)
         self.mode = np.zeros(shape + (2,), np.int8)
@@ -178,10 +183,25 @@ class Recorder:
         self.touch_steps = np.zeros(shape + (self.substeps, 2))
         self.n = np.zeros(self.nsim, dtype=np.int64)
 
-    def record(self, k: int, active: np.ndarray, t, qpos, qvel, ctrl, touch, contact,
-               state: ControllerState, integration_state: np.ndarray,
-               memory: np.ndarray | None = None) -> None:
-        self.time[k], self.qpos[k], self.qvel[k], self.ctrl[k] = t, qpos, qvel, ctrl
+    @property
+    def time(self) -> np.ndarray:
+        return self.state[..., 0]
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.state[..., 1:1 + self.nq]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.state[..., 1 + self.nq:1 + self.nq + self.nv]
+
+    @property
+    def ctrl(self) -> np.ndarray:
+        return self.state[..., self.ctrl_at:self.ctrl_at + self.nu]
+
+    def record(self, k: int, active: np.ndarray, touch, contact, state: ControllerState,
+               integration_state: np.ndarray, memory: np.ndarray | None = None) -> None:
+        """Sample k: the state (after this tick's controls are set) and the rest."""
         self.state[k] = integration_state
         if self.nmemory:
             self.memory[k] = memory
@@ -220,6 +240,9 @@ class _Guard:
         self.max_pitch = np.array([c.scenario.max_pitch for c in configs])
         self.min_height = np.array([c.scenario.min_height for c in configs])
         self.min_rootz = self.min_height - layout.trunk_height0
+        # the first simulation's limits as Python floats, for `code_one`
+        self._one = (layout.pitch, layout.rootz, float(self.max_pitch[0]),
+                     float(self.min_rootz[0]))
 
     def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> np.ndarray:
         """(nsim,) 0 ok, 1 fell, 2 diverged."""
@@ -235,13 +258,13 @@ class _Guard:
         """`codes` of one simulation ((1, nq), (1, nv)) in Python numbers (a 2 kHz
         tick's numpy calls on a row of one cost more than its physics): the same
         comparisons, each false on NaN."""
-        ly = self.layout
+        pitch, rootz, max_pitch, min_rootz = self._one
         qpos, qvel = qpos[0].tolist(), qvel[0].tolist()
         # every |v| <= _MAX_SPEED and none NaN (a NaN makes the sum NaN), as max(|v|) <= it
         total = sum(qvel)
         bad = warned or not (max(qvel) <= _MAX_SPEED and min(qvel) >= -_MAX_SPEED
                              and total == total)
-        fell = (abs(qpos[ly.pitch]) > self.max_pitch[0] or qpos[ly.rootz] < self.min_rootz[0])
+        fell = abs(qpos[pitch]) > max_pitch or qpos[rootz] < min_rootz
         return 2 if bad else int(fell)
 
     def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
@@ -327,7 +350,7 @@ class Loop:
         nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
         self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate,
                              len(getattr(self.controller, "memory_names", ())),
-                             self.substeps)
+                             self.substeps, mujoco.mj_stateSize(model, _BEFORE_CTRL))
                     if record else None)
         self.reset()
 
@@ -434,8 +457,8 @@ class Loop:
         backend.set_ctrl(ctrl, active)
         recording = self.rec is not None and self.k <= self.nticks
         if recording:
-            self.rec.record(self.k, active, t, qpos, qvel, ctrl, touch, self.detector.contact,
-                            self.state, backend.integration_state(),
+            self.rec.record(self.k, active, touch, self.detector.contact, self.state,
+                            backend.integration_state(),
                             self.controller.memory() if self.rec.nmemory else None)
         if step and recording:
             backend.step_sensing(self.substeps, active, self._touch_cols,
