@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -94,3 +96,34 @@ def test_a_stances_slide_sums_its_loaded_steps():
     late = friction_summary(steps, log, 0.35, dt, t_from=0.05)["back"]
     assert late["stances"] == 0 and late["slide_per_stance_m"] is None
     assert late["loaded_steps"] == 2
+
+
+def test_analyze_friction_reports_each_leg_against_the_cone(capsys):
+    """`mjbound analyze friction --speed 1.5`: each leg's stances from --from, the share
+    of its loaded steps at the cone's edge, as the summary computes them; the text
+    states the JSON's figures."""
+    from mjbound.cli import main
+
+    args = ["analyze", "friction", "--speed", "1.5", "--duration", "2", "--from", "1"]
+    assert main([*args, "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["status"] == "ok" and rep["cone_rad"] == pytest.approx(np.arctan(0.35))
+    for leg in ("back", "front"):
+        row = rep[leg]
+        assert row["stances"] >= 2 and row["loaded_steps"] > 100
+        assert 0.0 <= row["share_at_edge"] <= 1.0
+        assert -0.3 < row["touchdown_angle_rad"]["median"] < rep["cone_rad"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert f"back: touchdown at {rep['back']['touchdown_angle_rad']['median']:.3f} rad" in text
+    assert f"{100 * rep['front']['share_at_edge']:.0f} % of {rep['front']['loaded_steps']}" \
+        in text
+
+
+def test_analyze_friction_refuses_a_start_beyond_the_run(capsys):
+    from mjbound.cli import main
+
+    assert main(["analyze", "friction", "--speed", "1.5", "--duration", "1",
+                 "--from", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--from 1.0" in err[0] and "1 s" in err[0]

@@ -1,11 +1,12 @@
-"""`mjbound analyze periodic|stride-map` and `mjbound validate`: gait analysis and the
-simulation against analytic results. Library modules load inside the handlers, after
-the input checks."""
+"""`mjbound analyze periodic|stride-map|friction` and `mjbound validate`: gait analysis
+and the simulation against analytic results. Library modules load inside the handlers,
+after the input checks."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 
 from ..errors import UsageError
 from .options import add_run_options, build_config
@@ -85,9 +86,48 @@ def _stride_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def _friction(args: argparse.Namespace) -> int:
+    config = build_config(args)
+    if not 0 <= args.t_from < config.scenario.duration:
+        raise UsageError(f"--from {args.t_from!r} must lie within the run's "
+                         f"{config.scenario.duration:g} s")
+    from ..analysis.friction import friction_summary, replay_toe_friction  # loads mujoco
+    from ..sim.run import run
+
+    with Progress("simulating", enabled=not args.json) as bar:
+        result = run(config, progress=bar.update)
+    steps = replay_toe_friction(result.config, result.log)
+    friction = result.config.robot.friction
+    legs = friction_summary(steps, result.log, friction, result.config.solver.timestep,
+                            args.t_from)
+    out = {"status": result.summary["status"], "t_end_s": result.summary["t_end_s"],
+           "friction": friction, "cone_rad": math.atan(friction), "from_s": args.t_from,
+           **legs}
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{out['status']}, {out['t_end_s']:.2f} s; the friction cone: atan({friction:g}) = "
+          f"{out['cone_rad']:.3f} rad from the ground normal; from {args.t_from:g} s")
+    for leg, row in legs.items():
+        if not row["loaded_steps"]:
+            print(f"{leg}: no loaded step")
+            continue
+        angle = row["touchdown_angle_rad"]
+        landed = ("no stance ended" if angle is None else
+                  f"touchdown at {angle['median']:.3f} rad (median; largest {angle['max']:.3f})"
+                  f", {1000 * row['slide_per_stance_m']:.0f} mm slid a stance ({row['stances']} "
+                  "stances)")
+        print(f"{leg}: {landed}; {100 * row['share_at_edge']:.0f} % of {row['loaded_steps']} "
+              f"loaded steps at the cone's edge, median sliding speed "
+              f"{1000 * row['median_slip_mps']:.0f} mm/s")
+    return 0
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
     if args.what == "stride-map":
         return _stride_map(args)
+    if args.what == "friction":
+        return _friction(args)
     if args.iterations < 1:
         raise UsageError(f"--iterations {args.iterations} must be at least 1")
     if args.samples is not None and args.samples < 200:
@@ -124,8 +164,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def add_commands(sub) -> None:
     p = sub.add_parser("analyze", help="gait analysis: `analyze periodic` (return map, "
                        "fixed point, Floquet multipliers), `analyze stride-map` (how far "
-                       "a per-stride speed controller can reach; open loop)")
-    p.add_argument("what", choices=("periodic", "stride-map"))
+                       "a per-stride speed controller can reach; open loop), `analyze "
+                       "friction` (the toes against the friction cone at every physics "
+                       "step: touchdown angle, loaded steps at the cone's edge, slide)")
+    p.add_argument("what", choices=("periodic", "stride-map", "friction"))
     add_run_options(p)
     p.add_argument("--iterations", type=int, default=8, help="Newton iterations (periodic)")
     p.add_argument("--method", choices=("auto", "newton", "regression"), default="auto",
@@ -142,6 +184,8 @@ def add_commands(sub) -> None:
                    help="stride-map: dithered runs, even ones fit, odd ones score")
     p.add_argument("--dither", type=float, default=0.08,
                    help="stride-map: touchdown-angle dither, rad (scenario.touchdown_dither)")
+    p.add_argument("--from", dest="t_from", type=float, default=0.0,
+                   help="friction: s, the steps and stances counted begin here")
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_analyze)
