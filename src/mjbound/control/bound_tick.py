@@ -286,6 +286,19 @@ def _contact(M, Fl, i, j, f, c, on):
 
 
 @_jit
+def _leg(qpos, qvel, offset, t_switch, touchdown_angle, mode, G, M, ix, i, j, t, th):
+    """Leg j's quantities its events test, at this tick before any mode change: time
+    in its mode, reach (>= 0: within its window), the spring's extension beyond its free
+    length and its rate, swing, stance, and the backstop's stance time."""
+    lower = G[i, SHANK] + qpos[i, ix[SPRING + j]]
+    phi = th + qpos[i, ix[HIP + j]] + offset[i, j]
+    reach = phi - ((touchdown_angle[i, j] - G[i, INCLINE]) - G[i, WINDOW])
+    limit = G[i, STANCE_LIMIT] * M[i, TS + j] if G[i, STANCE_LIMIT] > 0 else np.inf
+    return (t - t_switch[i, j], reach, lower - G[i, FREE], qvel[i, ix[SPRING_DOF + j]],
+            mode[i, j] == _SWING, mode[i, j] == _STANCE, limit)
+
+
+@_jit
 def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_on,
                 touch_off, mode, t_switch, touchdown_angle, push_end, G, M, Fl, S, Sf, ix,
                 h0, ratio):
@@ -306,18 +319,12 @@ def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_
                 M[i, OFF_HELD + j] = _clip((off - f) / (b_touch - f), 0.0, 1.0)
         any_event = False
         for j in range(2):
-            lower = G[i, SHANK] + qpos[i, ix[SPRING + j]]
-            phi = th + qpos[i, ix[HIP + j]] + offset[i, j]
-            since = t - t_switch[i, j]
-            reach = phi - ((touchdown_angle[i, j] - G[i, INCLINE]) - G[i, WINDOW])
-            extension = lower - G[i, FREE]
-            sprd = qvel[i, ix[SPRING_DOF + j]]
+            since, reach, extension, sprd, swing, stance, limit = _leg(
+                qpos, qvel, offset, t_switch, touchdown_angle, mode, G, M, ix, i, j, t, th)
             # the hip's ballistic apex in the ground's frame, read at a touchdown
             z_hip = h0 + rootz + G[i, HIP_ARM + j] * sin_th[i, 0]
             zd_hip = rootzd + G[i, HIP_ARM + j] * cos_th[i, 0] * thd
             S[i, APEX + j] = z_hip + zd_hip * abs(zd_hip) / _TWO_G
-            swing, stance = mode[i, j] == _SWING, mode[i, j] == _STANCE
-            limit = G[i, STANCE_LIMIT] * M[i, TS + j] if G[i, STANCE_LIMIT] > 0 else np.inf
             done = extension >= 0 and sprd > 0 and since >= G[i, MIN_STANCE]
             touchdown = (swing and contact[i, j] and since >= G[i, MIN_FLIGHT] and reach >= 0
                          and since >= G[i, MIN_SWING])
@@ -328,15 +335,8 @@ def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_
         if any_event:
             # a tick that changes a mode dates both legs' conditions
             for j in range(2):
-                lower = G[i, SHANK] + qpos[i, ix[SPRING + j]]
-                phi = th + qpos[i, ix[HIP + j]] + offset[i, j]
-                since = t - t_switch[i, j]
-                reach = phi - ((touchdown_angle[i, j] - G[i, INCLINE]) - G[i, WINDOW])
-                extension = lower - G[i, FREE]
-                sprd = qvel[i, ix[SPRING_DOF + j]]
-                swing, stance = mode[i, j] == _SWING, mode[i, j] == _STANCE
-                limit = (G[i, STANCE_LIMIT] * M[i, TS + j] if G[i, STANCE_LIMIT] > 0
-                         else np.inf)
+                since, reach, extension, sprd, swing, stance, limit = _leg(
+                    qpos, qvel, offset, t_switch, touchdown_angle, mode, G, M, ix, i, j, t, th)
                 in_held = _held_since(since, dt)
                 nv, nh = _near(reach, M[i, B_REACH + j], since, dt, G[i, MIN_SWING])
                 cv, ch = _contact(M, Fl, i, j, touch[i, j], contact[i, j], touch_on[i, 0])
