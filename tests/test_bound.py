@@ -400,7 +400,7 @@ def test_the_builder_places_each_search_at_its_command_and_incline(tmp_path):
         "bound.hip_torque_limit", "bound.knee_torque_limit", "bound.speed_integral_limit")}
     assert clips == {"bound.hip_torque_limit": 150.0, "bound.knee_torque_limit": 100.0,
                      "bound.speed_integral_limit": cfg.RunConfig().bound.speed_integral_limit}
-    assert bound_schedule.clips_held(["bound.speed_integral_limit=0.2", "junk"], {
+    assert bound_schedule.held_fields(["bound.speed_integral_limit=0.2", "junk"], {
         "bound.hip_torque_limit": 60.0})["bound.speed_integral_limit"] == 0.2
 
 
@@ -472,6 +472,38 @@ def test_the_search_counts_strides_off_the_band_and_prices_strikes():
     pronked = {**summary, "bound_cycle_fraction": 79 / 80}  # one cycle not a true bound
     assert (search.cost(pronked, 1.0, 30.0, 3.0, 5.0, bound_weight=5.0) - clean
             == pytest.approx(5.0 / 80))
+
+
+def test_a_step_run_counts_its_strides_as_the_report_does():
+    search = _search_tool()
+    # 1.0 m/s strides of 0.4 s, the command stepping to 2.0 m/s at 6 s: strides 8-15
+    # count before it, and from the 4th after it (the 3 between are its transition)
+    strides = [{"t_start": 0.4 * i, "mean_speed_mps": 1.0 if i < 15 else 1.5 if i < 18
+                else 2.0, "commanded_speed_mps": 1.0 if i < 15 else 2.0}
+               for i in range(30)]
+    assert search.step_miss(strides, 6.0) == 0.0
+    strides[18]["mean_speed_mps"] = 1.8  # the 4th after the step counts
+    assert search.step_miss(strides, 6.0) == pytest.approx(1 / 20)
+    assert search.step_miss(strides[:5], 6.0) == 1.0  # a run with no counted stride
+
+
+def test_the_swing_hip_damps_its_errors_rate_by_its_gain():
+    from mjbound.control import bound_tick as tick
+
+    def swing(gain, thd):
+        """The swing hip's servo torque: pitch 0.1, hip -0.2 rad at 1.5 rad/s, its
+        touchdown posture 0.3 rad from vertical."""
+        G = np.zeros((1, tick.NGAIN))
+        G[0, [tick.SW_KP_H, tick.SW_KD_H, tick.SW_FF]] = 300.0, 10.0, gain
+        return tick._law.py_func(G, 0, 0, False, False, 0.0, 0.0, 0.0, 0.0, 0.1, thd,
+                                 -0.2, 1.5, 1.0, 0.0, 0.3, 0.0)[0]
+
+    # the target (td_vert - pitch) turns at -thd: at gain 1 the hip moving with it
+    # (hipd = -thd) feels no damping, at gain 0 the damping acts on the hip's rate alone
+    assert swing(1.0, -1.5) == pytest.approx(300.0 * (0.3 - 0.1 + 0.2))
+    assert swing(0.0, -1.5) == pytest.approx(300.0 * 0.4 - 10.0 * 1.5)
+    assert swing(0.5, 2.0) - swing(0.0, 2.0) == pytest.approx(-10.0 * 0.5 * 2.0)
+    assert cfg.RunConfig().bound.swing_hip_rate_gain == 0.0
 
 
 def test_the_search_in_the_schedule_runs_its_candidate_in_place_of_the_point():

@@ -149,6 +149,32 @@ def test_the_speed_curve_draws_the_highest_bound_of_the_seeds_fits():
     assert math.isnan(curve._highest_bound({"max_abs_multiplier_upper95": None}))  # Newton
 
 
+def test_the_speed_curve_keeps_a_speeds_fits_only_for_the_same_gait(tmp_path):
+    import importlib.util
+    import json
+    from types import SimpleNamespace
+
+    path = SCRIPTS / "docs" / "bound_speed_curve.py"
+    spec = importlib.util.spec_from_file_location("bound_speed_curve", path)
+    curve = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(curve)
+    row = {"speed_mps": 1.5000000000000002, "strides": 40, "torque_peak_nm": {"a": 1.0}}
+    fits = {"stable": True, "samples": 2000, "by_seed": [{"seed": 0}, {"seed": 1}]}
+    out = tmp_path / "curve.json"
+    out.write_text(json.dumps({"duration_s": 20.0, "speeds": [1.5],
+                               "bound": [{**row, "stability": fits}]}))
+    # read back through JSON, the row is the run's to the last bit
+    old = curve._previous(SimpleNamespace(out=str(out), duration=20.0, seeds=[0, 1],
+                                          samples=None))
+    assert curve._same_gait(row, old["bound"][0])
+    assert not curve._same_gait({**row, "speed_mps": 1.5}, old["bound"][0])  # one bit
+    assert not curve._same_gait(row, None)
+    # fits made with other seeds, samples or durations are not kept
+    for other in ({"seeds": [0, 1, 2]}, {"samples": 600}, {"duration": 10.0}):
+        args = {"out": str(out), "duration": 20.0, "seeds": [0, 1], "samples": None, **other}
+        assert curve._previous(SimpleNamespace(**args)) is None, other
+
+
 @pytest.mark.parametrize("script, args, words", [
     ("docs/regression_samples.py", ["--sizes", "100"], "--sizes 100"),
     ("docs/regression_samples.py", ["--pool", "500", "--sizes", "600"], "--sizes 600"),

@@ -3,7 +3,7 @@ stride period CV, largest |Floquet multiplier|, peak hip and knee torque and cos
 transport against the commanded speed.
 
     python scripts/docs/bound_speed_curve.py [--speeds 0.5 1.0 1.5 2.0 2.5]
-        [--duration 20] [--no-stability] [--seeds 0 1 2] [--samples N]
+        [--duration 20] [--no-stability] [--seeds 0 1 2] [--samples N] [--refit]
         [--out docs/bound/speed_curve.json] [--replot]
 
 The bound runs each command from `mjbound run --speed V`'s start; eq. 9 (`paper-pd`)
@@ -12,12 +12,15 @@ the speed it reaches. Speeds and CVs count the strides from the 8th. The multipl
 are `mjbound analyze periodic --speed V`'s (Newton where the stride map is smooth,
 otherwise the regression's estimate), its fit rerun with each of `--seeds`: the error
 bar reaches the highest of their 95 % bounds, and `stable_every_seed` holds only if
-each is below 1. About an hour on 2 cores with three seeds' fits, 2 minutes without.
+each is below 1. About an hour on 2 cores with three seeds' fits, 2 minutes without. A
+speed whose bound run gives --out's row to the last bit (the same gait, the same
+config) keeps --out's fits unless `--refit`.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -61,8 +64,18 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
                                          "scenario.duration": duration})
 
 
+def _same_gait(row: dict, old: dict | None) -> bool:
+    """The run's row is the old one's (its stability aside) to the last bit."""
+    if old is None:
+        return False
+    old = {k: v for k, v in old.items() if k != "stability"}
+    return json.dumps(row, sort_keys=True) == json.dumps(old, sort_keys=True)
+
+
 def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
-            samples: int | None = None) -> dict:
+            samples: int | None = None, previous: dict | None = None) -> dict:
+    """previous: an earlier record of the same duration, seeds and samples, whose
+    fits a speed with an unchanged row keeps."""
     from mjbound.analysis.periodic import SAMPLES, find_periodic_seeds
     from mjbound.sim.batch import run_batch
 
@@ -79,9 +92,15 @@ def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
            "bound": [_row(r) for r in results[:n]],
            "paper_pd": [_row(r) for r in results[n:2 * n]],
            "open_loop": _row(results[-1])}
+    kept = {} if previous is None else dict(zip(previous["speeds"], previous["bound"]))
     for v, row in zip(speeds, out["bound"]):
         if not stability:
             break
+        if _same_gait(row, kept.get(v)) and "stability" in kept[v]:
+            print(f"stability at {v:g} m/s: the gait is --out's, its fits kept",
+                  file=sys.stderr, flush=True)
+            row["stability"] = kept[v]["stability"]
+            continue
         config = _bound(v, duration)
         # one start, Newton step and smoothness check for every seed's fit: each
         # seed draws its own strides
@@ -164,6 +183,21 @@ def plot(data: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _previous(args) -> dict | None:
+    """--out's record when it was made with the same duration, seeds and samples."""
+    try:
+        with open(args.out) as fh:
+            old = json.load(fh)
+    except (OSError, ValueError):
+        return None
+    stab = [r.get("stability") for r in old.get("bound", [])]
+    same = (old.get("duration_s") == args.duration and all(
+        s is None or ([b["seed"] for b in s.get("by_seed", [])] == list(args.seeds)
+                      and (args.samples is None or s.get("samples") == args.samples))
+        for s in stab))
+    return old if same else None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0, 2.5])
@@ -177,6 +211,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "docs/bound/speed_curve.json"),
                     help="the JSON; its figure is written beside it (.png)")
     ap.add_argument("--replot", action="store_true", help="redraw the figure from --out")
+    ap.add_argument("--refit", action="store_true",
+                    help="refit every speed's stability, even where --out has the same gait")
     args = ap.parse_args(argv)
     if args.samples is not None and args.samples < 200:
         print(f"--samples {args.samples} must be at least 200", file=sys.stderr)
@@ -187,7 +223,7 @@ def main(argv=None) -> int:
         "scripts/docs/bound_speed_curve.py", sys.argv[1:] if argv is None else argv,
         args.out, args.replot,
         lambda: measure(args.speeds, args.duration, not args.no_stability, args.seeds,
-                        args.samples),
+                        args.samples, None if args.refit else _previous(args)),
         lambda data, figure: plot(data, Path(figure)))
 
 

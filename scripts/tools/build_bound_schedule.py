@@ -5,8 +5,9 @@ at the file's command and incline, with its searched values.
         [--out src/mjbound/control/bound_schedule.json] [--hip-torque-limit 50]
         [--knee-torque-limit 100] [--description TEXT]
 
-A point also keeps the clips its search ran under (the torque limits, and the speed
-integral's `bound.speed_integral_limit`: the search's `--set`, else the defaults). A
+A point also keeps the fields its search held (`bound_schedule.HELD`: the torque
+limits, the speed integral's clip and the swing hip's pitch-rate gain; the search's
+`--set`, else the defaults). A
 point keeps the search's command, its cost and the summary of its best run, so the
 schedule says where each gain set came from.
 """
@@ -32,7 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--description", default="The bound controller's searched fields at "
                     "several commands, interpolated at the ramped command (docs/bound.md).")
     args = ap.parse_args(argv)
-    from mjbound.control.bound_schedule import SEARCHED, clips_held
+    from mjbound.control.bound_schedule import SEARCHED, held_fields
 
     torque = {"bound.hip_torque_limit": args.hip_torque_limit,
               "bound.knee_torque_limit": args.knee_torque_limit}
@@ -45,8 +46,8 @@ def main(argv=None) -> int:
         except (OSError, ValueError, KeyError) as exc:
             print(f"{path!r} is not a search file: {exc}", file=sys.stderr)
             return 2
-        # a search that held a limit fixed ran under it; the options serve the others
-        values.update(clips_held(data.get("fixed", []), torque))
+        # a search that held a field fixed ran under it; the options serve the others
+        values.update(held_fields(data.get("fixed", []), torque))
         incline = float(data.get("incline", 0.0))
         points.append({"speed": float(data["speed"]),
                        **({"incline": incline} if incline else {}), "search": path,

@@ -6,7 +6,8 @@ scenario's start at the command's speed.
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
         [--robust] [--up-shove] [--slopes RAD] [--starts N] [--band-weight W]
         [--plain-weight W] [--cv-weight W] [--bound-weight W] [--travel-weight W] [--wide]
-        [--from V0 ...] [--in-schedule] [--set FIELD=VALUE ...] [--nthread 2]
+        [--from V0 ...] [--step-to V1 ...] [--in-schedule [--base-schedule FILE]]
+        [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
 Cost of a run: a fall costs 10 plus the seconds it missed; a full run cv-weight (1) ×
@@ -20,7 +21,10 @@ after a shove, not the 6 that follow it) outside ±5 % of the command. `--starts
 N random starts (forward speed 2/3 to 4/3 of the command, pitch rate -1 to 2 rad/s,
 drawn with `--starts-seed`, 1 by default: the report's random starts, seed 0, stay
 unseen by the search). `--from V0 ...` adds runs from those start speeds (0: a
-standstill) to the command, their band counted from the 10th stride. With
+standstill) to the command, their band counted from the 10th stride. `--step-to V1 ...` adds runs
+at the command that step to V1 at STEP_TIME, their band held to each stride's logged
+command, counted as the report's steps (from the 8th stride before the step and the 4th
+after it). With
 `--in-schedule` every run reads the builtin schedule with the candidate in place of its
 point at the command and incline, so a run from another speed ramps through the other
 points as a user's does (without it, the candidate's gains act at every speed). The
@@ -60,6 +64,8 @@ WIDE = {"touchdown_knee": (0.4, 2.0), "stance_knee_kp": (200.0, 4000.0),
         "apex_gain": (0.0, 16.0), "back_sweep_torque": (-100.0, 40.0),
         "front_sweep_torque": (-50.0, 60.0), "sweep_speed_gain": (0.0, 250.0),
         "sweep_integral_gain": (0.0, 400.0)}
+#: `--step-to`: when the step runs' command steps (s), as the report's steps
+STEP_TIME = 6.0
 KEYS = ("status", "t_end_s", "mean_speed_mps", "stride_period_cv", "stride_speed_cv",
         "bound_cycle_fraction", "swing_strikes", "median_swing_clearance_m",
         "double_stance_fraction", "flight_fraction", "cycles")
@@ -114,6 +120,17 @@ def band_miss(strides: list, command: float, shove_time: float | None, first: in
     return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
 
 
+def step_miss(strides: list, at: float) -> float:
+    """A step run's band: the share of counted strides (from the 8th before the step at
+    `at`, and from the 4th after it) outside ±5 % of their logged command."""
+    late = [i for i, s in enumerate(strides) if s["t_start"] >= at]
+    counted = [i for i in range(7, len(strides)) if strides[i]["t_start"] < at] + late[3:]
+    if not counted:
+        return 1.0
+    return float(np.mean([abs(strides[i]["mean_speed_mps"] / strides[i]["commanded_speed_mps"]
+                                  - 1) > 0.05 for i in counted]))
+
+
 def at_travel_end(r) -> bool:
     """The lower link came within 1 mm of its travel limit (the period-one row's test)."""
     low = min(r.log["back_spring_length"].min(), r.log["front_spring_length"].min())
@@ -130,23 +147,24 @@ def random_starts(command: float, n: int, seed: int) -> list[dict]:
 class CandidateSchedules:
     """Schedule files, one per candidate: the builtin schedule with the point at the
     search's speed and incline replaced (or added) by the candidate's values and the
-    clips the search holds (its --set, else the defaults), as the builder writes them."""
+    held fields the search holds (its --set, else the defaults), as the builder writes
+    them. base: the schedule file the candidates go into (default: the builtin one)."""
 
-    def __init__(self, speed: float, incline: float, fixed: list[str]):
+    def __init__(self, speed: float, incline: float, fixed: list[str], base=None):
         import tempfile
 
-        from mjbound.control.bound_schedule import BUILTIN, SEARCHED, clips_held
-        with open(BUILTIN) as fh:
+        from mjbound.control.bound_schedule import BUILTIN, SEARCHED, held_fields
+        with open(base or BUILTIN) as fh:
             self.points = json.load(fh)["points"]
         self.speed, self.incline = float(speed), float(incline)
         self.searched = [f"bound.{k}" for k in SEARCHED]
-        self.clips = clips_held(fixed, LIMITS)
+        self.held = held_fields(fixed, LIMITS)
         self._dir = tempfile.TemporaryDirectory(prefix="search_bound_")  # gone at exit
         self.count = 0
 
     def write(self, values: dict) -> str:
         point = {"speed": self.speed, **({"incline": self.incline} if self.incline else {}),
-                 "values": {**{k: float(values[k]) for k in self.searched}, **self.clips}}
+                 "values": {**{k: float(values[k]) for k in self.searched}, **self.held}}
         same = lambda p: (float(p["speed"]), float(p.get("incline", 0.0))) == (  # noqa: E731
             self.speed, self.incline)
         points = [p for p in self.points if not same(p)] + [point]
@@ -201,11 +219,18 @@ def main() -> None:
                     metavar="V0", help="also runs from these start speeds (0: a standstill) "
                     "up or down the ramp to the command, each --duration s, their band "
                     "counted from the 10th stride (the report's standstill rows)")
+    ap.add_argument("--step-to", type=float, nargs="+", default=[], metavar="V1",
+                    help=f"also runs at the command that step to V1 at {STEP_TIME:g} s, "
+                         "each --duration s, their band held to the logged command (the "
+                         "report's steps)")
     ap.add_argument("--in-schedule", action="store_true",
                     help="each candidate replaces (or adds) the builtin schedule's point at "
                          "--speed and --incline and every run reads that schedule, so a run "
                          "from another speed ramps through the other points' gains as a "
                          "user's run does")
+    ap.add_argument("--base-schedule", metavar="FILE",
+                    help="with --in-schedule: the schedule the candidates go into "
+                         "(default: the builtin one)")
     ap.add_argument("--band-weight", type=float, default=0.0)
     ap.add_argument("--plain-weight", type=float, default=1.0,
                     help="the plain run's weight in a candidate's mean cost (the other "
@@ -249,8 +274,12 @@ def main() -> None:
                  for draw in random_starts(args.speed, args.starts, args.starts_seed)]
     first = [8] * len(variants) + [10] * len(args.from_speeds)  # as the report counts
     variants += [{"scenario.initial_speed": v0} for v0 in args.from_speeds]
-    candidates = CandidateSchedules(args.speed, args.incline, args.set) \
-        if args.in_schedule else None
+    steps = len(variants)
+    variants += [{"scenario.speed_command": f"{args.speed!r}@0,{v1!r}@{STEP_TIME!r}"}
+                 for v1 in args.step_to]
+    first += [0] * len(args.step_to)  # unused: step_miss counts a step run's strides
+    candidates = CandidateSchedules(args.speed, args.incline, args.set,
+                                    args.base_schedule) if args.in_schedule else None
     es = cma.CMAEvolutionStrategy(point_of(start, box), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -263,13 +292,17 @@ def main() -> None:
         res = run_batch([replace(base, {**v, **w}) for v in runs for w in variants],
                         nthread=args.nthread)
         each = np.array([
-            cost(r.summary, args.speed, r.config.scenario.duration, args.speed_weight,
+            # a step run's speed and CVs span two commands: its band alone scores them
+            cost(r.summary, args.speed, r.config.scenario.duration,
+                 args.speed_weight if n < steps else 0.0,
                  args.double_stance_weight, limit_flips(r.log), args.strike_weight,
-                 args.bound_weight, args.cv_weight)
-            + args.band_weight * band_miss(r.strides, args.speed, w.get("scenario.push_time"),
-                                           f)
+                 args.bound_weight, args.cv_weight if n < steps else 0.0)
+            + args.band_weight * (
+                step_miss(r.strides, STEP_TIME) if n >= steps else
+                band_miss(r.strides, args.speed, w.get("scenario.push_time"), f))
             + args.travel_weight * at_travel_end(r)
-            for r, w, f in zip(res, variants * len(vals), first * len(vals))])
+            for r, w, f, n in zip(res, variants * len(vals), first * len(vals),
+                                  list(range(len(variants))) * len(vals))])
         weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
         cs = list(each.reshape(len(vals), len(variants)) @ weights / weights.sum())
         res = res[::len(variants)]  # the plain runs: the summary kept for the best

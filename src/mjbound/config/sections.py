@@ -254,6 +254,9 @@ class BoundGains:
     swing_hip_kp: float = _f(_b("swing_hip_kp"), "N m/rad", "ours (searched): swing hip "
                              "stiffness toward the touchdown posture", 0.0, 5000.0)
     swing_hip_kd: float = _f(10.0, "N m s/rad", "ours: swing hip damping", 0.0, 500.0)
+    swing_hip_rate_gain: float = _f(0.0, "-", "ours: the swing hip's damping acts on its "
+                                    "rate plus this times the pitch rate (its target turns "
+                                    "with the trunk); 0: on its rate alone", 0.0, 2.0)
     swing_knee_kp: float = _f(_b("swing_knee_kp"), "N m/rad", "ours (searched): swing knee "
                               "stiffness", 0.0, 5000.0)
     swing_knee_kd: float = _f(8.0, "N m s/rad", "ours: swing knee damping", 0.0, 500.0)

@@ -76,7 +76,7 @@ _ATTR = {"touchdown_knee": ("td_knee", None), "swing_knee": ("swing_knee", None)
          "back_sweep_torque": ("sweep", 0), "front_sweep_torque": ("sweep", 1),
          "sweep_speed_gain": ("k_s", None), "sweep_integral_gain": ("k_i", None),
          "hip_torque_limit": ("lim_h", None), "knee_torque_limit": ("lim_k", None),
-         "speed_integral_limit": ("e_max", None)}
+         "speed_integral_limit": ("e_max", None), "swing_hip_rate_gain": ("sw_ff", None)}
 
 
 
@@ -108,6 +108,7 @@ class BoundController(SpeedCommanded, Controller):
         self.window, self.min_swing = g("touchdown_window"), g("min_swing")
         self.retract = g("retract_time")
         self.sw_kp_h, self.sw_kd_h = g("swing_hip_kp"), g("swing_hip_kd")
+        self.sw_ff = g("swing_hip_rate_gain")
         self.sw_kp_k, self.sw_kd_k = g("swing_knee_kp"), g("swing_knee_kd")
         self.st_kp_k, self.st_kd_k = g("stance_knee_kp"), g("stance_knee_kd")
         self.thrust0, self.thrust_limit = legs("thrust"), g("thrust_limit")

@@ -35,21 +35,23 @@ SEARCHED = ("touchdown_knee", "swing_knee", "touchdown_window", "min_swing", "re
             "thrust_limit", "apex_height", "apex_gain", "speed_gain", "pitch_kp", "pitch_kd",
             "back_sweep_torque", "front_sweep_torque", "sweep_speed_gain",
             "sweep_integral_gain")
-#: The bound fields a schedule may set: the searched ones, and the torque limits and
-#: speed-integral clip each set was searched under (its gains rely on them).
-CLIPS = ("hip_torque_limit", "knee_torque_limit", "speed_integral_limit")
-SCHEDULED = SEARCHED + CLIPS
+#: The fields each set was searched under, held fixed (its gains rely on them): the
+#: torque limits, the speed integral's clip and the swing hip's pitch-rate gain.
+HELD = ("hip_torque_limit", "knee_torque_limit", "speed_integral_limit",
+        "swing_hip_rate_gain")
+#: The bound fields a schedule may set.
+SCHEDULED = SEARCHED + HELD
 
 
-def clips_held(fixed, defaults=None) -> dict[str, float]:
-    """The clips a search ran under, as its schedule point keeps them ("bound.<field>"
-    for each of CLIPS): the search's fixed `bound.<field>=VALUE` items, else `defaults`
-    (dotted names), else the config's own default."""
+def held_fields(fixed, defaults=None) -> dict[str, float]:
+    """The held fields a search ran under, as its schedule point keeps them
+    ("bound.<field>" for each of HELD): the search's fixed `bound.<field>=VALUE` items,
+    else `defaults` (dotted names), else the config's own default."""
     from ..config import RunConfig  # here: the config package imports the controllers
 
     held = {**(defaults or {}), **dict(item.split("=", 1) for item in fixed if "=" in item)}
     own = RunConfig().bound
-    return {f"bound.{k}": float(held.get(f"bound.{k}", getattr(own, k))) for k in CLIPS}
+    return {f"bound.{k}": float(held.get(f"bound.{k}", getattr(own, k))) for k in HELD}
 
 
 def _where(name: str) -> str:

@@ -53,13 +53,13 @@ GAINS = ("td_knee", "swing_knee", "window", "min_swing", "retract", "sw_kp_h", "
          "apex_gain", "k_v", "ts_weight", "phi_min", "phi_max", "min_stance",
          "stance_limit", "pitch_kp", "pitch_kd", "k_s", "k_i", "model_h", "model_k",
          "lim_h", "lim_k", "min_flight", "incline", "thigh", "shank", "free", "r_td",
-         "td_offset", "e_max")
+         "td_offset", "e_max", "sw_ff")
 GAINS_PER_LEG = ("thrust0", "sweep", "hip_arm")
 GAINS_PER_SIM = ("v_tau", "rate")
 (TD_KNEE, SWING_KNEE, WINDOW, MIN_SWING, RETRACT, SW_KP_H, SW_KD_H, SW_KP_K, SW_KD_K,
  ST_KP_K, ST_KD_K, THRUST_LIMIT, APEX_HEIGHT, APEX_GAIN, K_V, TS_WEIGHT, PHI_MIN, PHI_MAX,
  MIN_STANCE, STANCE_LIMIT, PITCH_KP, PITCH_KD, K_S, K_I, MODEL_H, MODEL_K, LIM_H, LIM_K,
- MIN_FLIGHT, INCLINE, THIGH, SHANK, FREE, R_TD, TD_OFFSET, E_MAX) = range(len(GAINS))
+ MIN_FLIGHT, INCLINE, THIGH, SHANK, FREE, R_TD, TD_OFFSET, E_MAX, SW_FF) = range(len(GAINS))
 THRUST0, SWEEP, HIP_ARM = (len(GAINS) + 2 * k for k in range(3))
 V_TAU, RATE = len(GAINS) + 6, len(GAINS) + 7
 NGAIN = len(GAINS) + 8
@@ -222,7 +222,9 @@ def _law(G, i, j, stance, blend, w_damp, w_near, w_ext, drive, th, thd, hip, hip
         return tau_h, G[i, ST_KP_K] * (knee_stance - knee) - G[i, ST_KD_K] * kneed
     hip_target = td_vert - th - G[i, TD_OFFSET]
     damp = -G[i, SW_KD_H] * hipd
-    servo = G[i, SW_KP_H] * (hip_target - hip) - G[i, SW_KD_H] * hipd
+    # the target turns with the trunk (hip_target holds -th): damping the error's rate
+    # rather than the hip's alone keeps the leg from lagging its placement
+    servo = G[i, SW_KP_H] * (hip_target - hip) - G[i, SW_KD_H] * (hipd + G[i, SW_FF] * thd)
     if blend:
         tau_h = w_damp * damp + (1.0 - w_damp) * servo
         knee_target = w_near * G[i, TD_KNEE] + (1.0 - w_near) * G[i, SWING_KNEE]
