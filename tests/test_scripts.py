@@ -93,6 +93,28 @@ def test_a_bad_out_is_refused_before_any_run(script, tmp_path):
     assert len(lines) == 1 and str(tmp_path) in lines[0] and "is a folder" in lines[0]
 
 
+@pytest.mark.parametrize("base, words", [
+    (None, "--base-schedule needs --in-schedule"),
+    ("missing.json", "No such file"),
+    ("stale.json", "do not set the searched and held fields")])
+def test_the_search_refuses_a_base_schedule_it_cannot_use(base, words, tmp_path):
+    """A base schedule without --in-schedule, missing, or whose points lack a field the
+    candidate sets: exit 2 and one line naming it, before the search begins."""
+    (tmp_path / "stale.json").write_text(
+        '{"points": [{"speed": 1.0, "values": {"bound.pitch_kp": 1.0}}]}')
+    args = (["--base-schedule", str(tmp_path / "builtin.json")] if base is None else
+            ["--base-schedule", str(tmp_path / base), "--in-schedule"])
+    out_file = tmp_path / "search.json"
+    out = subprocess.run([sys.executable, str(SCRIPTS / "tools" / "search_bound.py"),
+                          "--speed", "2.5", *args, "--out", str(out_file)],
+                         capture_output=True, text=True, timeout=30, cwd=ROOT, check=False)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], lines
+    assert base is None or base in lines[0]
+    assert not out_file.exists()
+
+
 @pytest.mark.parametrize("script", ["docs/bound_windup.py", "docs/bound_spread.py",
                                     "docs/bound_friction.py"])
 def test_a_replot_of_a_missing_file_is_refused(script, tmp_path):

@@ -154,11 +154,21 @@ class CandidateSchedules:
         import tempfile
 
         from mjbound.control.bound_schedule import BUILTIN, SEARCHED, held_fields
-        with open(base or BUILTIN) as fh:
-            self.points = json.load(fh)["points"]
-        self.speed, self.incline = float(speed), float(incline)
+        from mjbound.errors import UsageError
+
         self.searched = [f"bound.{k}" for k in SEARCHED]
         self.held = held_fields(fixed, LIMITS)
+        try:
+            with open(base or BUILTIN) as fh:
+                self.points = json.load(fh)["points"]
+            # a schedule's points set the same fields: the candidate's
+            fields = {*self.searched, *self.held}
+            if any(set(p["values"]) != fields for p in self.points):
+                raise ValueError("its points do not set the searched and held fields "
+                                 "(bound_schedule.SCHEDULED)")
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise UsageError(f"--base-schedule {str(base or BUILTIN)!r}: {exc}") from None
+        self.speed, self.incline = float(speed), float(incline)
         self._dir = tempfile.TemporaryDirectory(prefix="search_bound_")  # gone at exit
         self.count = 0
 
@@ -241,6 +251,10 @@ def main() -> None:
     from mjbound.errors import UsageError
     try:
         check_output_file(args.out, "--out")  # refused before the search, not after it
+        if args.base_schedule and not args.in_schedule:
+            raise UsageError("--base-schedule needs --in-schedule")
+        candidates = CandidateSchedules(args.speed, args.incline, args.set,
+                                        args.base_schedule) if args.in_schedule else None
     except UsageError as err:
         print(err, file=sys.stderr)
         raise SystemExit(2) from None
@@ -272,14 +286,16 @@ def main() -> None:
         variants += [{"scenario.incline": args.slopes}, {"scenario.incline": -args.slopes}]
     variants += [{**draw, "scenario.duration": args.start_duration}
                  for draw in random_starts(args.speed, args.starts, args.starts_seed)]
-    first = [8] * len(variants) + [10] * len(args.from_speeds)  # as the report counts
+    # each run's band as the report counts its kind (a shove's from the 6th after it,
+    # an arrival's from the 10th stride, a step's held to the logged command) and
+    # whether its speed and CVs are priced (a step run's span two commands)
+    scored = [(lambda st, t=w.get("scenario.push_time"): band_miss(st, args.speed, t), True)
+              for w in variants]
     variants += [{"scenario.initial_speed": v0} for v0 in args.from_speeds]
-    steps = len(variants)
+    scored += [(lambda st: band_miss(st, args.speed, None, 10), True)] * len(args.from_speeds)
     variants += [{"scenario.speed_command": f"{args.speed!r}@0,{v1!r}@{STEP_TIME!r}"}
                  for v1 in args.step_to]
-    first += [0] * len(args.step_to)  # unused: step_miss counts a step run's strides
-    candidates = CandidateSchedules(args.speed, args.incline, args.set,
-                                    args.base_schedule) if args.in_schedule else None
+    scored += [(lambda st: step_miss(st, STEP_TIME), False)] * len(args.step_to)
     es = cma.CMAEvolutionStrategy(point_of(start, box), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})
@@ -292,17 +308,12 @@ def main() -> None:
         res = run_batch([replace(base, {**v, **w}) for v in runs for w in variants],
                         nthread=args.nthread)
         each = np.array([
-            # a step run's speed and CVs span two commands: its band alone scores them
             cost(r.summary, args.speed, r.config.scenario.duration,
-                 args.speed_weight if n < steps else 0.0,
-                 args.double_stance_weight, limit_flips(r.log), args.strike_weight,
-                 args.bound_weight, args.cv_weight if n < steps else 0.0)
-            + args.band_weight * (
-                step_miss(r.strides, STEP_TIME) if n >= steps else
-                band_miss(r.strides, args.speed, w.get("scenario.push_time"), f))
-            + args.travel_weight * at_travel_end(r)
-            for r, w, f, n in zip(res, variants * len(vals), first * len(vals),
-                                  list(range(len(variants))) * len(vals))])
+                 args.speed_weight if priced else 0.0, args.double_stance_weight,
+                 limit_flips(r.log), args.strike_weight, args.bound_weight,
+                 args.cv_weight if priced else 0.0)
+            + args.band_weight * band(r.strides) + args.travel_weight * at_travel_end(r)
+            for r, (band, priced) in zip(res, scored * len(vals))])
         weights = np.r_[args.plain_weight, np.ones(len(variants) - 1)]
         cs = list(each.reshape(len(vals), len(variants)) @ weights / weights.sum())
         res = res[::len(variants)]  # the plain runs: the summary kept for the best
