@@ -611,3 +611,25 @@ def test_the_make_up_gives_the_impulse_of_a_switch_at_the_event():
     # a condition turned true 0.3 of a tick ago weighs its law 1.3 for a tick
     assert [_weight(True, False, 0.3), _weight(False, True, 0.4), _weight(True, True, 0.9)] \
         == pytest.approx([1.3, -0.4, 1.0])
+
+
+def test_the_counted_strides_follow_the_rows_rules():
+    from mjbound.metrics import counted
+
+    # 0.4 s strides; the command steps 1.0 -> 2.0 m/s at 6 s (stride 15 starts there)
+    strides = [{"t_start": 0.4 * i, "mean_speed_mps": 1.0 if i < 15 else 2.0,
+                "commanded_speed_mps": 1.0 if i < 15 else 2.0} for i in range(30)]
+    assert counted.from_nth(8)(strides) == list(range(7, 30))
+    assert counted.after(6.0, 4)(strides) == list(range(18, 30))
+    assert counted.around_step(6.0)(strides) == list(range(7, 15)) + list(range(18, 30))
+    # a shove at 6 s: its 6 strides are skipped, the rest of from_nth's kept
+    assert counted.skipping(counted.from_nth(8), 6.0, 6)(strides) == (
+        list(range(7, 15)) + list(range(21, 30)))
+    assert counted.skipping(counted.from_nth(8), None, 6)(strides) == list(range(7, 30))
+    strides[20]["mean_speed_mps"] = 2.11  # 5.5 % fast: off the band
+    strides[21]["mean_speed_mps"] = 1.91  # 4.5 % slow: on it
+    strides[22]["mean_speed_mps"] = float("nan")  # a speed that is not a number misses
+    miss = counted.outside(strides, [19, 20, 21, 22])
+    assert miss.tolist() == [False, True, False, True]
+    assert counted.outside(strides, [3], want=1.06).tolist() == [True]  # a fixed target
+    assert counted.outside(strides, []).shape == (0,)

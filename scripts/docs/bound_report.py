@@ -41,6 +41,8 @@ import sys
 
 import numpy as np
 
+from mjbound.metrics.counted import after, around_step, from_nth, outside
+
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
 GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstill",
           "model", "limits")
@@ -65,11 +67,13 @@ def measure(result, command, counted_from, want_at=None) -> dict:
     s, log, strides = result.summary, result.log, result.strides
     idx = counted_from(strides)
     speed = np.array([strides[i]["mean_speed_mps"] for i in idx])
-    want = np.array([strides[i]["commanded_speed_mps"] if want_at is None else
-                     want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"]))
-                     for i in idx])
+    if want_at is None:
+        within = ~outside(strides, idx)
+    else:
+        held = [{**strides[i], "commanded_speed_mps":
+                 want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"]))} for i in idx]
+        within = ~outside(held, range(len(held)))
     period = np.array([strides[i]["duration_s"] for i in idx])
-    within = np.abs(speed / want - 1) <= 0.05 if len(idx) else np.array([], bool)
     hits = strikes(log)
     return {"command": command, "status": s["status"], "t_end_s": round(s["t_end_s"], 3),
             "mean_speed_mps": s["mean_speed_mps"], "strides_counted": len(idx),
@@ -109,18 +113,6 @@ def saturation(result, command: float) -> dict:
     return out
 
 
-def from_nth(n):
-    return lambda strides: list(range(n - 1, len(strides)))
-
-
-def after(t, n):
-    """Strides starting after time t, from the n-th of them."""
-    def pick(strides):
-        late = [i for i, x in enumerate(strides) if x["t_start"] >= t]
-        return late[n - 1:]
-    return pick
-
-
 def cases(group):
     """(label, command text, extra config values, counted_from, duration) per run."""
     if group == "period":
@@ -128,11 +120,7 @@ def cases(group):
                 for v in (0.5, 1.0, 1.5, 2.0, 2.5)]
     if group == "tracking":
         def step(label, command, start, at):
-            """Strides from the 8th before the step at `at`, and from the 4th after it."""
-            def pick(strides):
-                before = [i for i in from_nth(8)(strides) if strides[i]["t_start"] < at]
-                return before + after(at, 4)(strides)
-            return (label, command, {"scenario.initial_speed": start}, pick, 12.0)
+            return (label, command, {"scenario.initial_speed": start}, around_step(at), 12.0)
 
         return [step("paper's schedule", PAPER_SCHEDULE, 2.5, 6.2)] + [
             step(f"{a}→{b} at 6 s", f"{a}@0,{b}@6", a, 6.0)

@@ -58,6 +58,7 @@ def run_spread(scenario: str, speeds, copies: int, eps: float, duration: float,
 
     from mjbound.config import RunConfig, apply_overrides, replace
     from mjbound.config.scenarios import SCENARIOS
+    from mjbound.metrics.counted import from_nth
     from mjbound.sim.batch import run_batch
 
     runs = [(v, k) for v in speeds for k in range(copies)]
@@ -69,7 +70,7 @@ def run_spread(scenario: str, speeds, copies: int, eps: float, duration: float,
     results = run_batch(configs, nthread=nthread, energetics=False)
     rows = []
     for (v, k), r in zip(runs, results):
-        row = {"speed": v, "copy": k, **bound_report.measure(r, repr(v), bound_report.from_nth(8))}
+        row = {"speed": v, "copy": k, **bound_report.measure(r, repr(v), from_nth(8))}
         row["misses"] = misses(row, travel_end)
         rows.append(row)
         print(f"{scenario} {v} m/s copy {k}: " + ("met" if not row["misses"]

@@ -38,11 +38,10 @@ LIMITS = (0.08, 0.1, 0.11, 0.12, 0.13, 0.15, 0.2, 0.5, 1.0)
 def _counted(strides, at, v):
     """(within ±5 %, counted) of the strides the report counts: from the 8th (at None)
     or from the 6th after time at."""
-    import bound_report  # this folder's
+    from mjbound.metrics.counted import after, from_nth, outside
 
-    idx = (bound_report.from_nth(8) if at is None else bound_report.after(at, 6))(strides)
-    within = sum(abs(strides[i]["mean_speed_mps"] / v - 1) <= 0.05 for i in idx)
-    return int(within), len(idx)
+    idx = (from_nth(8) if at is None else after(at, 6))(strides)
+    return int((~outside(strides, idx, v)).sum()), len(idx)
 
 
 def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:

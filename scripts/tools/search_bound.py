@@ -42,6 +42,8 @@ import time
 
 import numpy as np
 
+from mjbound.metrics import counted
+
 #: searched field (bound.*) -> (low, high)
 #: The torque clip the builtin schedule's sets were searched under (bound.hip_torque_limit,
 #: bound.knee_torque_limit), a search's default.
@@ -111,24 +113,16 @@ def cost(s: dict, command: float, duration: float, speed_weight: float,
 def band_miss(strides: list, command: float, shove_time: float | None, first: int = 8) -> float:
     """The share of counted strides (from the first-th; after a shove, not the 6 that
     follow it) outside ±5 % of the command (0 when none count)."""
-    after = [] if shove_time is None else [
-        i for i, s in enumerate(strides) if s["t_start"] >= shove_time]
-    skip = set(after[:6])
-    counted = [s for i, s in enumerate(strides) if i >= first - 1 and i not in skip]
-    if not counted:
-        return 0.0
-    return float(np.mean([abs(s["mean_speed_mps"] / command - 1) > 0.05 for s in counted]))
+    idx = counted.skipping(counted.from_nth(first), shove_time, 6)(strides)
+    return float(np.mean(counted.outside(strides, idx, command))) if idx else 0.0
 
 
 def step_miss(strides: list, at: float) -> float:
-    """A step run's band: the share of counted strides (from the 8th before the step at
-    `at`, and from the 4th after it) outside ±5 % of their logged command."""
-    late = [i for i, s in enumerate(strides) if s["t_start"] >= at]
-    counted = [i for i in range(7, len(strides)) if strides[i]["t_start"] < at] + late[3:]
-    if not counted:
-        return 1.0
-    return float(np.mean([abs(strides[i]["mean_speed_mps"] / strides[i]["commanded_speed_mps"]
-                                  - 1) > 0.05 for i in counted]))
+    """A step run's band: the share of strides the report counts for a step at `at` (from
+    the 8th before it, and from the 4th after it) outside ±5 % of their logged command;
+    1 when none count."""
+    idx = counted.around_step(at)(strides)
+    return float(np.mean(counted.outside(strides, idx))) if idx else 1.0
 
 
 def at_travel_end(r) -> bool:

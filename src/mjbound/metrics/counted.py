@@ -1,0 +1,64 @@
+"""Which strides a result counts, and how many of them miss its band.
+
+A bound's rows are judged on its strides after the transient of a start, a step or a
+shove. The report (`scripts/docs/bound_report.py`), the spread, the windup figure and
+the gain search all count them by these rules, so a search prices exactly what the
+report scores. A picker maps a run's stride records (`metrics.strides`) to the
+indices that count.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+Picker = Callable[[Sequence[dict]], list[int]]
+
+#: ± share of the wanted speed a counted stride keeps to
+BAND = 0.05
+
+
+def from_nth(n: int) -> Picker:
+    """Every stride from the n-th (1-based) on."""
+    return lambda strides: list(range(n - 1, len(strides)))
+
+
+def after(t: float, n: int) -> Picker:
+    """The strides starting at or after time t, from the n-th of them."""
+    def pick(strides):
+        late = [i for i, x in enumerate(strides) if x["t_start"] >= t]
+        return late[n - 1:]
+    return pick
+
+
+def around_step(at: float, first: int = 8, settle: int = 4) -> Picker:
+    """A run whose command steps at time `at`: the strides from the first-th that start
+    before it, and from the settle-th of those after it (the ones between are its
+    transition)."""
+    def pick(strides):
+        before = [i for i in from_nth(first)(strides) if strides[i]["t_start"] < at]
+        return before + after(at, settle)(strides)
+    return pick
+
+
+def skipping(picker: Picker, t: float | None, n: int) -> Picker:
+    """picker's strides but the n that start at or after time t (a shove's transient);
+    t None: picker's own."""
+    if t is None:
+        return picker
+
+    def pick(strides):
+        skip = set(after(t, 1)(strides)[:n])
+        return [i for i in picker(strides) if i not in skip]
+    return pick
+
+
+def outside(strides: Sequence[dict], idx: Sequence[int], want: float | None = None,
+            band: float = BAND) -> np.ndarray:
+    """Per counted stride, True where its mean speed is off the band about `want`
+    (default: the stride's logged command), or not a number."""
+    speed = np.array([strides[i]["mean_speed_mps"] for i in idx], dtype=float)
+    target = np.array([strides[i]["commanded_speed_mps"] if want is None else want
+                       for i in idx], dtype=float)
+    return ~(np.abs(speed / target - 1) <= band)
