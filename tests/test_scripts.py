@@ -202,7 +202,9 @@ def test_the_speed_curve_keeps_a_speeds_fits_only_for_the_same_gait(tmp_path):
     ("docs/regression_samples.py", ["--pool", "500", "--sizes", "600"], "--sizes 600"),
     ("docs/regression_samples.py", ["--subsets", "0"], "--subsets 0"),
     ("docs/regression_samples.py", ["--spread", "0.9"], "--spread 0.9"),
-    ("docs/bound_speed_curve.py", ["--samples", "50"], "--samples 50")])
+    ("docs/bound_speed_curve.py", ["--samples", "50"], "--samples 50"),
+    ("docs/bound_report.py", ["--copies", "0"], "--copies 0"),
+    ("docs/bound_report.py", ["--eps", "0.1"], "--eps 0.1")])
 def test_the_stability_scripts_refuse_an_option_out_of_range_before_any_run(
         script, args, words, tmp_path):
     out_file = tmp_path / "out.json"
@@ -213,3 +215,35 @@ def test_the_stability_scripts_refuse_an_option_out_of_range_before_any_run(
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0]
     assert not out_file.exists()
+
+
+def test_the_report_runs_a_transient_row_from_nudged_starts_and_gives_their_range():
+    import importlib.util
+
+    from mjbound.config import RunConfig
+
+    path = SCRIPTS / "docs" / "bound_report.py"
+    spec = importlib.util.spec_from_file_location("bound_report", path)
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    base = RunConfig()
+    plain = [base, replace_speed(base, 0.0)]
+    runs = report.nudged(plain, 3, 1e-9)
+    # each case's plain start first (the same config), then its copies k·eps faster
+    assert runs[0] is plain[0] and runs[3] is plain[1]
+    assert [r.scenario.initial_speed - plain[0].scenario.initial_speed
+            for r in runs[:3]] == pytest.approx([0.0, 1e-9, 2e-9], abs=1e-15)
+    assert [r.scenario.initial_speed for r in runs[3:]] == [0.0, 1e-9, 2e-9]
+    assert report.nudged(plain, 1, 1e-9) == plain
+    row = {"copies": [{"status": "ok", "t_end_s": 12.0, "within_5pct": w, "strides_counted": n}
+                      for w, n in ((14, 18), (11, 17), (12, 19))]}
+    assert report.spread(row) == "; 3 starts: 11–14 of 17–19"
+    row["copies"][1] = {"status": "fell", "t_end_s": 3.0, "within_5pct": 0, "strides_counted": 0}
+    assert report.spread(row) == "; 3 starts: 0–14 of 0–19, 1 not ok"
+    assert report.spread({"within_5pct": 3}) == ""  # a row of one start
+
+
+def replace_speed(config, v):
+    from mjbound.config import replace
+
+    return replace(config, {"scenario.initial_speed": v})

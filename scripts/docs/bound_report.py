@@ -3,7 +3,7 @@ from the `bound` scenario's start; writes docs/bound/report.json, docs/bound/tra
 (for --out report_NAME.json: tracking_NAME.png) and prints one line per run.
 
     python scripts/docs/bound_report.py [--groups period tracking slopes shoves starts
-        standstill model limits]
+        standstill model limits] [--copies 8] [--eps 1e-9]
         [--set FIELD=VALUE ...] [--out docs/bound/report.json]
     python scripts/docs/bound_report.py --tables      # docs/bound.md's tables, from the JSON
 
@@ -24,6 +24,12 @@ Groups:
   limits    1.0 to 2.5 m/s for 10 s: the share of control ticks at which each joint's
             torque is at the clip the schedule sets at the command, in swing and in
             stance.
+
+The transient groups (tracking, ramp, standstill) run each case from `--copies` starts
+whose speeds differ by k·eps (k = 0 … copies − 1, eps 1e-9 m/s, as
+`bound_spread.py`): a command's step or ramp meets the gait's sensitive transient, and
+one start's count is that start's luck. A row's figures are its plain start's (k = 0);
+its `copies` hold each start's status and count, which the tables give as a range.
 
 Per run: status, mean speed, the strides that count (from the 8th, or from the 4th
 after a step, the 6th after a shove) and how many lie within ±5 % of the command, the
@@ -46,6 +52,8 @@ from mjbound.metrics.counted import after, around_step, from_nth, outside
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
 GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstill",
           "model", "limits")
+#: the groups run from nudged copies of each start (--copies)
+NUDGED = ("tracking", "ramp", "standstill")
 #: the ramp group's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO
 RAMP_FROM, RAMP_TO, RAMP_RATE = 0.5, 2.5, 0.1
 
@@ -199,6 +207,29 @@ def _f(x, fmt="{:.3f}"):
     return "—" if x is None else fmt.format(x)
 
 
+def spread(row: dict) -> str:
+    """A nudged row's copies as text: '; 8 starts: 11–14 of 17–19' (and how many did
+    not run to the end); '' for a row of one start."""
+    copies = row.get("copies")
+    if not copies:
+        return ""
+    within = [c["within_5pct"] for c in copies]
+    counted = [c["strides_counted"] for c in copies]
+    span = lambda x: f"{min(x)}" if min(x) == max(x) else f"{min(x)}–{max(x)}"  # noqa: E731
+    short = sum(c["status"] != "ok" for c in copies)
+    return (f"; {len(copies)} starts: {span(within)} of {span(counted)}"
+            + (f", {short} not ok" if short else ""))
+
+
+def nudged(configs: list, copies: int, eps: float) -> list:
+    """Each config, then its copies 1 … copies − 1 with the start speed k·eps higher."""
+    from mjbound.config import replace
+
+    return [c if k == 0 else replace(c, {"scenario.initial_speed":
+                                         c.scenario.initial_speed + k * eps})
+            for c in configs for k in range(copies)]
+
+
 def tables(report: dict) -> str:
     """Markdown tables of a report's groups (docs/bound.md)."""
     out = []
@@ -213,7 +244,7 @@ def tables(report: dict) -> str:
             status = r["status"] + ("" if r["status"] == "ok" else f" at {r['t_end_s']:.1f} s")
             out.append(
                 f"| {r['label']} | {status} | {_f(r['mean_speed_mps'])} | "
-                f"{r['within_5pct']} of {r['strides_counted']} | "
+                f"{r['within_5pct']} of {r['strides_counted']}{spread(r)} | "
                 f"{_f(r['period_cv'], '{:.4f}')} / {_f(r['speed_cv'], '{:.4f}')} | "
                 f"{100 * r['bound_cycle_fraction']:.0f} % | {r['swing_strikes']}{last} | "
                 f"{_f(r['median_swing_clearance_m'] and 1000 * r['median_swing_clearance_m'], '{:.0f} mm')} | "
@@ -234,8 +265,18 @@ def main(argv=None) -> int:
     ap.add_argument("--tables", action="store_true",
                     help="print the markdown tables of --out and stop")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    ap.add_argument("--copies", type=int, default=8,
+                    help=f"starts per case of the groups {', '.join(NUDGED)} (default 8)")
+    ap.add_argument("--eps", type=float, default=1e-9,
+                    help="m/s between those starts' speeds (default 1e-9)")
     ap.add_argument("--out", default="docs/bound/report.json")
     args = ap.parse_args(argv)
+    if args.copies < 1:
+        print(f"--copies {args.copies}: must be at least 1", file=sys.stderr)
+        return 2
+    if not 0 < args.eps <= 1e-3:
+        print(f"--eps {args.eps!r}: must lie in (0, 1e-3] m/s", file=sys.stderr)
+        return 2
     if args.tables:
         with open(args.out) as fh:
             print(tables(json.load(fh)["groups"]))
@@ -257,11 +298,18 @@ def main(argv=None) -> int:
         configs = [apply_overrides(replace(RunConfig(), {
             **SCENARIOS["bound"], "scenario.speed_command": cmd, "scenario.duration": dur,
             **extra}), args.set) for _, cmd, extra, _, dur in runs]
-        results = run_batch(configs, nthread=2, energetics=True)
+        copies = args.copies if group in NUDGED else 1
+        results = run_batch(nudged(configs, copies, args.eps), nthread=2, energetics=True)
         rows = []
-        for (label, cmd, _, pick, _), r in zip(runs, results):
+        for n, (label, cmd, _, pick, _) in enumerate(runs):
             want_at = ramp_speed if group == "ramp" else None
+            r = results[n * copies]
             row = {"label": label, **measure(r, cmd, pick, want_at)}
+            if copies > 1:
+                row["copies"] = [{key: m[key] for key in ("status", "t_end_s", "within_5pct",
+                                                         "strides_counted")}
+                                 for m in (measure(x, cmd, pick, want_at) for x in
+                                           results[n * copies:(n + 1) * copies])]
             if group == "limits":
                 row["at_limit"] = saturation(r, float(cmd))
             rows.append(row)
@@ -270,7 +318,7 @@ def main(argv=None) -> int:
         if group == "tracking":
             # report.json's figure is tracking.png; report_<name>.json's tracking_<name>.png
             stem = os.path.splitext(os.path.basename(args.out))[0]
-            plot([(x[0], r) for x, r in zip(runs, results)],
+            plot([(x[0], results[n * copies]) for n, x in enumerate(runs)],
                  os.path.join(out_dir, stem.replace("report", "tracking", 1) + ".png"))
     tmp = args.out + ".tmp"
     with open(tmp, "w") as fh:
