@@ -25,11 +25,12 @@ Groups:
             torque is at the clip the schedule sets at the command, in swing and in
             stance.
 
-The transient groups (tracking, ramp, standstill) run each case from `--copies` starts
-whose speeds differ by k·eps (k = 0 … copies − 1, eps 1e-9 m/s, as
-`bound_spread.py`): a command's step or ramp meets the gait's sensitive transient, and
-one start's count is that start's luck. A row's figures are its plain start's (k = 0);
-its `copies` hold each start's status and count, which the tables give as a range.
+The transient groups (tracking, ramp, standstill, shoves, model) run each case from
+`--copies` starts whose speeds differ by k·eps (k = 0 … copies − 1, eps 1e-9 m/s, as
+`bound_spread.py`): a step, a ramp, a shove or a model error meets the gait's
+sensitive transient, and one start's count is that start's luck. A row's figures are
+its plain start's (k = 0); its `copies` hold each start's status and count, which the
+tables give as a range.
 
 Per run: status, mean speed, the strides that count (from the 8th, or from the 4th
 after a step, the 6th after a shove) and how many lie within ±5 % of the command, the
@@ -52,8 +53,9 @@ from mjbound.metrics.counted import after, around_step, from_nth, outside
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
 GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstill",
           "model", "limits")
-#: the groups run from nudged copies of each start (--copies)
-NUDGED = ("tracking", "ramp", "standstill")
+#: the groups run from nudged copies of each start (--copies): every row scored from
+#: one plain start whose command moves or whose state is knocked off its orbit
+NUDGED = ("tracking", "ramp", "standstill", "shoves", "model")
 #: the ramp group's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO
 RAMP_FROM, RAMP_TO, RAMP_RATE = 0.5, 2.5, 0.1
 
