@@ -632,4 +632,5 @@ def test_the_counted_strides_follow_the_rows_rules():
     miss = counted.outside(strides, [19, 20, 21, 22])
     assert miss.tolist() == [False, True, False, True]
     assert counted.outside(strides, [3], want=1.06).tolist() == [True]  # a fixed target
+    assert counted.outside(strides, [3, 4], want=[1.06, 1.04]).tolist() == [True, False]
     assert counted.outside(strides, []).shape == (0,)

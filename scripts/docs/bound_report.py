@@ -77,12 +77,9 @@ def measure(result, command, counted_from, want_at=None) -> dict:
     s, log, strides = result.summary, result.log, result.strides
     idx = counted_from(strides)
     speed = np.array([strides[i]["mean_speed_mps"] for i in idx])
-    if want_at is None:
-        within = ~outside(strides, idx)
-    else:
-        held = [{**strides[i], "commanded_speed_mps":
-                 want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"]))} for i in idx]
-        within = ~outside(held, range(len(held)))
+    want = None if want_at is None else [
+        want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"])) for i in idx]
+    within = ~outside(strides, idx, want)
     period = np.array([strides[i]["duration_s"] for i in idx])
     hits = strikes(log)
     return {"command": command, "status": s["status"], "t_end_s": round(s["t_end_s"], 3),
@@ -306,12 +303,13 @@ def main(argv=None) -> int:
         for n, (label, cmd, _, pick, _) in enumerate(runs):
             want_at = ramp_speed if group == "ramp" else None
             r = results[n * copies]
-            row = {"label": label, **measure(r, cmd, pick, want_at)}
+            measured = [measure(x, cmd, pick, want_at)
+                        for x in results[n * copies:(n + 1) * copies]]
+            row = {"label": label, **measured[0]}
             if copies > 1:
                 row["copies"] = [{key: m[key] for key in ("status", "t_end_s", "within_5pct",
                                                          "strides_counted")}
-                                 for m in (measure(x, cmd, pick, want_at) for x in
-                                           results[n * copies:(n + 1) * copies])]
+                                 for m in measured]
             if group == "limits":
                 row["at_limit"] = saturation(r, float(cmd))
             rows.append(row)

@@ -54,11 +54,12 @@ def skipping(picker: Picker, t: float | None, n: int) -> Picker:
     return pick
 
 
-def outside(strides: Sequence[dict], idx: Sequence[int], want: float | None = None,
-            band: float = BAND) -> np.ndarray:
-    """Per counted stride, True where its mean speed is off the band about `want`
-    (default: the stride's logged command), or not a number."""
+def outside(strides: Sequence[dict], idx: Sequence[int],
+            want: float | Sequence[float] | None = None, band: float = BAND) -> np.ndarray:
+    """Per counted stride, True where its mean speed is off the band about `want` (one
+    speed, or one per counted stride; default: the stride's logged command), or not a
+    number."""
     speed = np.array([strides[i]["mean_speed_mps"] for i in idx], dtype=float)
-    target = np.array([strides[i]["commanded_speed_mps"] if want is None else want
-                       for i in idx], dtype=float)
-    return ~(np.abs(speed / target - 1) <= band)
+    if want is None:
+        want = [strides[i]["commanded_speed_mps"] for i in idx]
+    return ~(np.abs(speed / np.asarray(want, dtype=float) - 1) <= band)
