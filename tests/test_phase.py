@@ -87,3 +87,22 @@ def test_physical_contact_is_the_force_against_the_thresholds_with_no_debounce()
     np.testing.assert_array_equal(np.flatnonzero(out[:, 1]), [10, 11])
     start = np.full((3, 1), 10.0)  # between the thresholds from the first sample: off
     assert not hysteresis(start, 20.0, 5.0).any()
+
+
+def test_the_compiled_filter_is_the_python_it_compiles_on_chattering_forces(monkeypatch):
+    """Forces that chatter across both thresholds, a NaN among them, through the
+    compiled update and through its py_func: the same contact, events and times."""
+    from mjbound.control import phase, phase_tick
+
+    rng = np.random.default_rng(3)
+    f = rng.choice([0.0, 3.0, 10.0, 25.0, 300.0], size=(400, 3, 2))
+    f[50, 1, 0] = np.nan
+    compiled = detector(nsim=3)
+    a = feed(compiled, f)
+    assert a.any() and not a.all()
+    monkeypatch.setattr(phase, "_update", phase_tick.update.py_func)
+    python = detector(nsim=3)
+    b = feed(python, f)
+    np.testing.assert_array_equal(a, b)
+    for name in ("t_change", "t_pending", "touchdowns", "liftoffs", "cycles", "touch"):
+        np.testing.assert_array_equal(getattr(compiled, name), getattr(python, name), name)

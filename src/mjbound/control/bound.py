@@ -16,8 +16,8 @@ Per leg (0 back, 1 front), modes SWING -> STANCE -> SWING:
 
 Every mode change is dated within its tick and the late switch's impulse made up on
 the next one, so the stride map is continuous in the state. The tick is compiled
-(`bound_tick`: numba; numpy computes its transcendentals), the same kernels for a
-single run and a batch.
+(`bound_tick`: numba, libm's transcendentals), the same kernels for a single run
+and a batch.
 
 Laws, every torque clipped to `bound.hip_torque_limit` / `bound.knee_torque_limit`
 (within the model's actuatorfrcrange) and evaluated at every tick of `CONTROL_PERIOD`,
@@ -181,8 +181,8 @@ class BoundController(SpeedCommanded, Controller):
                         if name.startswith("before_")}
         self._S = np.zeros((n, bt.NSCRATCH))
         self._Sf = np.zeros((n, bt.NSCRATCH_FLAGS), bool)
-        self._atan = np.zeros((n, 2)), np.zeros((n, 2))
-        self._ratio = np.zeros((n, 2))
+        self._offset = np.zeros((n, 2))
+        self._placement = np.zeros((n, 2))
         self._index = bt.index_of(layout)
         self._memory = np.zeros((n, len(self.memory_names)))
         self._memory_stale = True  # set_memory or a restart since the last tick
@@ -256,23 +256,14 @@ class BoundController(SpeedCommanded, Controller):
         self._memory_stale = True
 
     def __call__(self, time, qpos, qvel, detector, state: ControllerState) -> np.ndarray:
-        # numpy computes the transcendentals on the arrays the laws were written with
-        # (`bound_tick`); the kernels the rest
-        bt, L, ix, S, Sf = self._tick, self.layout, self._index, self._S, self._Sf
-        G, M, F = self._G, self._M, self._F
-        knee = qpos.take(L.knee, axis=1)  # qpos[:, L.knee], a quarter of its cost
-        y, x = self._atan
-        if (bt.tick_start(time, qpos, qvel, np.sin(knee), np.cos(knee), self.command_times,
-                          self.command_speeds, G, M, S, ix, y, x) and self._schedules):
+        bt, S, Sf = self._tick, self._S, self._Sf
+        G, M, F, offset = self._G, self._M, self._F, self._offset
+        if (bt.tick_start(time, qpos, qvel, self.command_times, self.command_speeds, G, M, S,
+                          self._index, offset) and self._schedules):
             self._reschedule()
-        offset = np.arctan2(y, x)
-        th = qpos[:, L.pitch:L.pitch + 1]
-        bt.tick_events(time, qpos, qvel, offset, np.sin(th), np.cos(th), detector.touch,
-                       detector.contact, detector.touch_on, detector.touch_off, state.mode,
-                       state.t_switch, state.touchdown_angle, state.push_end, G, M, F, S, Sf,
-                       ix, self.h0, self._ratio)
-        bt.tick_laws(time, qpos, qvel, offset, np.arcsin(self._ratio), detector.touch,
-                     detector.contact, state.mode, state.t_switch, state.touchdown_angle, G,
-                     M, F, S, Sf, ix, self._ctrl, self._memory)
+        bt.tick_rest(time, qpos, qvel, offset, detector.touch, detector.contact,
+                     detector.touch_on, detector.touch_off, state.mode, state.t_switch,
+                     state.touchdown_angle, state.push_end, G, M, F, S, Sf, self._index,
+                     self.h0, self._placement, self._ctrl, self._memory)
         self._memory_stale = False
         return self._ctrl

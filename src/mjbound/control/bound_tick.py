@@ -1,24 +1,25 @@
 """The bound controller's tick, compiled (numba): the laws of `control.bound`, one
 simulation at a time, for a batch of any size.
 
-A tick is three kernels with numpy between them. numpy computes every transcendental
-function (sin, cos, arctan2, arcsin) on whole (nsim, ...) arrays, as the laws were
-first written: libm, which the compiled code would call, and numpy's SIMD loops may
-differ in the last bit, and the gait is chaotic enough to carry a last bit into every
-figure. The kernels do the rest in IEEE 754 double arithmetic, operation by
-operation in the order the laws are written (no fused multiply-add, no reassociation:
-numba's default), so a run is the same bits whether compiled or run as Python
-(`kernel.py_func`, which the tests compare), and a batch member the same bits as its
-single run:
+A tick is two calls, for a batch of any size: a call's cost from Python, not its
+arithmetic, is most of a 2 kHz tick of one simulation. The transcendentals (sin, cos,
+atan2, asin) are libm's, called from the kernels; numpy's loops on this project's
+reference machines give libm's bits (2e6 operands of each, compared), but numpy's
+SIMD loops on some CPUs (AVX-512) do not, and the gait is chaotic enough to carry a
+last bit into every figure: a kernel's libm is the same on every CPU that runs the
+same libm. The kernels do the rest in IEEE 754 double arithmetic, operation by
+operation in the order the laws are written (no fused multiply-add, no
+reassociation: numba's default), so a run is the same bits whether compiled or run
+as Python (`kernel.py_func`, whose math module is libm too; the tests compare), and
+a batch member the same bits as its single run:
 
-1. `tick_start`: the forward-speed filter, the ramp of the command, and the operands
-   of each leg's hip-to-toe angle (numpy's arctan2 follows); True when the ramped
-   command moved, so that the schedule's gains are set at it before the laws read
-   them (`BoundController._reschedule`);
-2. `tick_events`: the speed integral, this tick's mode changes dated within it
-   (`Dated switching` below), the stance times, the latched thrusts and the
-   neutral point's sine (numpy's arcsin follows);
-3. `tick_laws`: the placement, the modes, the laws and the motor commands.
+1. `tick_start`: the forward-speed filter, the ramp of the command, and each leg's
+   hip-to-toe angle; True when the ramped command moved, so that the schedule's gains
+   are set at it before the laws read them (`BoundController._reschedule`);
+2. `tick_rest`: `tick_events`, the speed integral, this tick's mode changes dated
+   within it (`Dated switching` below), the stance times, the latched thrusts and
+   the neutral point's angle; then `tick_laws`, the placement, the modes, the laws and
+   the motor commands.
 
 numpy's semantics are kept where Python's differ: `_max`/`_min` return a NaN operand
 and, on a tie (0.0 and -0.0), the second; a division by zero gives inf or NaN
@@ -237,18 +238,19 @@ def _law(G, i, j, stance, blend, w_damp, w_near, w_ext, drive, th, thd, hip, hip
 # -- the kernels --------------------------------------------------------------------
 
 @_jit
-def tick_start(time, qpos, qvel, sin_k, cos_k, command_times, command_speeds, G, M, S, ix,
-               atan_y, atan_x):
-    """The speed filter and the command's ramp; each leg's arctan2 operands
-    (lower sin(knee), thigh + lower cos(knee)). True when a ramped command moved."""
+def tick_start(time, qpos, qvel, command_times, command_speeds, G, M, S, ix, offset):
+    """The speed filter and the command's ramp; each leg's hip-to-toe angle
+    (`offset`: atan2(lower sin(knee), thigh + lower cos(knee))). True when a ramped
+    command moved."""
     moved = False
     for i in range(len(time)):
         t = time[i]
         v = qvel[i, ix[ROOTX_DOF]]
         for j in range(2):
             lower = G[i, SHANK] + qpos[i, ix[SPRING + j]]
-            atan_y[i, j] = lower * sin_k[i, j]
-            atan_x[i, j] = G[i, THIGH] + lower * cos_k[i, j]
+            knee = qpos[i, ix[KNEE + j]]
+            offset[i, j] = math.atan2(lower * math.sin(knee),
+                                      G[i, THIGH] + lower * math.cos(knee))
         v_f = M[i, V_F]
         if math.isnan(v_f):
             v_f = v
@@ -301,14 +303,26 @@ def _leg(qpos, qvel, offset, t_switch, touchdown_angle, mode, G, M, ix, i, j, t,
 
 
 @_jit
-def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_on,
-                touch_off, mode, t_switch, touchdown_angle, push_end, G, M, Fl, S, Sf, ix,
-                h0, ratio):
+def tick_rest(time, qpos, qvel, offset, touch, contact, touch_on, touch_off, mode,
+              t_switch, touchdown_angle, push_end, G, M, Fl, S, Sf, ix, h0, placement,
+              ctrl, memory):
+    """The tick after `tick_start` (and the schedule's gains set at its command):
+    `tick_events`, then `tick_laws` with the neutral point's touchdown angle."""
+    tick_events(time, qpos, qvel, offset, touch, contact, touch_on, touch_off, mode,
+                t_switch, touchdown_angle, push_end, G, M, Fl, S, Sf, ix, h0, placement)
+    tick_laws(time, qpos, qvel, offset, placement, touch, contact, mode, t_switch,
+              touchdown_angle, G, M, Fl, S, Sf, ix, ctrl, memory)
+
+
+@_jit
+def tick_events(time, qpos, qvel, offset, touch, contact, touch_on, touch_off, mode,
+                t_switch, touchdown_angle, push_end, G, M, Fl, S, Sf, ix, h0, placement):
     """The speed integral, the mode changes dated within the tick, the stance times,
-    the thrusts latched at touchdown and the neutral point's sine (`ratio`)."""
+    the thrusts latched at touchdown and the neutral point's angle (`placement`)."""
     for i in range(len(time)):
         t, dt = time[i], S[i, DT]
         th, thd = qpos[i, ix[PITCH]], qvel[i, ix[PITCH_DOF]]
+        sin_th, cos_th = math.sin(th), math.cos(th)
         v, rootz, rootzd = qvel[i, ix[ROOTX_DOF]], qpos[i, ix[ROOTZ]], qvel[i, ix[ROOTZ_DOF]]
         vd = M[i, V_S]
         e_max = G[i, E_MAX]
@@ -324,8 +338,8 @@ def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_
             since, reach, extension, sprd, swing, stance, limit = _leg(
                 qpos, qvel, offset, t_switch, touchdown_angle, mode, G, M, ix, i, j, t, th)
             # the hip's ballistic apex in the ground's frame, read at a touchdown
-            z_hip = h0 + rootz + G[i, HIP_ARM + j] * sin_th[i, 0]
-            zd_hip = rootzd + G[i, HIP_ARM + j] * cos_th[i, 0] * thd
+            z_hip = h0 + rootz + G[i, HIP_ARM + j] * sin_th
+            zd_hip = rootzd + G[i, HIP_ARM + j] * cos_th * thd
             S[i, APEX + j] = z_hip + zd_hip * abs(zd_hip) / _TWO_G
             done = extension >= 0 and sprd > 0 and since >= G[i, MIN_STANCE]
             touchdown = (swing and contact[i, j] and since >= G[i, MIN_FLIGHT] and reach >= 0
@@ -377,11 +391,12 @@ def tick_events(time, qpos, qvel, offset, sin_th, cos_th, touch, contact, touch_
                 at = _back(S[i, APEX + j], M[i, B_APEX + j], S[i, LATE + j])
                 M[i, THRUST + j] = _clip(G[i, THRUST0 + j] + G[i, APEX_GAIN]
                                          * (G[i, APEX_HEIGHT] - at), 0.0, G[i, THRUST_LIMIT])
-        # the neutral point, asin's operand (numpy's arcsin follows)
+        # the neutral point
         v_f = M[i, V_F]
         lead = G[i, K_V] * (v_f - vd)
         for j in range(2):
-            ratio[i, j] = _clip((v_f * M[i, TS + j] / 2 + lead) / G[i, R_TD], -0.9, 0.9)
+            placement[i, j] = math.asin(_clip((v_f * M[i, TS + j] / 2 + lead) / G[i, R_TD],
+                                              -0.9, 0.9))
 
 
 @_jit

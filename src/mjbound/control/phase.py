@@ -36,6 +36,10 @@ def phase_code(contact: np.ndarray) -> np.ndarray:
     return (contact[..., 0].astype(np.int8) + 2 * contact[..., 1].astype(np.int8))
 
 
+_PARAMS, _TIMES, _FLAGS = "_params", "_times", "_flags"
+_update = None  # the compiled update (`phase_tick`)
+
+
 @dataclass
 class PhaseDetector:
     """Hysteresis-and-dwell contact filter, one per leg and simulation.
@@ -69,10 +73,22 @@ class PhaseDetector:
     touch: np.ndarray
 
     def __post_init__(self) -> None:
-        # no crossing pends and no event stands (t_pending all inf, touchdowns and
-        # liftoffs all False): a quiet sample has nothing to clear. Writing a fresh
-        # detector's rows into these arrays (`Loop.reset_some`) keeps that true.
-        self._settled = False
+        # each attribute a view of one of three matrices (thresholds and dwells, times
+        # and forces, flags), which the compiled update takes: three arguments, not
+        # thirteen, in a call made every tick
+        nsim = len(self.contact)
+        for matrix, names, dtype in ((_PARAMS, ("touch_on", "touch_off", "min_stance",
+                                                "min_flight", "touchdown_debounce",
+                                                "liftoff_debounce"), float),
+                                     (_TIMES, ("t_change", "t_pending", "touch"), float),
+                                     (_FLAGS, ("contact", "touchdowns", "liftoffs"), bool)):
+            width = 1 if matrix == _PARAMS else 2
+            packed = np.empty((nsim, width * len(names)), dtype)
+            for k, name in enumerate(names):
+                view = packed[:, width * k:width * (k + 1)]
+                view[:] = getattr(self, name)
+                setattr(self, name, view)
+            setattr(self, matrix, packed)
 
     @classmethod
     def create(cls, touch_on, touch_off, min_stance, min_flight, touchdown_debounce,
@@ -91,6 +107,11 @@ class PhaseDetector:
     def update(self, time: np.ndarray, touch: np.ndarray) -> np.ndarray:
         """Advance the filter by one sample.
 
+        Per leg: a force beyond its band (below touch_off in contact, above touch_on
+        out of it) is a crossing, pending since the first sample it held; it changes
+        the contact once it has held its debounce time and the state its dwell, and
+        a sample with no crossing clears the pending one.
+
         Args:
           time: (nsim,) s.
           touch: (nsim, 2) N, touch-sensor forces, back then front.
@@ -98,48 +119,11 @@ class PhaseDetector:
         Returns:
           (nsim, 2) bool, the filtered contact state (also `self.contact`).
         """
-        self.touch[:] = touch
-        contact = self.contact
-        if self._quiet(touch, contact):
-            # the common sample: no force beyond its band, so nothing pends and nothing
-            # changes (the general case below would find just that); after one such
-            # sample, nothing is left to clear until a crossing
-            if not self._settled:
-                self.t_pending.fill(np.inf)
-                self.touchdowns = np.zeros(contact.shape, bool)
-                self.liftoffs = np.zeros(contact.shape, bool)
-                self._settled = True
-            return contact
-        self._settled = False
-        now = time[:, None]
-        crossing = np.where(contact, touch < self.touch_off, touch > self.touch_on)
-        pending = self.t_pending
-        np.putmask(pending, ~crossing, np.inf)
-        np.minimum(pending, now, out=pending, where=crossing)
-        debounce = np.where(contact, self.liftoff_debounce, self.touchdown_debounce)
-        dwell = np.where(contact, self.min_stance, self.min_flight)
-        changed = crossing & (now - pending >= debounce) & (now - self.t_change >= dwell)
-        self.touchdowns = changed & ~contact
-        self.liftoffs = changed & contact
-        contact ^= changed
-        # copyto broadcasts each simulation's time; putmask would cycle through the
-        # values and give a leg another simulation's time once the clocks differ
-        np.copyto(self.t_change, now, where=changed)
-        np.putmask(pending, changed, np.inf)
-        self.cycles += self.touchdowns[:, 0]
+        global _update
+        if _update is None:
+            from .phase_tick import update as _update  # numba's import, at first use
+        _update(time, touch, self._params, self._times, self._flags, self.cycles)
         return self.contact
-
-    def _quiet(self, touch: np.ndarray, contact: np.ndarray) -> bool:
-        """No leg's force crosses its band (a leg in contact below touch_off, one off
-        it above touch_on): `update`'s crossing nowhere true. One simulation compares
-        Python numbers (the same comparisons, false on NaN alike), a batch arrays."""
-        if len(touch) == 1:
-            on, off = self.touch_on[0, 0], self.touch_off[0, 0]
-            for f, c in zip(touch[0].tolist(), contact[0].tolist()):
-                if (f < off) if c else (f > on):
-                    return False
-            return True
-        return not np.where(contact, touch < self.touch_off, touch > self.touch_on).any()
 
 
 def hysteresis(touch: np.ndarray, touch_on, touch_off) -> np.ndarray:

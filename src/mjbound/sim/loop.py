@@ -36,6 +36,17 @@ _MAX_SPEED = 100.0  # m/s or rad/s: any generalised velocity beyond this is a bl
 DIVERGENCE_WARNINGS = np.array([mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
                                  mujoco.mjtWarning.mjWARN_BADQPOS], dtype=int)
 _divergence_counts = operator.itemgetter(*DIVERGENCE_WARNINGS.tolist())  # from a list
+_record = _guard_codes = None  # compiled (`loop_tick`), imported with the first Loop
+
+
+def _load_kernels() -> None:
+    """Import the compiled guard and recorder: numba's import costs about 0.4 s, which
+    importing this module (the CLI's start, the docs) need not pay."""
+    global _record, _guard_codes
+    if _record is None:
+        from .loop_tick import guard_codes, record  # numba's import, at first use
+
+        _record, _guard_codes = record, guard_codes
 
 
 class SingleBackend:
@@ -55,6 +66,7 @@ class SingleBackend:
         self._qpos, self._qvel = d.qpos[None], d.qvel[None]
         self._ctrl, self._sensordata = d.ctrl[None], d.sensordata[None]
         self._warnings = d.warning.number
+        self._warned = np.zeros(1, bool)
         # `integration_state` at a tick's start is also where `step_sensing` would
         # step the tick again from: one mj_getState, not two (the loop changes nothing
         # between them; any backend call that could clears it)
@@ -94,7 +106,9 @@ class SingleBackend:
         return self._sensordata
 
     def diverged_by_warning(self) -> np.ndarray:
-        return np.array([self.warned()])
+        """(1,) bool, rewritten by the next call."""
+        self._warned[0] = self.warned()
+        return self._warned
 
     def warned(self) -> bool:
         """`diverged_by_warning` of the one simulation, a Python bool."""
@@ -182,6 +196,7 @@ class Recorder:
         # the toes' touch forces at every physics step from each sample to the next
         self.touch_steps = np.zeros(shape + (self.substeps, 2))
         self.n = np.zeros(self.nsim, dtype=np.int64)
+        self._no_memory = np.zeros((self.nsim, 0))
 
     @property
     def time(self) -> np.ndarray:
@@ -202,17 +217,10 @@ class Recorder:
     def record(self, k: int, active: np.ndarray, touch, contact, state: ControllerState,
                integration_state: np.ndarray, memory: np.ndarray | None = None) -> None:
         """Sample k: the state (after this tick's controls are set) and the rest."""
-        self.state[k] = integration_state
-        if self.nmemory:
-            self.memory[k] = memory
-        self.touch[k], self.contact[k] = touch, contact
-        self.mode[k], self.touchdown_angle[k] = state.mode, state.touchdown_angle
-        self.push_end[k] = state.push_end
-        if self.nsim == 1:  # np.copyto's where costs a microsecond on one element
-            if active[0]:
-                self.n[0] = k + 1
-        else:
-            np.copyto(self.n, k + 1, where=active)
+        _record(k, active, self.n, self.state, integration_state, self.memory,
+                self._no_memory if memory is None else memory, self.touch, touch,
+                self.contact, contact, self.mode, state.mode, self.touchdown_angle,
+                state.touchdown_angle, self.push_end, state.push_end)
 
     def raw(self, sim: int) -> dict[str, np.ndarray]:
         n = self.n[sim]
@@ -240,32 +248,24 @@ class _Guard:
         self.max_pitch = np.array([c.scenario.max_pitch for c in configs])
         self.min_height = np.array([c.scenario.min_height for c in configs])
         self.min_rootz = self.min_height - layout.trunk_height0
-        # the first simulation's limits as Python floats, for `code_one`
-        self._one = (layout.pitch, layout.rootz, float(self.max_pitch[0]),
-                     float(self.min_rootz[0]))
+        self._cols = np.array([layout.pitch, layout.rootz], dtype=np.int64)
+        self._limits = np.column_stack([self.max_pitch, self.min_rootz,
+                                        np.full(len(configs), _MAX_SPEED)]).astype(float)
+        self._all = np.ones(len(configs), bool)
+        self.last = np.zeros(len(configs), dtype=np.int64)
 
-    def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> np.ndarray:
-        """(nsim,) 0 ok, 1 fell, 2 diverged."""
-        ly = self.layout
-        if len(qpos) == 1:
-            return np.array([self.code_one(qpos, qvel, bool(warned[0]))])
-        bad = ~(np.abs(qvel).max(axis=1) <= _MAX_SPEED) | warned  # NaN compares False
-        fell = ((np.abs(qpos[:, ly.pitch]) > self.max_pitch)
-                | (qpos[:, ly.rootz] < self.min_rootz))
-        return fell + bad * (2 - fell)
+    def codes(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray,
+              active: np.ndarray | None = None) -> np.ndarray:
+        """(nsim,) 0 ok, 1 fell, 2 diverged (0 where not active)."""
+        codes = np.zeros(len(qpos), dtype=np.int64)
+        _guard_codes(qpos, qvel, np.asarray(warned, bool),
+                     self._all if active is None else active, self._cols, self._limits, codes)
+        return codes
 
-    def code_one(self, qpos: np.ndarray, qvel: np.ndarray, warned: bool) -> int:
-        """`codes` of one simulation ((1, nq), (1, nv)) in Python numbers (a 2 kHz
-        tick's numpy calls on a row of one cost more than its physics): the same
-        comparisons, each false on NaN."""
-        pitch, rootz, max_pitch, min_rootz = self._one
-        qpos, qvel = qpos[0].tolist(), qvel[0].tolist()
-        # every |v| <= _MAX_SPEED and none NaN (a NaN makes the sum NaN), as max(|v|) <= it
-        total = sum(qvel)
-        bad = warned or not (max(qvel) <= _MAX_SPEED and min(qvel) >= -_MAX_SPEED
-                             and total == total)
-        fell = abs(qpos[pitch]) > max_pitch or qpos[rootz] < min_rootz
-        return 2 if bad else int(fell)
+    def stopped(self, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray,
+                active: np.ndarray) -> int:
+        """How many active simulations `codes` stops, the codes left in `self.last`."""
+        return _guard_codes(qpos, qvel, warned, active, self._cols, self._limits, self.last)
 
     def reason(self, i: int, qpos: np.ndarray, qvel: np.ndarray, warned: np.ndarray) -> str:
         """Why simulation i stopped, in words; a value is shown with as many digits
@@ -314,6 +314,7 @@ class Loop:
         each config's start (the return-map analysis starts runs on its section).
         controller: a registered name, a `Controller` subclass, or a callable
         (configs, layout, kp) -> Controller; default the one the configs name."""
+        _load_kernels()
         first = configs[0]
         models = [model] * len(configs) if isinstance(model, mujoco.MjModel) else list(model)
         if len(models) != len(configs):
@@ -437,17 +438,10 @@ class Loop:
                 qvel[due, ly.rootx_dof] += self._push[due, 0]
                 qvel[due, ly.rootz_dof] += self._push[due, 1]
                 self.pushed |= due
-        if guard and self._single:
-            # one simulation: the same check in Python numbers
-            warned_one = backend.warned()
-            code = self.guard.code_one(qpos, qvel, warned_one) if active[0] else 0
-            if code:
-                return self._stop(t, qpos, qvel, np.array([warned_one]), np.array([code]))
-        elif guard:
+        if guard:
             warned = backend.diverged_by_warning()
-            code = self.guard.codes(qpos, qvel, warned) * active
-            if np.count_nonzero(code):  # code.any(), without its Python wrapper
-                if not self._stop(t, qpos, qvel, warned, code):
+            if self.guard.stopped(qpos, qvel, warned, active):
+                if not self._stop(t, qpos, qvel, warned, self.guard.last):
                     return False
                 active = self.active
         touch = backend.sensordata[:, self._touch_cols]
