@@ -30,8 +30,9 @@ from mjbound.sim.setup import prepare
 
 def interleaved(model: mujoco.MjModel, config: RunConfig, chunk: float) -> np.ndarray:
     """(rounds, 2) seconds per physics step: the loop's and bare mj_step's, each round
-    a chunk of the run (the loop ticking, recording, sensing) then as many bare steps,
-    in control-period calls like the loop's, on a data of their own."""
+    a chunk of the run (the loop ticking, recording, sensing, as `mjbound run` does:
+    `Loop.advance`) then as many bare steps, in control-period calls like the loop's,
+    on a data of their own."""
     loop = Loop([config], SingleBackend(model), model)
     data = mujoco.MjData(model)
     data.qpos[:], data.qvel[:] = initial_state(model, config)
@@ -40,9 +41,8 @@ def interleaved(model: mujoco.MjModel, config: RunConfig, chunk: float) -> np.nd
     rows = []
     for _ in range(loop.nticks // ticks):
         t0 = time.perf_counter()
-        for _ in range(ticks):
-            if not loop.tick():
-                return np.array(rows)
+        if not loop.advance(ticks):
+            return np.array(rows)
         t1 = time.perf_counter()
         for _ in range(ticks):
             mujoco.mj_step(model, data, sub)

@@ -560,6 +560,7 @@ def test_the_compiled_tick_is_the_python_it_compiles_bit_for_bit(values, monkeyp
     import numba
 
     from mjbound.control import bound_tick
+    from mjbound.sim import compiled_loop
     from mjbound.sim.loop import simulate_one
 
     config = bound_config(duration=0.6, **values)
@@ -567,6 +568,8 @@ def test_the_compiled_tick_is_the_python_it_compiles_bit_for_bit(values, monkeyp
     for name, obj in vars(bound_tick).copy().items():
         if isinstance(obj, numba.core.registry.CPUDispatcher):
             monkeypatch.setattr(bound_tick, name, obj.py_func)
+    # the Python ticks, which call the module's (now Python) kernels
+    monkeypatch.setattr(compiled_loop, "runs_compiled", lambda loop: False)
     python = simulate_one(config)[2]
     assert np.any(np.diff(compiled["mode"], axis=0))  # legs changed modes
     for key, value in compiled.items():

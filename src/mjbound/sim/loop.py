@@ -67,6 +67,7 @@ class SingleBackend:
         self._ctrl, self._sensordata = d.ctrl[None], d.sensordata[None]
         self._warnings = d.warning.number
         self._warned = np.zeros(1, bool)
+        self._watched = DIVERGENCE_WARNINGS.astype(np.int64)  # for the compiled ticks
         # `integration_state` at a tick's start is also where `step_sensing` would
         # step the tick again from: one mj_getState, not two (the loop changes nothing
         # between them; any backend call that could clears it)
@@ -349,6 +350,7 @@ class Loop:
         contiguous = hi - lo == 1 and layout.touch[0] == lo
         self._touch_cols = slice(lo, hi + 1) if contiguous else layout.touch  # a view
         nstate = mujoco.mj_stateSize(model, INTEGRATION_STATE)
+        self._compiled = None  # the compiled ticks' module, once known to apply
         self.rec = (Recorder(nsim, self.nticks + 1, model.nq, model.nv, model.nu, nstate,
                              len(getattr(self.controller, "memory_names", ())),
                              self.substeps, mujoco.mj_stateSize(model, _BEFORE_CTRL))
@@ -467,6 +469,23 @@ class Loop:
         self.k += 1
         return True
 
+    def advance(self, count: int) -> bool:
+        """Up to count more ticks (the run's last, tick nticks, records and does not
+        step); False once no simulation is active. One recorded run of the bound
+        controller ticks compiled (`compiled_loop`, the same bits), any other in
+        Python."""
+        if self._compiled is None:
+            from . import compiled_loop  # numba's compile of the whole tick, at first use
+
+            self._compiled = compiled_loop if compiled_loop.runs_compiled(self) else False
+        if self._compiled:
+            return self._compiled.advance(self, count)
+        stop = min(self.k + count, self.nticks + 1)
+        while self.k < stop:
+            if not self.tick(step=self.k < self.nticks):
+                return False
+        return True
+
     def _stop(self, t, qpos, qvel, warned, code) -> bool:
         """Stop the active simulations whose guard code is not 0; False once none is
         active."""
@@ -498,11 +517,13 @@ def run_loop(configs: Sequence[RunConfig], backend, model: mujoco.MjModel, *,
     nticks = loop.nticks
     wall0 = _time.perf_counter()
     every = max(1, nticks // 100)
-    for k in range(nticks + 1):
-        if not loop.tick(step=k < nticks):
+    while loop.k <= nticks:
+        # to the next tick that reports progress (every `every`-th, from tick 0)
+        last = min(-(-loop.k // every) * every, nticks)
+        if not loop.advance(last - loop.k + 1):
             break
-        if progress is not None and k % every == 0:
-            progress(k / nticks)
+        if progress is not None and last % every == 0:
+            progress(last / nticks)
     return loop.rec, loop.outcome(_time.perf_counter() - wall0)
 
 

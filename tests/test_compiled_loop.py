@@ -1,0 +1,76 @@
+"""The bound controller's compiled ticks (`sim.compiled_loop`) against the Python ticks
+they replace: the same log and the same end, bit for bit, through a schedule's steps,
+a fall, a blow-up and MuJoCo's own divergence warnings."""
+
+import numpy as np
+import pytest
+
+from mjbound.config import RunConfig, replace
+from mjbound.config.scenarios import SCENARIOS
+from mjbound.sim import compiled_loop
+from mjbound.sim.loop import Loop, SingleBackend, run_loop
+from mjbound.sim.setup import prepare
+
+
+def bound(duration, **values):
+    return prepare(replace(RunConfig(), {**SCENARIOS["bound"], "scenario.duration": duration,
+                                         **values}))
+
+
+def both(config, model, before=None):
+    """(compiled, python) loops run to the end; before(loop) acts at tick 300."""
+    out = []
+    for compiled in (True, False):
+        loop = Loop([config], SingleBackend(model), model)
+        assert compiled_loop.runs_compiled(loop)
+        loop._compiled = compiled_loop if compiled else False
+        if before is not None:
+            loop.advance(300)
+            before(loop)
+        loop.advance(loop.nticks + 1)
+        out.append(loop)
+    return out
+
+
+def assert_same(a, b):
+    ra, rb = a.rec.raw(0), b.rec.raw(0)
+    for key in ra:
+        assert ra[key].tobytes() == rb[key].tobytes(), key
+    assert (a.status.tolist(), a.reasons, a.steps.tolist(), a.k) == (
+        b.status.tolist(), b.reasons, b.steps.tolist(), b.k)
+    assert np.array_equal(a.t_end, b.t_end, equal_nan=True)
+    for name in ("contact", "t_change", "cycles"):
+        assert getattr(a.detector, name).tobytes() == getattr(b.detector, name).tobytes()
+
+
+@pytest.mark.parametrize("values", [
+    # a standstill start and a step: the schedule moves at most ticks (reschedules)
+    {"scenario.speed_command": "0.5@0,2.0@0.2", "scenario.initial_speed": 0.0},
+    # a fall: the guard stops it, its reason in words
+    {"scenario.initial_pitch_rate": 5.0, "scenario.min_height": 0.45},
+    # a blow-up at the first tick
+    {"robot.spring_damping": 1e5},
+], ids=["steps", "fall", "blow-up"])
+def test_the_compiled_ticks_give_the_python_ticks_log_and_end(values):
+    config, model = bound(0.6, **values)
+    compiled, python = both(config, model)
+    assert_same(compiled, python)
+
+
+def test_a_divergence_warning_within_a_tick_stops_both_at_the_same_step():
+    def blow(loop):
+        loop.backend.data.qfrc_applied[:] = 1e300  # MuJoCo warns at the next step
+
+    config, model = bound(0.3)
+    compiled, python = both(config, model, blow)
+    assert compiled.status.tolist() == [2] and "unstable" in compiled.reasons[0]
+    assert_same(compiled, python)
+
+
+def test_run_loop_reports_progress_at_the_same_ticks_as_before():
+    config, model = bound(0.2)
+    seen = []
+    rec, outcome = run_loop([config], SingleBackend(model), model, progress=seen.append)
+    every = max(1, 400 // 100)
+    assert seen == [k / 400 for k in range(0, 401, every)]
+    assert outcome.status == ["ok"] and rec.n[0] == 401
