@@ -43,18 +43,23 @@ def assert_same(a, b):
         assert getattr(a.detector, name).tobytes() == getattr(b.detector, name).tobytes()
 
 
-@pytest.mark.parametrize("values", [
+@pytest.mark.parametrize("values, status", [
     # a standstill start and a step: the schedule moves at most ticks (reschedules)
-    {"scenario.speed_command": "0.5@0,2.0@0.2", "scenario.initial_speed": 0.0},
+    ({"scenario.speed_command": "0.5@0,2.0@0.2", "scenario.initial_speed": 0.0}, 0),
+    # a shove forward and up at 0.3 s, on a slope
+    {"scenario.push_time": 0.3, "scenario.push_speed": 0.5,
+     "scenario.push_vertical_speed": 0.3, "scenario.incline": 0.1}, 0),
     # a fall: the guard stops it, its reason in words
-    {"scenario.initial_pitch_rate": 5.0, "scenario.min_height": 0.45},
+    ({"scenario.initial_pitch_rate": 5.0, "scenario.min_height": 0.45}, 1),
     # a blow-up at the first tick
-    {"robot.spring_damping": 1e5},
-], ids=["steps", "fall", "blow-up"])
-def test_the_compiled_ticks_give_the_python_ticks_log_and_end(values):
+    ({"robot.spring_damping": 1e5}, 2),
+], ids=["steps", "shove", "fall", "blow-up"])
+def test_the_compiled_ticks_give_the_python_ticks_log_and_end(values, status):
     config, model = bound(0.6, **values)
     compiled, python = both(config, model)
     assert_same(compiled, python)
+    assert compiled.status.tolist() == [status]
+    assert compiled.pushed.tolist() == [values.get("scenario.push_time", 0) > 0]
 
 
 def test_a_divergence_warning_within_a_tick_stops_both_at_the_same_step():

@@ -6,10 +6,10 @@ A tick of one simulation at 2 kHz costs Python more than its physics (every call
 from Python a few microseconds, about thirty of them a tick); here one call runs
 every tick up to the next progress report. It runs the same functions in the same
 order as `Loop.tick` on the same arrays, so the log is the same bits (tested), and it
-returns to Python for what Python does: a stop (the guard's reason, in words), and a
-ramped command that moved, whose schedule `BoundController._reschedule` sets before
-the tick goes on. A run with a shove, a batch, an unrecorded loop or another
-controller ticks in Python.
+returns to Python for what Python does: a stop (the guard's reason, in words), a
+shove, and a ramped command that moved, whose schedule `BoundController._reschedule`
+sets before the tick goes on. A batch, an unrecorded loop (the viewer, the Gymnasium
+env) or another controller ticks in Python.
 """
 
 from __future__ import annotations
@@ -31,14 +31,14 @@ from .loop_tick import guard_codes
 from .mujoco_c import functions
 
 #: what `run_ticks` returns with the tick it stopped at
-DONE, STOPPED, RESCHEDULE = 0, 1, 2
+DONE, STOPPED, RESCHEDULE, SHOVE = 0, 1, 2, 3
 _TIME = int(mujoco.mjtState.mjSTATE_TIME)
 _INTEGRATION = int(INTEGRATION_STATE)
 
 
 @numba.njit(cache=True)
 def run_ticks(k, k_stop, nticks, substeps, resume, step, get_state, set_state, m, d,
-              time, clock, qpos, qvel, ctrl, sensordata, touch_cols, warnings, watched,
+              time, clock, push_time, pushed, qpos, qvel, ctrl, sensordata, touch_cols, warnings, watched,
               warned, before, active, guard_cols, limits, codes, params, times, flags,
               cycles, command_times, command_speeds, scheduled, G, M, F, S, Sf, index,
               offset, h0, placement, own_ctrl, memory, mode, t_switch, touchdown_angle,
@@ -46,14 +46,17 @@ def run_ticks(k, k_stop, nticks, substeps, resume, step, get_state, set_state, m
               rec_touchdown_angle, rec_push_end, rec_touch_steps, steps):
     """Ticks k .. k_stop - 1 (the last of a run, k == nticks, records and does not
     step); returns (DONE, k_stop), or (STOPPED, k) with the guard's codes in codes, or
-    (RESCHEDULE, k) after the tick's `tick_start`: called again with resume True, the
-    tick goes on from there."""
+    (SHOVE, k) at the start of the tick whose shove is due (`Loop.shove`, then called
+    again), or (RESCHEDULE, k) after the tick's `tick_start`: called again with resume
+    True, the tick goes on from there."""
     lo, hi = touch_cols[0], touch_cols[1]
     touch = sensordata[:, lo:hi]
     while k < k_stop:
         if not resume:
             get_state(m, d, clock.ctypes.data, _TIME)
             time[0] = clock[0]
+            if not pushed[0] and time[0] >= push_time - 1e-9:
+                return SHOVE, k
             hit = False
             for w in watched:
                 if warnings[w] != 0:
@@ -123,10 +126,10 @@ _stamp_with_callees(run_ticks, (bt, phase_tick, loop_tick, base, robot_model))
 
 
 def runs_compiled(loop) -> bool:
-    """Whether `loop` can tick here: one recorded simulation of the bound controller
-    with no shove, and MuJoCo's C functions found."""
+    """Whether `loop` can tick here: one recorded simulation of the bound controller,
+    and MuJoCo's C functions found."""
     return (loop._single and loop.rec is not None
-            and not loop._has_push and type(loop.controller) is BoundController
+            and type(loop.controller) is BoundController
             and functions() is not None)
 
 
@@ -137,12 +140,14 @@ def advance(loop, count: int) -> bool:
     data = backend.data
     k_stop = min(loop.k + count, loop.nticks + 1)
     resume, clock = False, np.zeros(1)
+    # no shove: a time never reached (the loop's `pushed` says whether one came)
+    push_time = float(loop._push_time[0]) if loop._has_push else np.inf
     touch_cols = np.array([loop.layout.touch.min(), loop.layout.touch.max() + 1])
     while loop.k < k_stop:
         event, loop.k = run_ticks(
             loop.k, k_stop, loop.nticks, loop.substeps, resume, c_fn.mj_step,
             c_fn.mj_getState, c_fn.mj_setState, loop.model._address, data._address,
-            backend._time, clock, backend.qpos, backend.qvel, backend.ctrl,
+            backend._time, clock, push_time, loop.pushed, backend.qpos, backend.qvel, backend.ctrl,
             backend.sensordata, touch_cols, backend._warnings, backend._watched, backend._warned,
             np.zeros_like(backend._warnings), loop.active, loop.guard._cols,
             loop.guard._limits, loop.guard.last, det._params, det._times, det._flags,
@@ -162,4 +167,6 @@ def advance(loop, count: int) -> bool:
         if event == RESCHEDULE:
             ctl._reschedule()
             resume = True
+        elif event == SHOVE:
+            loop.shove(backend.time)
     return True

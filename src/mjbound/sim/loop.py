@@ -434,12 +434,7 @@ class Loop:
         t = backend.time
         qpos, qvel = backend.qpos, backend.qvel
         if self._has_push:
-            due = active & ~self.pushed & (t >= self._push_time - 1e-9)
-            if due.any():
-                ly = self.layout
-                qvel[due, ly.rootx_dof] += self._push[due, 0]
-                qvel[due, ly.rootz_dof] += self._push[due, 1]
-                self.pushed |= due
+            self.shove(t)
         if guard:
             warned = backend.diverged_by_warning()
             if self.guard.stopped(qpos, qvel, warned, active):
@@ -468,6 +463,16 @@ class Loop:
             np.add(self.steps, self.substeps, out=self.steps, where=active)
         self.k += 1
         return True
+
+    def shove(self, t: np.ndarray) -> None:
+        """The trunk's velocity change of each active simulation whose push_time has
+        come (at its first tick at or after it, once)."""
+        due = self.active & ~self.pushed & (t >= self._push_time - 1e-9)
+        if due.any():
+            ly, qvel = self.layout, self.backend.qvel
+            qvel[due, ly.rootx_dof] += self._push[due, 0]
+            qvel[due, ly.rootz_dof] += self._push[due, 1]
+            self.pushed |= due
 
     def advance(self, count: int) -> bool:
         """Up to count more ticks (the run's last, tick nticks, records and does not
