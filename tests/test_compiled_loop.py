@@ -47,7 +47,7 @@ def assert_same(a, b):
     # a standstill start and a step: the schedule moves at most ticks (reschedules)
     ({"scenario.speed_command": "0.5@0,2.0@0.2", "scenario.initial_speed": 0.0}, 0),
     # a shove forward and up at 0.3 s, on a slope
-    {"scenario.push_time": 0.3, "scenario.push_speed": 0.5,
+    ({"scenario.push_time": 0.3, "scenario.push_speed": 0.5,
      "scenario.push_vertical_speed": 0.3, "scenario.incline": 0.1}, 0),
     # a fall: the guard stops it, its reason in words
     ({"scenario.initial_pitch_rate": 5.0, "scenario.min_height": 0.45}, 1),
