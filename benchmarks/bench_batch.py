@@ -20,7 +20,7 @@ from mujoco import rollout
 from mjbound.sim.batch import run_batch
 from mjbound.config import RunConfig, replace
 from mjbound.control.bound import CONTROL_PERIOD
-from mjbound.robot.model import build_model, initial_state
+from mjbound.robot.model import INTEGRATION_STATE, build_model, initial_state
 from mjbound.sim.run import run
 
 
@@ -39,23 +39,48 @@ def bound_configs(nsim: int, seconds: float) -> list[RunConfig]:
             for v in np.linspace(0.5, 1.5, nsim)]
 
 
-def bare_rollout(cs: list[RunConfig], nthread: int) -> tuple[float, int]:
+def bare_rollout(cs: list[RunConfig], nthread: int, runs=None) -> tuple[float, int]:
+    """Bare `mujoco.rollout` of the configs' models for their duration, from their
+    starts with zero controls; given our runs of them, from each run's first recorded
+    state with its recorded controls, each held for its tick's steps (the same
+    trajectory: `same_trajectory` counts the runs it ends on)."""
     models = [build_model(c) for c in cs]
     nstep = int(round(cs[0].scenario.duration / cs[0].solver.timestep))
     datas = [mujoco.MjData(models[0]) for _ in range(nthread)]
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    states = []
-    for m, c in zip(models, cs):
+    states, warm, controls = [], [], np.zeros((len(cs), 1, models[0].nu))
+    for k, (m, c) in enumerate(zip(models, cs)):
         d = mujoco.MjData(m)
-        d.qpos[:], d.qvel[:] = initial_state(m, c)
+        if runs is None:
+            d.qpos[:], d.qvel[:] = initial_state(m, c)
+        else:
+            mujoco.mj_setState(m, d, runs[k].log["state"][0], INTEGRATION_STATE)
         state = np.empty(mujoco.mj_stateSize(m, spec))
         mujoco.mj_getState(m, d, state, spec)
         states.append(state)
+        warm.append(d.qacc_warmstart.copy())
+    if runs is not None:
+        sub = int(round(CONTROL_PERIOD / cs[0].solver.timestep))
+        # a run that fell holds its last controls to the end
+        controls = np.array([np.repeat(np.pad(r.log["ctrl"][:nstep // sub],
+                                              ((0, max(0, nstep // sub - len(r.log["ctrl"]))),
+                                               (0, 0)), mode="edge"), sub, axis=0)
+                             for r in runs])
     states = np.array(states)
-    control = np.zeros((len(cs), 1, models[0].nu))
+    out = np.empty((len(cs), nstep, states.shape[1]))
     t0 = time.perf_counter()
-    rollout.rollout(models, datas, states, control, nstep=nstep)
-    return time.perf_counter() - t0, nstep * len(cs)
+    rollout.rollout(models, datas, states, controls, nstep=nstep, state=out,
+                    initial_warmstart=np.array(warm))
+    seconds = time.perf_counter() - t0
+    global same_trajectory
+    if runs is not None:
+        qpos = slice(1, 1 + models[0].nq)
+        same_trajectory = sum(np.array_equal(out[k, -1, qpos], r.log["qpos"][-1])
+                              for k, r in enumerate(runs))
+    return seconds, nstep * len(cs)
+
+
+same_trajectory = 0
 
 
 def ours(cs, nthread: int) -> tuple[float, int]:
@@ -99,13 +124,15 @@ def main() -> None:
           f"0.5-1.5 m/s), control every {CONTROL_PERIOD * 1e3:g} ms; {args.pairs} pairs "
           "timed in turn (the host's speed drifts between runs)")
     ratios = []
+    runs = run_batch(bound, nthread=2)  # the controls bare rollout replays
     for k in range(args.pairs):
-        rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2)),
+        rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(bound, 2, runs)),
                 ("mjbound batch, bound, 2 threads", *ours(bound, 2))]
         report(rows)
         ratios.append((rows[1][2] / rows[1][1]) / (rows[0][2] / rows[0][1]))
     print(f"{'median ratio of the pairs':34s} {np.median(ratios):12.2f}   (each: "
           + ", ".join(f"{r:.2f}" for r in ratios) + ")")
+    print(f"{'bare on the same trajectory':34s} {same_trajectory:8d} of {len(bound)} runs")
 
 if __name__ == "__main__":
     main()

@@ -9,8 +9,9 @@ simulation.
 
 A host's own speed drifts by tens of percent within seconds, more than the ratio's
 own changes: the two are timed in alternating chunks (`--chunk` simulated seconds of
-the loop, then as many bare steps from the same start), and the ratio is the median
-of the chunks' ratios, with its quartiles.
+the loop, then the same ticks bare: from the loop's state at the chunk's start, with
+its recorded controls, so that both step the same trajectory), and the ratio is the
+median of the chunks' ratios, with its quartiles.
 """
 
 from __future__ import annotations
@@ -23,31 +24,39 @@ import numpy as np
 
 from mjbound.config import RunConfig, load, replace
 from mjbound.config.scenarios import SCENARIOS
-from mjbound.robot.model import initial_state
+from mjbound.robot.model import INTEGRATION_STATE
 from mjbound.sim.loop import Loop, SingleBackend
 from mjbound.sim.setup import prepare
 
 
 def interleaved(model: mujoco.MjModel, config: RunConfig, chunk: float) -> np.ndarray:
-    """(rounds, 2) seconds per physics step: the loop's and bare mj_step's, each round
-    a chunk of the run (the loop ticking, recording, sensing, as `mjbound run` does:
-    `Loop.advance`) then as many bare steps, in control-period calls like the loop's,
-    on a data of their own."""
+    """(rounds, 3) per round: seconds per physics step of the loop and of bare mj_step,
+    and whether bare stepping ended where the loop did. Each round is a chunk of the
+    run (the loop ticking, recording, sensing, as `mjbound run` does: `Loop.advance`),
+    then the same ticks bare: from the loop's recorded state at the chunk's start, each
+    tick's recorded controls written and `mj_step` called for the tick's steps, on an
+    MjData of its own: the same trajectory, the same contacts."""
     loop = Loop([config], SingleBackend(model), model)
     data = mujoco.MjData(model)
-    data.qpos[:], data.qvel[:] = initial_state(model, config)
     sub = config.substeps
     ticks = max(1, int(round(chunk / config.solver.control_period)))
     rows = []
     for _ in range(loop.nticks // ticks):
+        k0 = loop.k
         t0 = time.perf_counter()
         if not loop.advance(ticks):
             return np.array(rows)
         t1 = time.perf_counter()
-        for _ in range(ticks):
-            mujoco.mj_step(model, data, sub)
+        rec = loop.rec
+        controls = rec.ctrl[k0:k0 + ticks, 0].copy()
+        mujoco.mj_setState(model, data, rec.state[k0, 0], INTEGRATION_STATE)
         t2 = time.perf_counter()
-        rows.append(((t1 - t0) / (ticks * sub), (t2 - t1) / (ticks * sub)))
+        for u in controls:
+            data.ctrl[:] = u
+            mujoco.mj_step(model, data, sub)
+        t3 = time.perf_counter()
+        same = np.array_equal(data.qpos, loop.backend.data.qpos)
+        rows.append(((t1 - t0) / (ticks * sub), (t3 - t2) / (ticks * sub), same))
     return np.array(rows)
 
 
@@ -78,6 +87,7 @@ def main() -> None:
         print(f"  {'mjbound run loop':28s} {ours_sps:12,.0f} steps/s (median chunk)")
         print(f"  {'ratio (ours / bare)':28s} {median:12.2f}   quartiles {q1:.2f}-{q3:.2f}")
         print(f"  {'real-time factor (ours)':28s} {ours_sps * model.opt.timestep:12.1f} x")
+        print(f"  {'bare on the same trajectory':28s} {int(rows[:, 2].sum()):8d} of {len(rows)} chunks")
 
 
 if __name__ == "__main__":

@@ -79,3 +79,39 @@ def test_run_loop_reports_progress_at_the_same_ticks_as_before():
     every = max(1, 400 // 100)
     assert seen == [k / 400 for k in range(0, 401, every)]
     assert outcome.status == ["ok"] and rec.n[0] == 401
+
+
+def test_the_logs_compiled_kinematics_are_the_python_loops():
+    from mjbound.metrics.log import derive_log
+    from mjbound.sim.loop import simulate_one
+
+    config, model, raw, _ = simulate_one(bound(0.3, **{"scenario.incline": 0.1})[0])
+    on, off = config.gait.touch_on, config.gait.touch_off
+    compiled = derive_log(model, raw, touch_on=on, touch_off=off)
+    python = derive_log(model, raw, touch_on=on, touch_off=off, compiled=False)
+    assert compiled["com_vel"][:, 0].std() > 0  # the trunk moved
+    for key in compiled:
+        assert compiled[key].tobytes() == python[key].tobytes(), key
+
+
+def test_a_batch_of_bound_runs_is_the_same_compiled_on_threads_or_on_mujoco_batch(
+        monkeypatch):
+    """The bound's batch runs each member compiled on a thread; where MuJoCo's C
+    functions are not found it steps them on `mujoco.batch`: the same results, a fall
+    among them, and progress reported as members end."""
+    from mjbound.sim import batch
+
+    configs = [bound(0.4, **values)[0] for values in (
+        {}, {"scenario.speed_command": "1.0", "scenario.initial_speed": 0.0},
+        {"scenario.initial_pitch_rate": 5.0, "scenario.min_height": 0.45})]
+    seen = []
+    threads = batch.run_batch(configs, nthread=2, progress=seen.append)
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) >= 3
+    monkeypatch.setattr(batch, "_compiled", lambda group, controller: False)
+    stepped = batch.run_batch(configs, nthread=2)
+    assert [r.summary["status"] for r in threads] == ["ok", "ok", "fell"]
+    for a, b in zip(threads, stepped):
+        for key in a.log:
+            assert np.array_equal(a.log[key], b.log[key], equal_nan=a.log[key].dtype.kind == "f"), key
+        assert {k: v for k, v in a.summary.items() if k != "wall_time_s"} == {
+            k: v for k, v in b.summary.items() if k != "wall_time_s"}

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..control.phase import phase_code
 from ..robot.model import LEGS, Layout
+from ..robot.mujoco_c import functions
 from .contact_steps import STEP_KEYS, reduce_steps
 
 #: The keys of log.npz, with their shapes and units (n samples, one per control tick).
@@ -53,10 +54,12 @@ LOG_KEYS = {
 
 
 def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: float,
-               touch_off: float) -> dict[str, np.ndarray]:
+               touch_off: float, compiled: bool = True) -> dict[str, np.ndarray]:
     """The documented log (LOG_KEYS) from the recorder's raw samples of one simulation.
 
     touch_on, touch_off: N, the phase detector's thresholds (gait.touch_on/off).
+    compiled: the samples' kinematics in one compiled loop (`log_kinematics`, the
+    same bits) where MuJoCo's C functions are found; False: in Python.
     """
     layout = Layout.of(model)
     data = mujoco.MjData(model)
@@ -73,16 +76,25 @@ def derive_log(model: mujoco.MjModel, raw: dict[str, np.ndarray], *, touch_on: f
     qpos_in, qvel_in = data.qpos, data.qvel
     subtree_com, subtree_linvel = data.subtree_com[trunk], data.subtree_linvel[trunk]
     site_xpos, xpos = data.site_xpos, data.xpos
-    kinematics, com_pos, com_vel_of, subtree_vel = (
-        mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_comVel, mujoco.mj_subtreeVel)
-    for i, (q, v) in enumerate(zip(raw["qpos"], raw["qvel"])):
-        qpos_in[:], qvel_in[:] = q, v
-        kinematics(model, data)
-        com_pos(model, data)
-        com_vel_of(model, data)
-        subtree_vel(model, data)
-        com[i], com_vel[i] = subtree_com, subtree_linvel
-        sites[i], bodies[i] = site_xpos, xpos
+    c_fn = functions() if compiled else None
+    if c_fn is not None:
+        from .log_kinematics import replay  # numba's import, at first use
+
+        replay(c_fn.mj_kinematics, c_fn.mj_comPos, c_fn.mj_comVel, c_fn.mj_subtreeVel,
+               model._address, data._address, qpos_in, qvel_in,
+               np.ascontiguousarray(raw["qpos"]), np.ascontiguousarray(raw["qvel"]),
+               subtree_com, subtree_linvel, site_xpos, xpos, com, com_vel, sites, bodies)
+    else:
+        kinematics, com_pos, com_vel_of, subtree_vel = (
+            mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_comVel, mujoco.mj_subtreeVel)
+        for i, (q, v) in enumerate(zip(raw["qpos"], raw["qvel"])):
+            qpos_in[:], qvel_in[:] = q, v
+            kinematics(model, data)
+            com_pos(model, data)
+            com_vel_of(model, data)
+            subtree_vel(model, data)
+            com[i], com_vel[i] = subtree_com, subtree_linvel
+            sites[i], bodies[i] = site_xpos, xpos
     toe, hip = sites[:, toe_sites], bodies[:, thighs]
     # Express in the slope frame: x along the ground, z along its normal.
     slope = model.body("slope").id

@@ -11,6 +11,7 @@ the others carry on.
 
 from __future__ import annotations
 
+import os
 import time as _time
 from typing import Callable, Sequence
 
@@ -20,7 +21,8 @@ from mujoco.batch import Batch, SimulationError
 
 from ..config import RunConfig
 from ..robot.model import build_model
-from .loop import DIVERGENCE_WARNINGS, Loop
+from ..robot.mujoco_c import functions
+from .loop import DIVERGENCE_WARNINGS, Loop, SingleBackend
 from .run import RunResult, reduce_run
 from .setup import ControllerSpec, configure
 
@@ -125,6 +127,45 @@ class BatchBackend:
             self.messages[i] = self.batch.error(int(i))
 
 
+def _compiled(group: Sequence[RunConfig], controller: ControllerSpec) -> bool:
+    """Whether the group's runs tick compiled (`compiled_loop`): the bound controller's,
+    with MuJoCo's C functions found."""
+    name = controller if isinstance(controller, str) else group[0].scenario.controller
+    return (controller is None or isinstance(controller, str)) and name == "bound" and (
+        functions() is not None)
+
+
+def _run_compiled(group, starts, nthread: int, energetics: bool,
+                  controller: ControllerSpec,
+                  finished: Callable[[int], None]) -> list[RunResult]:
+    """Each run of the group as its single run, compiled (`Loop.advance`: the same
+    bits as `run`), its model built on its thread, nthread at a time: a compiled run
+    holds no GIL while it ticks. Each summary's wall_time_s is the group's, as for a
+    batch. finished(count) as the runs end, from this thread."""
+    from concurrent.futures import ThreadPoolExecutor, as_completed  # compiled groups only
+
+    def one(j: int):
+        model = build_model(group[j])
+        loop = Loop([group[j]], SingleBackend(model), model,
+                    initial=None if starts is None else [starts[j]], controller=controller)
+        t0 = _time.perf_counter()
+        loop.advance(loop.nticks + 1)
+        outcome = loop.outcome(_time.perf_counter() - t0)
+        return reduce_run(group[j], model, loop.rec.raw(0), outcome, 0,
+                          energetics=energetics)
+
+    wall0 = _time.perf_counter()
+    with ThreadPoolExecutor(max_workers=nthread or os.cpu_count() or 1) as pool:
+        futures = [pool.submit(one, j) for j in range(len(group))]
+        for count, _ in enumerate(as_completed(futures), 1):
+            finished(count)
+        results = [f.result() for f in futures]
+    wall = _time.perf_counter() - wall0
+    for r in results:
+        r.summary["wall_time_s"] = wall
+    return results
+
+
 def _group(config: RunConfig) -> GroupKey:
     return (config.solver, config.scenario.duration, config.scenario.controller)
 
@@ -150,11 +191,22 @@ def run_batch(configs: Sequence[RunConfig], *, nthread: int = 0,
                             / configs[ix[0]].solver.control_period)) for ix in groups.values())
     for ix in groups.values():
         group = [configs[i] for i in ix]
+        starts = None if initial is None else [initial[i] for i in ix]
+        if _compiled(group, controller):
+            nticks = int(round(group[0].scenario.duration / group[0].solver.control_period))
+
+            def finished(count: int, before: int = done_ticks, nticks: int = nticks) -> None:
+                if progress is not None:
+                    progress((before + count * nticks) / total_ticks)
+
+            for i, result in zip(ix, _run_compiled(group, starts, nthread, energetics,
+                                                   controller, finished)):
+                results[i] = result
+            done_ticks += len(ix) * nticks
+            continue
         models = [build_model(c) for c in group]
         backend = BatchBackend(models, nthread)
-        loop = Loop(group, backend, models,
-                    initial=None if initial is None else [initial[i] for i in ix],
-                    controller=controller)
+        loop = Loop(group, backend, models, initial=starts, controller=controller)
         wall0 = _time.perf_counter()
         nticks = loop.nticks
         every = max(1, nticks // 100)

@@ -28,7 +28,7 @@ from ..robot import model as robot_model
 from ..robot.model import INTEGRATION_STATE
 from . import loop_tick
 from .loop_tick import guard_codes
-from .mujoco_c import functions
+from ..robot.mujoco_c import functions
 
 #: what `run_ticks` returns with the tick it stopped at
 DONE, STOPPED, RESCHEDULE, SHOVE = 0, 1, 2, 3
@@ -36,7 +36,7 @@ _TIME = int(mujoco.mjtState.mjSTATE_TIME)
 _INTEGRATION = int(INTEGRATION_STATE)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def run_ticks(k, k_stop, nticks, substeps, resume, step, get_state, set_state, m, d,
               time, clock, push_time, pushed, qpos, qvel, ctrl, sensordata, touch_cols, warnings, watched,
               warned, before, active, guard_cols, limits, codes, params, times, flags,

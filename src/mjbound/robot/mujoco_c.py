@@ -1,9 +1,10 @@
-"""MuJoCo's C functions that a compiled loop calls (`compiled_loop`), through ctypes
-on the library the Python bindings loaded: the same `mj_step` the bindings call, on
-the same mjModel and mjData (their `_address`), with no Python between two steps.
+"""MuJoCo's C functions that compiled code calls (`sim.compiled_loop`, the log's
+kinematics), through ctypes on the library the Python bindings loaded: the same
+functions the bindings call, on the same mjModel and mjData (their `_address`), with
+no Python between two calls.
 
 `functions()` is None where the library or an address cannot be found (another
-package layout, another platform): the loop then runs its Python ticks, the same
+package layout, another platform): the callers then run their Python loops, the same
 arithmetic.
 """
 
@@ -22,6 +23,10 @@ class Functions(NamedTuple):
     mj_step: ctypes._CFuncPtr
     mj_getState: ctypes._CFuncPtr
     mj_setState: ctypes._CFuncPtr
+    mj_kinematics: ctypes._CFuncPtr
+    mj_comPos: ctypes._CFuncPtr
+    mj_comVel: ctypes._CFuncPtr
+    mj_subtreeVel: ctypes._CFuncPtr
 
 
 def _library() -> str | None:
@@ -46,9 +51,12 @@ def functions() -> Functions | None:
         lib = ctypes.CDLL(path)
     except OSError:
         return None
-    ptr, num, i = ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int
-    step, get, set_ = lib.mj_step, lib.mj_getState, lib.mj_setState
-    step.argtypes, step.restype = [ptr, ptr], None
-    get.argtypes, get.restype = [ptr, ptr, num, i], None
-    set_.argtypes, set_.restype = [ptr, ptr, num, i], None
-    return Functions(step, get, set_)
+    ptr, i = ctypes.c_void_p, ctypes.c_int
+    found = []
+    for name in Functions._fields:
+        f = getattr(lib, name)
+        # (model, data), and the state functions' (state, signature)
+        f.argtypes = [ptr, ptr, ptr, i] if name.endswith("State") else [ptr, ptr]
+        f.restype = None
+        found.append(f)
+    return Functions(*found)
