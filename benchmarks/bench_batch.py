@@ -1,9 +1,9 @@
 """Batch throughput, side by side in one run: mjbound's batch engine (controller,
 phase detection, logging, reductions) on 2 and 1 threads, bare `mujoco.rollout` of
-the same models and step count with no controller, and the same configurations one
-by one through `mjbound run`'s code path; then the bound controller (2 kHz ticks) in
-a batch against bare rollout of its models, where the batch shares each tick's
-Python work among its simulations.
+the same models and step count replaying our runs' recorded controls from their
+starts (the same trajectories), and the same configurations one by one through
+`mjbound run`'s code path; then the bound controller (2 kHz ticks) in a batch, each
+member compiled whole on a thread, against bare rollout of its runs.
 
     python benchmarks/bench_batch.py [--nsim 64] [--seconds 2] [--pairs 3]
 """
@@ -60,7 +60,7 @@ def bare_rollout(cs: list[RunConfig], nthread: int, runs=None) -> tuple[float, i
         states.append(state)
         warm.append(d.qacc_warmstart.copy())
     if runs is not None:
-        sub = int(round(CONTROL_PERIOD / cs[0].solver.timestep))
+        sub = runs[0].config.substeps
         # a run that fell holds its last controls to the end
         controls = np.array([np.repeat(np.pad(r.log["ctrl"][:nstep // sub],
                                               ((0, max(0, nstep // sub - len(r.log["ctrl"]))),
@@ -111,7 +111,8 @@ def main() -> None:
     ap.add_argument("--pairs", type=int, default=3, help="bound: bare and ours, this many times")
     args = ap.parse_args()
     cs = configs(args.nsim, args.seconds)
-    rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(cs, 2)),
+    runs = run_batch(cs, nthread=2)  # the controls bare rollout replays
+    rows = [("bare mujoco.rollout, 2 threads", *bare_rollout(cs, 2, runs)),
             ("mjbound batch, 2 threads", *ours(cs, 2)),
             ("mjbound batch, 1 thread", *ours(cs, 1)),
             ("mjbound run, one by one", *one_by_one(cs))]
@@ -119,6 +120,7 @@ def main() -> None:
           f"3000-4200 N/m), {cs[0].solver.timestep * 1e3:g} ms steps")
     report(rows)
     print(f"{'2 threads / 1 thread':34s} {rows[1][2] / rows[1][1] / (rows[2][2] / rows[2][1]):12.2f}")
+    print(f"{'bare on the same trajectory':34s} {same_trajectory:8d} of {len(cs)} runs")
     bound = bound_configs(args.nsim, args.seconds)
     print(f"{args.nsim} simulations x {args.seconds:g} s of the bound controller (commands "
           f"0.5-1.5 m/s), control every {CONTROL_PERIOD * 1e3:g} ms; {args.pairs} pairs "
