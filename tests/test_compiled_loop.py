@@ -115,3 +115,27 @@ def test_a_batch_of_bound_runs_is_the_same_compiled_on_threads_or_on_mujoco_batc
             assert np.array_equal(a.log[key], b.log[key], equal_nan=a.log[key].dtype.kind == "f"), key
         assert {k: v for k, v in a.summary.items() if k != "wall_time_s"} == {
             k: v for k, v in b.summary.items() if k != "wall_time_s"}
+
+
+@pytest.mark.parametrize("incline", [0.0, 0.05, -0.1])
+def test_the_compiled_reschedule_sets_the_gains_the_python_one_does(incline):
+    """Commands below, between and beyond the schedule's sets, on and between its
+    slopes: the same gain matrix and posture, bit for bit."""
+    from mjbound.control import bound_tick
+
+    config, model = bound(0.1, **{"scenario.incline": incline})
+    loop = Loop([config], SingleBackend(model), model)
+    ctl = loop.controller
+    speeds, values, cols = ctl.schedule_of(0)
+    assert len(speeds) >= 2 and len(cols) == values.shape[1]
+    for v in (0.1, 0.5, 0.73, 1.5, 2.2, 2.5, 3.4):
+        ctl.v_s[:] = v
+        ctl._reschedule()
+        python = ctl._G.copy()
+        ctl._G[:] = 0.0  # the schedule's columns and the posture must be written again
+        ctl._G[:, [bound_tick.TD_KNEE, bound_tick.THIGH, bound_tick.FREE]] = python[
+            :, [bound_tick.TD_KNEE, bound_tick.THIGH, bound_tick.FREE]]
+        bound_tick.reschedule(0, speeds, values, cols, ctl._G, ctl._M)
+        written = sorted(set(cols) | {bound_tick.R_TD, bound_tick.TD_OFFSET})
+        assert ctl._G[:, written].tobytes() == python[:, written].tobytes(), v
+        ctl._G[:] = python

@@ -207,6 +207,20 @@ class BoundController(SpeedCommanded, Controller):
                 getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
         self._posture()
 
+    def schedule_of(self, sim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Simulation sim's schedule for `bound_tick.reschedule`: its speeds, its table
+        on the run's incline and the gain matrix's column of each field (all empty
+        without a schedule)."""
+        for ids, fields, speeds, values in self._schedules:
+            if sim in ids:
+                bt = self._tick
+                cols = [bt.GAINS.index(attr) if leg is None else
+                        len(bt.GAINS) + 2 * bt.GAINS_PER_LEG.index(attr) + leg
+                        for attr, leg in (_ATTR[f] for f in fields)]
+                return (np.ascontiguousarray(speeds, dtype=float),
+                        np.ascontiguousarray(values, dtype=float), np.array(cols, np.int64))
+        return np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
+
     def reset(self, time: np.ndarray, detector) -> ControllerState:
         self._fresh(np.arange(self.nsim))
         self._state = ControllerState.initial(time, detector.contact,

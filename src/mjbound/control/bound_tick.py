@@ -277,6 +277,34 @@ def tick_start(time, qpos, qvel, command_times, command_speeds, G, M, S, ix, off
 
 
 @_jit
+def reschedule(i, speeds, values, cols, G, M):
+    """`BoundController._reschedule` of simulation i: the schedule's fields (columns
+    cols of G) at its ramped command, linear between the speeds' rows of values and
+    held beyond the ends, and the touchdown posture's reach and angle at them."""
+    v = M[i, V_S]
+    M[i, APPLIED] = v
+    n = len(speeds)
+    if n == 1:
+        for j in range(len(cols)):
+            G[i, cols[j]] = values[0, j]
+    else:
+        k = -1  # np.searchsorted(speeds, v, side="right") - 1, NaN sorting last
+        for x in speeds:
+            if x <= v:
+                k += 1
+        if v != v:
+            k = n - 1
+        k = min(max(k, 0), n - 2)
+        w = _clip((v - speeds[k]) / (speeds[k + 1] - speeds[k]), 0.0, 1.0)
+        for j in range(len(cols)):
+            G[i, cols[j]] = values[k, j] * (1 - w) + values[k + 1, j] * w
+    # leg_reach and leg_offset (robot.model) at the touchdown knee, the spring free
+    knee, thigh, free = G[i, TD_KNEE], G[i, THIGH], G[i, FREE]
+    G[i, R_TD] = math.sqrt(thigh * thigh + free * free + 2 * thigh * free * math.cos(knee))
+    G[i, TD_OFFSET] = math.atan2(free * math.sin(knee), thigh + free * math.cos(knee))
+
+
+@_jit
 def _contact(M, Fl, i, j, f, c, on):
     """The filtered contact of leg j, dated: on by the touch force's crossing of
     touch_on within the tick, off by its fall below touch_off (`tick_events`)."""

@@ -6,9 +6,9 @@ A tick of one simulation at 2 kHz costs Python more than its physics (every call
 from Python a few microseconds, about thirty of them a tick); here one call runs
 every tick up to the next progress report. It runs the same functions in the same
 order as `Loop.tick` on the same arrays, so the log is the same bits (tested), and it
-returns to Python for what Python does: a stop (the guard's reason, in words), a
-shove, and a ramped command that moved, whose schedule `BoundController._reschedule`
-sets before the tick goes on. A batch, an unrecorded loop (the viewer, the Gymnasium
+returns to Python for what Python does: a stop (the guard's reason, in words) and a
+shove. A ramped command that moved sets its schedule compiled (`bound_tick.reschedule`,
+`BoundController._reschedule`'s arithmetic). A batch, an unrecorded loop (the viewer, the Gymnasium
 env) or another controller ticks in Python.
 """
 
@@ -31,44 +31,42 @@ from .loop_tick import guard_codes
 from ..robot.mujoco_c import functions
 
 #: what `run_ticks` returns with the tick it stopped at
-DONE, STOPPED, RESCHEDULE, SHOVE = 0, 1, 2, 3
+DONE, STOPPED, SHOVE = 0, 1, 2
 _TIME = int(mujoco.mjtState.mjSTATE_TIME)
 _INTEGRATION = int(INTEGRATION_STATE)
 
 
 @numba.njit(cache=True, nogil=True)
-def run_ticks(k, k_stop, nticks, substeps, resume, step, get_state, set_state, m, d,
+def run_ticks(k, k_stop, nticks, substeps, step, get_state, set_state, m, d,
               time, clock, push_time, pushed, qpos, qvel, ctrl, sensordata, touch_cols, warnings, watched,
               warned, before, active, guard_cols, limits, codes, params, times, flags,
-              cycles, command_times, command_speeds, scheduled, G, M, F, S, Sf, index,
+              cycles, command_times, command_speeds, speeds, values, cols, G, M, F, S, Sf, index,
               offset, h0, placement, own_ctrl, memory, mode, t_switch, touchdown_angle,
               push_end, n, rec_state, rec_memory, rec_touch, rec_contact, rec_mode,
               rec_touchdown_angle, rec_push_end, rec_touch_steps, steps):
     """Ticks k .. k_stop - 1 (the last of a run, k == nticks, records and does not
     step); returns (DONE, k_stop), or (STOPPED, k) with the guard's codes in codes, or
     (SHOVE, k) at the start of the tick whose shove is due (`Loop.shove`, then called
-    again), or (RESCHEDULE, k) after the tick's `tick_start`: called again with resume
-    True, the tick goes on from there."""
+    again). A ramped command that moved sets the schedule (speeds, values, cols; empty
+    for none) at it, as `BoundController._reschedule` does."""
     lo, hi = touch_cols[0], touch_cols[1]
     touch = sensordata[:, lo:hi]
     while k < k_stop:
-        if not resume:
-            get_state(m, d, clock.ctypes.data, _TIME)
-            time[0] = clock[0]
-            if not pushed[0] and time[0] >= push_time - 1e-9:
-                return SHOVE, k
-            hit = False
-            for w in watched:
-                if warnings[w] != 0:
-                    hit = True
-            warned[0] = hit
-            if guard_codes(qpos, qvel, warned, active, guard_cols, limits, codes):
-                return STOPPED, k
-            detector_update(time, touch, params, times, flags, cycles)
-            if (bt.tick_start(time, qpos, qvel, command_times, command_speeds, G, M, S,
-                              index, offset) and scheduled):
-                return RESCHEDULE, k
-        resume = False
+        get_state(m, d, clock.ctypes.data, _TIME)
+        time[0] = clock[0]
+        if not pushed[0] and time[0] >= push_time - 1e-9:
+            return SHOVE, k
+        hit = False
+        for w in watched:
+            if warnings[w] != 0:
+                hit = True
+        warned[0] = hit
+        if guard_codes(qpos, qvel, warned, active, guard_cols, limits, codes):
+            return STOPPED, k
+        detector_update(time, touch, params, times, flags, cycles)
+        if (bt.tick_start(time, qpos, qvel, command_times, command_speeds, G, M, S, index,
+                          offset) and len(speeds)):
+            bt.reschedule(0, speeds, values, cols, G, M)
         bt.tick_rest(time, qpos, qvel, offset, times[:, 4:6], flags[:, 0:2], params[:, 0:1],
                      params[:, 1:2], mode, t_switch, touchdown_angle, push_end, G, M, F, S,
                      Sf, index, h0, placement, own_ctrl, memory)
@@ -139,34 +137,31 @@ def advance(loop, count: int) -> bool:
                                         loop.detector, loop.state, loop.rec)
     data = backend.data
     k_stop = min(loop.k + count, loop.nticks + 1)
-    resume, clock = False, np.zeros(1)
+    clock = np.zeros(1)
+    speeds, values, cols = ctl.schedule_of(0)
     # no shove: a time never reached (the loop's `pushed` says whether one came)
     push_time = float(loop._push_time[0]) if loop._has_push else np.inf
     touch_cols = np.array([loop.layout.touch.min(), loop.layout.touch.max() + 1])
     while loop.k < k_stop:
         event, loop.k = run_ticks(
-            loop.k, k_stop, loop.nticks, loop.substeps, resume, c_fn.mj_step,
+            loop.k, k_stop, loop.nticks, loop.substeps, c_fn.mj_step,
             c_fn.mj_getState, c_fn.mj_setState, loop.model._address, data._address,
             backend._time, clock, push_time, loop.pushed, backend.qpos, backend.qvel, backend.ctrl,
             backend.sensordata, touch_cols, backend._warnings, backend._watched, backend._warned,
             np.zeros_like(backend._warnings), loop.active, loop.guard._cols,
             loop.guard._limits, loop.guard.last, det._params, det._times, det._flags,
-            det.cycles, ctl.command_times, ctl.command_speeds, bool(ctl._schedules),
+            det.cycles, ctl.command_times, ctl.command_speeds, speeds, values, cols,
             ctl._G, ctl._M, ctl._F, ctl._S, ctl._Sf, ctl._index, ctl._offset, ctl.h0,
             ctl._placement, ctl._ctrl, ctl._memory, st.mode, st.t_switch,
             st.touchdown_angle, st.push_end, rec.n, rec.state, rec.memory, rec.touch,
             rec.contact, rec.mode, rec.touchdown_angle, rec.push_end, rec.touch_steps,
             loop.steps)
-        resume = False
         ctl._memory_stale = False
         backend._start_read = False
         if event == STOPPED:
             loop._stop(backend.time, backend.qpos, backend.qvel, backend._warned,
                        loop.guard.last)
             return False
-        if event == RESCHEDULE:
-            ctl._reschedule()
-            resume = True
-        elif event == SHOVE:
+        if event == SHOVE:
             loop.shove(backend.time)
     return True
