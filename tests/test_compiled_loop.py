@@ -118,24 +118,25 @@ def test_a_batch_of_bound_runs_is_the_same_compiled_on_threads_or_on_mujoco_batc
 
 
 @pytest.mark.parametrize("incline", [0.0, 0.05, -0.1])
-def test_the_compiled_reschedule_sets_the_gains_the_python_one_does(incline):
+def test_the_compiled_reschedule_gives_the_schedules_numpy_interpolation(incline):
     """Commands below, between and beyond the schedule's sets, on and between its
-    slopes: the same gain matrix and posture, bit for bit."""
-    from mjbound.control import bound_tick
+    slopes: the gains `bound_schedule.interpolate` gives and the posture
+    `leg_reach`/`leg_offset` give at them, bit for bit."""
+    from mjbound.control import bound_schedule, bound_tick
+    from mjbound.robot.model import leg_offset, leg_reach
 
     config, model = bound(0.1, **{"scenario.incline": incline})
-    loop = Loop([config], SingleBackend(model), model)
-    ctl = loop.controller
+    ctl = Loop([config], SingleBackend(model), model).controller
     speeds, values, cols = ctl.schedule_of(0)
     assert len(speeds) >= 2 and len(cols) == values.shape[1]
+    G = ctl._G
     for v in (0.1, 0.5, 0.73, 1.5, 2.2, 2.5, 3.4):
         ctl.v_s[:] = v
-        ctl._reschedule()
-        python = ctl._G.copy()
-        ctl._G[:] = 0.0  # the schedule's columns and the posture must be written again
-        ctl._G[:, [bound_tick.TD_KNEE, bound_tick.THIGH, bound_tick.FREE]] = python[
-            :, [bound_tick.TD_KNEE, bound_tick.THIGH, bound_tick.FREE]]
-        bound_tick.reschedule(0, speeds, values, cols, ctl._G, ctl._M)
-        written = sorted(set(cols) | {bound_tick.R_TD, bound_tick.TD_OFFSET})
-        assert ctl._G[:, written].tobytes() == python[:, written].tobytes(), v
-        ctl._G[:] = python
+        bound_tick.reschedule(0, speeds, values, cols, G, ctl._M)
+        table = bound_schedule.interpolate(speeds, values, np.array([v]))
+        assert G[0, cols].tobytes() == table[0].tobytes(), v
+        knee, thigh, free = (G[:, [c]].copy() for c in (
+            bound_tick.TD_KNEE, bound_tick.THIGH, bound_tick.FREE))
+        assert G[0, bound_tick.R_TD] == leg_reach(knee, thigh, free)[0, 0], v
+        assert G[0, bound_tick.TD_OFFSET] == leg_offset(knee, thigh, free)[0, 0], v
+        assert ctl._applied[0] == v

@@ -56,7 +56,7 @@ from typing import Sequence
 import numpy as np
 
 from ..config import RunConfig, replace
-from ..robot.model import Layout, leg_offset, leg_reach
+from ..robot.model import Layout
 from . import bound_schedule
 from .base import Controller, ControllerState, SpeedCommanded, column, per_leg
 
@@ -132,8 +132,8 @@ class BoundController(SpeedCommanded, Controller):
         self.free = col(lambda c: c.robot.spring_free_length)
         half = col(lambda c: c.robot.hip_spacing / 2)
         self.hip_arm = np.hstack([-half, half])  # back hip behind the CoM, front ahead
-        self.r_td = leg_reach(self.td_knee, self.thigh, self.free)
-        self.td_offset = leg_offset(self.td_knee, self.thigh, self.free)
+        # the touchdown posture's reach and angle: `_posture` sets them (bt.posture)
+        self.r_td, self.td_offset = np.zeros_like(self.td_knee), np.zeros_like(self.td_knee)
         self.h0 = layout.trunk_height0
         n = self.nsim
         # a run's incline is fixed: each (schedule, incline) group reads one speed table
@@ -158,6 +158,14 @@ class BoundController(SpeedCommanded, Controller):
         from . import bound_tick as bt  # here: importing numba costs the CLI's start
 
         self._tick = bt
+        # each schedule's fields as the gain matrix's columns, for `bt.reschedule`
+        self._schedules = [
+            (ids, np.ascontiguousarray(speeds, dtype=float),
+             np.ascontiguousarray(values, dtype=float),
+             np.array([bt.GAINS.index(attr) if leg is None else
+                       len(bt.GAINS) + 2 * bt.GAINS_PER_LEG.index(attr) + leg
+                       for attr, leg in (_ATTR[f] for f in fields)], dtype=np.int64))
+            for ids, fields, speeds, values in self._schedules]
         G = np.empty((n, bt.NGAIN))
         for k, name in enumerate(bt.GAINS):
             G[:, k] = getattr(self, name)[:, 0]
@@ -191,34 +199,23 @@ class BoundController(SpeedCommanded, Controller):
 
     def _posture(self) -> None:
         """The touchdown posture's reach and hip-to-toe angle, in their columns."""
-        # on contiguous copies of the columns, the arrays these were first computed on
-        # (numpy's loops for strided operands may differ in the last bit)
-        knee, thigh, free = self.td_knee.copy(), self.thigh.copy(), self.free.copy()
-        self.r_td[:] = leg_reach(knee, thigh, free)
-        self.td_offset[:] = leg_offset(knee, thigh, free)
+        for i in range(self.nsim):
+            self._tick.posture(i, self._G)
 
     def _reschedule(self) -> None:
         """Set the scheduled gains at the ramped command v_s and the scenario's incline."""
         self._applied[:] = self.v_s
-        for ids, fields, speeds, values in self._schedules:
-            table = bound_schedule.interpolate(speeds, values, self.v_s[ids])
-            for j, name in enumerate(fields):
-                attr, leg = _ATTR[name]
-                getattr(self, attr)[ids, 0 if leg is None else leg] = table[:, j]
-        self._posture()
+        for ids, speeds, values, cols in self._schedules:
+            for i in ids:
+                self._tick.reschedule(int(i), speeds, values, cols, self._G, self._M)
 
     def schedule_of(self, sim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Simulation sim's schedule for `bound_tick.reschedule`: its speeds, its table
         on the run's incline and the gain matrix's column of each field (all empty
         without a schedule)."""
-        for ids, fields, speeds, values in self._schedules:
+        for ids, speeds, values, cols in self._schedules:
             if sim in ids:
-                bt = self._tick
-                cols = [bt.GAINS.index(attr) if leg is None else
-                        len(bt.GAINS) + 2 * bt.GAINS_PER_LEG.index(attr) + leg
-                        for attr, leg in (_ATTR[f] for f in fields)]
-                return (np.ascontiguousarray(speeds, dtype=float),
-                        np.ascontiguousarray(values, dtype=float), np.array(cols, np.int64))
+                return speeds, values, cols
         return np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
 
     def reset(self, time: np.ndarray, detector) -> ControllerState:

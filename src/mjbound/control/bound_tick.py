@@ -278,9 +278,9 @@ def tick_start(time, qpos, qvel, command_times, command_speeds, G, M, S, ix, off
 
 @_jit
 def reschedule(i, speeds, values, cols, G, M):
-    """`BoundController._reschedule` of simulation i: the schedule's fields (columns
-    cols of G) at its ramped command, linear between the speeds' rows of values and
-    held beyond the ends, and the touchdown posture's reach and angle at them."""
+    """Simulation i's scheduled gains at its ramped command: the schedule's fields
+    (columns cols of G) as `bound_schedule.interpolate` gives them, linear between the
+    speeds' rows of values and held beyond the ends, and the touchdown posture at them."""
     v = M[i, V_S]
     M[i, APPLIED] = v
     n = len(speeds)
@@ -298,7 +298,13 @@ def reschedule(i, speeds, values, cols, G, M):
         w = _clip((v - speeds[k]) / (speeds[k + 1] - speeds[k]), 0.0, 1.0)
         for j in range(len(cols)):
             G[i, cols[j]] = values[k, j] * (1 - w) + values[k + 1, j] * w
-    # leg_reach and leg_offset (robot.model) at the touchdown knee, the spring free
+    posture(i, G)
+
+
+@_jit
+def posture(i, G):
+    """Simulation i's touchdown posture: `robot.model.leg_reach` and `leg_offset` at its
+    touchdown knee with the spring free, into R_TD and TD_OFFSET."""
     knee, thigh, free = G[i, TD_KNEE], G[i, THIGH], G[i, FREE]
     G[i, R_TD] = math.sqrt(thigh * thigh + free * free + 2 * thigh * free * math.cos(knee))
     G[i, TD_OFFSET] = math.atan2(free * math.sin(knee), thigh + free * math.cos(knee))

@@ -20,11 +20,12 @@ import numpy as np
 from mujoco.batch import Batch, SimulationError
 
 from ..config import RunConfig
+from ..control.bound import BoundController
 from ..robot.model import build_model
 from ..robot.mujoco_c import functions
 from .loop import DIVERGENCE_WARNINGS, Loop, SingleBackend
 from .run import RunResult, reduce_run
-from .setup import ControllerSpec, configure
+from .setup import ControllerSpec, configure, controller_class
 
 #: Simulations whose clocks (duration, solver) or controller kinds differ run in
 #: separate batches.
@@ -128,11 +129,9 @@ class BatchBackend:
 
 
 def _compiled(group: Sequence[RunConfig], controller: ControllerSpec) -> bool:
-    """Whether the group's runs tick compiled (`compiled_loop`): the bound controller's,
-    with MuJoCo's C functions found."""
-    name = controller if isinstance(controller, str) else group[0].scenario.controller
-    return (controller is None or isinstance(controller, str)) and name == "bound" and (
-        functions() is not None)
+    """Whether the group's runs tick compiled (`compiled_loop.runs_compiled` of each
+    one's loop): the bound controller's, with MuJoCo's C functions found."""
+    return controller_class(group, controller) is BoundController and functions() is not None
 
 
 def _run_compiled(group, starts, nthread: int, energetics: bool,

@@ -7,9 +7,9 @@ from Python a few microseconds, about thirty of them a tick); here one call runs
 every tick up to the next progress report. It runs the same functions in the same
 order as `Loop.tick` on the same arrays, so the log is the same bits (tested), and it
 returns to Python for what Python does: a stop (the guard's reason, in words) and a
-shove. A ramped command that moved sets its schedule compiled (`bound_tick.reschedule`,
-`BoundController._reschedule`'s arithmetic). A batch, an unrecorded loop (the viewer, the Gymnasium
-env) or another controller ticks in Python.
+shove. A ramped command that moved sets its schedule (`bound_tick.reschedule`, as
+`BoundController._reschedule` does). A batch on `mujoco.batch`, an unrecorded loop (the
+viewer, the Gymnasium env) or another controller ticks in Python.
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ from ..control.bound import BoundController
 from ..control.phase_tick import update as detector_update
 from ..robot import model as robot_model
 from ..robot.model import INTEGRATION_STATE
-from . import loop_tick
-from .loop_tick import guard_codes
 from ..robot.mujoco_c import functions
+from . import loop_tick
+from .loop_tick import guard_codes, record
 
 #: what `run_ticks` returns with the tick it stopped at
 DONE, STOPPED, SHOVE = 0, 1, 2
@@ -37,19 +37,18 @@ _INTEGRATION = int(INTEGRATION_STATE)
 
 
 @numba.njit(cache=True, nogil=True)
-def run_ticks(k, k_stop, nticks, substeps, step, get_state, set_state, m, d,
-              time, clock, push_time, pushed, qpos, qvel, ctrl, sensordata, touch_cols, warnings, watched,
-              warned, before, active, guard_cols, limits, codes, params, times, flags,
-              cycles, command_times, command_speeds, speeds, values, cols, G, M, F, S, Sf, index,
-              offset, h0, placement, own_ctrl, memory, mode, t_switch, touchdown_angle,
-              push_end, n, rec_state, rec_memory, rec_touch, rec_contact, rec_mode,
-              rec_touchdown_angle, rec_push_end, rec_touch_steps, steps):
+def run_ticks(k, k_stop, nticks, substeps, step, get_state, set_state, m, d, time, clock,
+              state_now, push_time, pushed, qpos, qvel, ctrl, sensordata, lo, hi, warnings,
+              watched, warned, before, active, guard_cols, limits, codes, params, times,
+              flags, cycles, command_times, command_speeds, speeds, values, cols, G, M, F,
+              S, Sf, index, offset, h0, placement, own_ctrl, memory, mode, t_switch,
+              touchdown_angle, push_end, n, rec_state, rec_memory, rec_touch, rec_contact,
+              rec_mode, rec_touchdown_angle, rec_push_end, rec_touch_steps, steps):
     """Ticks k .. k_stop - 1 (the last of a run, k == nticks, records and does not
     step); returns (DONE, k_stop), or (STOPPED, k) with the guard's codes in codes, or
     (SHOVE, k) at the start of the tick whose shove is due (`Loop.shove`, then called
     again). A ramped command that moved sets the schedule (speeds, values, cols; empty
     for none) at it, as `BoundController._reschedule` does."""
-    lo, hi = touch_cols[0], touch_cols[1]
     touch = sensordata[:, lo:hi]
     while k < k_stop:
         get_state(m, d, clock.ctypes.data, _TIME)
@@ -71,16 +70,12 @@ def run_ticks(k, k_stop, nticks, substeps, step, get_state, set_state, m, d,
                      params[:, 1:2], mode, t_switch, touchdown_angle, push_end, G, M, F, S,
                      Sf, index, h0, placement, own_ctrl, memory)
         ctrl[0] = own_ctrl[0]
-        start = rec_state[k, 0]
-        get_state(m, d, start.ctypes.data, _INTEGRATION)
-        rec_memory[k, 0] = memory[0]
-        rec_touch[k, 0] = touch[0]
-        rec_contact[k, 0] = flags[0, 0:2]
-        rec_mode[k, 0] = mode[0]
-        rec_touchdown_angle[k, 0] = touchdown_angle[0]
-        rec_push_end[k, 0] = push_end[0]
-        n[0] = k + 1
+        get_state(m, d, state_now.ctypes.data, _INTEGRATION)
+        record(k, active, n, rec_state, state_now, rec_memory, memory, rec_touch, touch,
+               rec_contact, flags[:, 0:2], rec_mode, mode, rec_touchdown_angle,
+               touchdown_angle, rec_push_end, push_end)
         if k < nticks:
+            start = state_now[0]
             row = rec_touch_steps[k, 0]
             before[:] = warnings
             for j in range(substeps):
@@ -124,11 +119,10 @@ _stamp_with_callees(run_ticks, (bt, phase_tick, loop_tick, base, robot_model))
 
 
 def runs_compiled(loop) -> bool:
-    """Whether `loop` can tick here: one recorded simulation of the bound controller,
-    and MuJoCo's C functions found."""
-    return (loop._single and loop.rec is not None
-            and type(loop.controller) is BoundController
-            and functions() is not None)
+    """Whether `loop` can tick here: one recorded simulation of the bound controller
+    whose touch sensors are adjacent columns, and MuJoCo's C functions found."""
+    return (loop._single and loop.rec is not None and isinstance(loop._touch_cols, slice)
+            and type(loop.controller) is BoundController and functions() is not None)
 
 
 def advance(loop, count: int) -> bool:
@@ -137,17 +131,18 @@ def advance(loop, count: int) -> bool:
                                         loop.detector, loop.state, loop.rec)
     data = backend.data
     k_stop = min(loop.k + count, loop.nticks + 1)
-    clock = np.zeros(1)
+    clock, state_now = np.zeros(1), np.zeros_like(rec.state[0])
     speeds, values, cols = ctl.schedule_of(0)
     # no shove: a time never reached (the loop's `pushed` says whether one came)
     push_time = float(loop._push_time[0]) if loop._has_push else np.inf
-    touch_cols = np.array([loop.layout.touch.min(), loop.layout.touch.max() + 1])
+    touch = loop._touch_cols
     while loop.k < k_stop:
         event, loop.k = run_ticks(
             loop.k, k_stop, loop.nticks, loop.substeps, c_fn.mj_step,
             c_fn.mj_getState, c_fn.mj_setState, loop.model._address, data._address,
-            backend._time, clock, push_time, loop.pushed, backend.qpos, backend.qvel, backend.ctrl,
-            backend.sensordata, touch_cols, backend._warnings, backend._watched, backend._warned,
+            backend._time, clock, state_now, push_time, loop.pushed, backend.qpos,
+            backend.qvel, backend.ctrl, backend.sensordata, touch.start, touch.stop,
+            backend._warnings, backend._watched, backend._warned,
             np.zeros_like(backend._warnings), loop.active, loop.guard._cols,
             loop.guard._limits, loop.guard.last, det._params, det._times, det._flags,
             det.cycles, ctl.command_times, ctl.command_speeds, speeds, values, cols,
