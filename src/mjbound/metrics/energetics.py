@@ -21,6 +21,9 @@ physics step (`max_toe_penetration_m`): a landing's peak lasts about a milliseco
 between two logged samples; and each joint's actuator torque (motor and servo
 together, `qfrc_actuator`) at the start of every physics step, whose largest magnitude
 and RMS over the run are `joint_torque_peak_nm` and `joint_torque_rms_nm`.
+
+The physics steps run compiled (`energetics_replay`) where MuJoCo's C functions are
+found, and in Python through the bindings elsewhere: the same arithmetic, the same bits.
 """
 
 from __future__ import annotations
@@ -29,11 +32,13 @@ import mujoco
 import numpy as np
 
 from ..robot.model import INTEGRATION_STATE, LEGS, TOE_RADIUS, Layout
+from ..robot.mujoco_c import functions
 from .energy import energy_parts, mechanical_energy
 
 #: m/s or rad/s: a replayed tick that ends this far from the recorded velocity was
 #: pushed (scenario.push_*); the replay's own RK4 stays within rounding of mj_step's.
 PUSH_THRESHOLD = 1e-6
+_TIME = int(mujoco.mjtState.mjSTATE_TIME)
 #: Per-sample cumulative energy columns (J), from the first sample.
 COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
 #: Summary keys (None when a run's energetics were not computed).
@@ -48,43 +53,83 @@ STRIDE_KEYS = ("spring_stored_j", "spring_returned_j", "damper_loss_j", "contact
                "actuator_positive_work_j", "actuator_negative_work_j", "cost_of_transport")
 
 
-def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> dict:
+def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
+           compiled: bool = True) -> dict:
     """Cumulative works (J) at every sample, and the energies, by replaying the log.
 
     Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,),
     "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
     from the sample before (0 when above the ground), "torque_peak", "torque_rms": (4,)
     N m, each joint's (`JOINTS`) over the physics steps' starts}.
+    compiled: the physics steps in one compiled loop (`energetics_replay`, the same
+    bits) where MuJoCo's C functions are found; False: in Python.
     """
     data = mujoco.MjData(model)
-    states, n = log["state"], len(log["time"])
+    n = len(log["time"])
     work = np.zeros((n, len(COLUMNS)))
-    acc = np.zeros(len(COLUMNS))
-    dt = model.opt.timestep
-    toes = [model.site(f"{leg}_toe").id for leg in LEGS]
+    toes = np.array([model.site(f"{leg}_toe").id for leg in LEGS])
     slope = model.body("slope").id
     penetration = np.zeros((n, 2))
     layout = Layout.of(model)
     joint_dofs = np.r_[layout.hip_dof, layout.knee_dof]
-    peak, squares, steps = np.zeros(len(joint_dofs)), np.zeros(len(joint_dofs)), 0
+    peak, squares = np.zeros(len(joint_dofs)), np.zeros(len(joint_dofs))
+    mujoco.mj_forward(model, data)
+    # the slope body is static: its frame is the same at every step
+    normal, origin = data.xmat[slope].reshape(3, 3)[:, 2].copy(), data.xpos[slope].copy()
+    rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    pushed = np.zeros(n, dtype=bool)
+    end_qpos, end_qvel = np.zeros((n, model.nq)), np.zeros((n, model.nv))
+    states = np.ascontiguousarray(log["state"])
+    recorded_qvel = np.ascontiguousarray(log["qvel"])
+    c_fn = functions() if compiled else None
+    if c_fn is not None:
+        from .energetics_replay import replay as replay_compiled  # numba's, at first use
 
+        steps = replay_compiled(
+            c_fn.mj_setState, c_fn.mj_getState, c_fn.mj_forward, c_fn.mj_integratePos,
+            c_fn.mj_step, model._address, data._address, states, int(INTEGRATION_STATE),
+            _TIME, recorded_qvel, substeps, model.opt.timestep, rk4, PUSH_THRESHOLD,
+            data.qpos, data.qvel, data.qacc, data.qfrc_actuator, data.qfrc_damper,
+            data.qfrc_constraint, data.site_xpos, toes, origin, normal, TOE_RADIUS,
+            joint_dofs, work, penetration, peak, squares, pushed, end_qpos, end_qvel)
+    else:
+        steps = _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes,
+                               origin, normal, joint_dofs, work, penetration, peak,
+                               squares, pushed, end_qpos, end_qvel)
+    # A push (scenario.push_*) changed the velocity between ticks: its work is the
+    # jump in kinetic energy from the replayed state to the recorded one.
+    jumps = np.zeros(n)
+    for k in np.flatnonzero(pushed):
+        jumps[k + 1] = (_kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1])
+                        - _kinetic(model, end_qpos[k], end_qvel[k]))
+    work[:, 4] = np.cumsum(jumps)  # in tick order, as the works accumulate
+    energies = _energies(model, log)
+    return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,
+            "penetration": penetration, "torque_peak": peak,
+            "torque_rms": np.sqrt(squares / max(steps, 1))}
+
+
+def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, origin, normal,
+                   joint_dofs, work, penetration, peak, squares, pushed, end_qpos,
+                   end_qvel) -> int:
+    """`energetics_replay.replay` in Python, through the bindings (where MuJoCo's C
+    functions are not found): the same steps, in the same order."""
+    from .energetics_replay import deepest, powers  # numba's import, at first use
+
+    n = states.shape[0]
+    acc = np.zeros(len(COLUMNS))
+    dt = model.opt.timestep
+    steps = 0
     # MjData's arrays as views made once: the per-step code reads them some 40 times
     qpos, qvel, qacc = data.qpos, data.qvel, data.qacc
     f_act, f_damp, f_con = data.qfrc_actuator, data.qfrc_damper, data.qfrc_constraint
     site_xpos = data.site_xpos
-    mujoco.mj_forward(model, data)
-    # the slope body is static: its frame is the same at every step
-    normal, origin = data.xmat[slope].reshape(3, 3)[:, 2].copy(), data.xpos[slope].copy()
+    out = np.zeros(len(COLUMNS))
 
-    def depth() -> np.ndarray:
-        return np.maximum(TOE_RADIUS - (site_xpos[toes] - origin) @ normal, 0.0)
+    def power() -> np.ndarray:
+        powers(f_act, f_damp, f_con, qvel, out)
+        return out.copy()
 
-    def powers() -> np.ndarray:
-        pa = float(f_act @ qvel)
-        return np.array([max(pa, 0.0), min(pa, 0.0), float(f_damp @ qvel),
-                         float(f_con @ qvel), 0.0])
-
-    rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     q0, v0 = np.zeros(model.nq), np.zeros(model.nv)
     vel, qacc_k = np.zeros(model.nv), np.zeros(model.nv)
     vel_sum, acc_sum = np.zeros(model.nv), np.zeros(model.nv)
@@ -97,7 +142,7 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         integrator integrated it; a trapezoid on the step's ends would miss a part.
         The stage-1 forward pass is the caller's (at the step's start)."""
         q0[:], v0[:], t0 = qpos, qvel, data.time
-        total = powers() / 6
+        total = power() / 6
         vel_sum[:], acc_sum[:] = qvel, qacc
         for h, weight in ((0.5, 2 / 6), (0.5, 2 / 6), (1.0, 1 / 6)):
             vel[:], qacc_k[:] = qvel, qacc
@@ -106,7 +151,7 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
             qvel[:] = v0 + h * dt * qacc_k
             data.time = t0 + h * dt
             mujoco.mj_forward(model, data)
-            total += weight * powers()
+            total += weight * power()
             vel_sum[:] += 6 * weight * qvel
             acc_sum[:] += 6 * weight * qacc
         qpos[:] = q0
@@ -119,7 +164,7 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
         # Each tick from its recorded state, its controls held over its steps.
         mujoco.mj_setState(model, data, states[k], INTEGRATION_STATE)
         mujoco.mj_forward(model, data)
-        p0 = None if rk4 else powers()
+        p0 = None if rk4 else power()
         for _ in range(substeps):
             tau = f_act[joint_dofs]  # at the step's start: mj_forward's
             np.maximum(peak, np.abs(tau), out=peak)
@@ -131,20 +176,15 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int) -> 
             else:  # the other integrators: the trapezoid on each step's ends
                 mujoco.mj_step(model, data)
                 mujoco.mj_forward(model, data)
-                p1 = powers()
+                p1 = power()
                 acc += 0.5 * (p0 + p1) * dt
                 p0 = p1
-            np.maximum(penetration[k + 1], depth(), out=penetration[k + 1])
-        if np.abs(qvel - log["qvel"][k + 1]).max() > PUSH_THRESHOLD:
-            # A push (scenario.push_*) changed the velocity between ticks: its work is
-            # the jump in kinetic energy from the replayed state to the recorded one.
-            acc[4] += _kinetic(model, log["qpos"][k + 1], log["qvel"][k + 1]) - \
-                _kinetic(model, qpos, qvel)
-        work[k + 1] = acc
-    energies = _energies(model, log)
-    return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,
-            "penetration": penetration, "torque_peak": peak,
-            "torque_rms": np.sqrt(squares / max(steps, 1))}
+            deepest(site_xpos, toes, origin, normal, TOE_RADIUS, penetration[k + 1])
+        if np.abs(qvel - recorded_qvel[k + 1]).max() > PUSH_THRESHOLD:
+            pushed[k] = True
+            end_qpos[k], end_qvel[k] = qpos, qvel
+        work[k + 1, :4] = acc[:4]
+    return steps
 
 
 def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:

@@ -1,5 +1,5 @@
 """MuJoCo's C functions that compiled code calls (`sim.compiled_loop`, the log's
-kinematics), through ctypes on the library the Python bindings loaded: the same
+kinematics, the energetics replay), through ctypes on the library the Python bindings loaded: the same
 functions the bindings call, on the same mjModel and mjData (their `_address`), with
 no Python between two calls.
 
@@ -27,6 +27,8 @@ class Functions(NamedTuple):
     mj_comPos: ctypes._CFuncPtr
     mj_comVel: ctypes._CFuncPtr
     mj_subtreeVel: ctypes._CFuncPtr
+    mj_forward: ctypes._CFuncPtr
+    mj_integratePos: ctypes._CFuncPtr
 
 
 def _library() -> str | None:
@@ -55,8 +57,14 @@ def functions() -> Functions | None:
     found = []
     for name in Functions._fields:
         f = getattr(lib, name)
-        # (model, data), and the state functions' (state, signature)
-        f.argtypes = [ptr, ptr, ptr, i] if name.endswith("State") else [ptr, ptr]
+        # (model, data), the state functions' (state, signature), and
+        # mj_integratePos's (model, qpos, qvel, dt)
+        if name.endswith("State"):
+            f.argtypes = [ptr, ptr, ptr, i]
+        elif name == "mj_integratePos":
+            f.argtypes = [ptr, ptr, ptr, ctypes.c_double]
+        else:
+            f.argtypes = [ptr, ptr]
         f.restype = None
         found.append(f)
     return Functions(*found)

@@ -37,9 +37,9 @@ def run(config: RunConfig, *, progress: Callable[[float], None] | None = None,
         energetics: bool = False, controller: ControllerSpec = None) -> RunResult:
     """Simulate one configuration and reduce it to log, strides and summary.
 
-    energetics: also replay the log for the energy bookkeeping (metrics.energetics;
-    about 0.13 s per simulated second, twice the simulation's own time), filling its
-    summary keys and stride columns.
+    energetics: also replay the log for the energy bookkeeping (metrics.energetics,
+    compiled: about 0.1 s per simulated second, less than the simulation's own time),
+    filling its summary keys and stride columns.
     controller: as for `Loop`; default the controller the config names.
     """
     config, model, raw, outcome = simulate_one(config, progress=progress,
