@@ -47,3 +47,46 @@ def test_the_compiled_replay_gives_the_python_replays_bits(values):
         # the shove's work is the kinetic energy it added, at one tick
         jumps = np.flatnonzero(np.diff(compiled["work.external"]))
         assert len(jumps) == 1 and compiled["work.external"][-1] > 5.0
+
+
+def test_a_landing_is_the_toes_velocity_over_the_physics_step_before_it_touched():
+    """Each landing the replay finds, checked against MuJoCo stepping the log's state
+    again: the toe's exact velocity (`mj_objectVelocity`) at the two physics steps
+    before the step where it entered the ground, averaged, along the slope's normal and
+    along the slope."""
+    import mujoco
+
+    from mjbound.robot.model import INTEGRATION_STATE, TOE_RADIUS
+
+    values = {**SCENARIOS["bound"], "scenario.duration": 1.2, "scenario.incline": 0.1}
+    config, model, raw, _ = simulate_one(replace(RunConfig(), values))
+    log = derive_log(model, raw, touch_on=config.gait.touch_on,
+                     touch_off=config.gait.touch_off)
+    landing = energetics.replay(model, log, config.substeps)["landing"]
+    data = mujoco.MjData(model)
+    slope = model.body("slope").id
+    checked = 0
+    for leg in (0, 1):
+        site = model.site(("back_toe", "front_toe")[leg]).id
+        ticks = np.flatnonzero(~np.isnan(landing[:, leg, 0]))
+        assert len(ticks) >= 2  # a stance or more per leg in 1.2 s
+        for k in ticks[1:]:  # the first: the start's drop
+            mujoco.mj_setState(model, data, log["state"][k - 2], INTEGRATION_STATE)
+            seen, touched = [], False
+            for _ in range(3 * config.substeps):
+                mujoco.mj_forward(model, data)
+                rot, origin = data.xmat[slope].reshape(3, 3), data.xpos[slope]
+                depth = TOE_RADIUS - (data.site_xpos[site] - origin) @ rot[:, 2]
+                if depth > 0 and len(seen) >= 2:
+                    touched = True
+                    break
+                v = np.zeros(6)
+                mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, v, 0)
+                seen.append(v[3:] @ rot[:, [2, 0]])
+                mujoco.mj_step(model, data)
+            want = 0.5 * (seen[-2] + seen[-1])
+            assert touched, (leg, k)
+            assert np.abs(landing[k, leg] - want).max() < 2e-4, (leg, k)
+            assert want[0] < -0.3  # it moved into the ground
+            checked += 1
+    assert checked >= 2

@@ -1,6 +1,6 @@
 """The bound controller across speed commands, beside the paper's laws: speed reached,
-stride period CV, largest |Floquet multiplier|, peak hip and knee torque and cost of
-transport against the commanded speed.
+stride period CV, largest |Floquet multiplier|, peak hip and knee torque, cost of
+transport and the toes' touchdown speed against the commanded speed.
 
     python scripts/docs/bound_speed_curve.py [--speeds 0.5 1.0 1.5 2.0 2.5]
         [--duration 20] [--no-stability] [--seeds 0 1 2] [--samples N] [--refit]
@@ -13,8 +13,8 @@ are `mjbound analyze periodic --speed V`'s (Newton where the stride map is smoot
 otherwise the regression's estimate), its fit rerun with each of `--seeds`: the error
 bar reaches the highest of their 95 % bounds, and `stable_every_seed` holds only if
 each is below 1. About an hour on 2 cores with three seeds' fits, 2 minutes without. A
-speed whose bound run gives --out's row to the last bit (the same gait, the same
-config) keeps --out's fits unless `--refit`.
+speed whose bound run gives every figure of --out's row to the last bit (the same gait,
+the same config; figures --out lacks aside) keeps --out's fits unless `--refit`.
 """
 
 from __future__ import annotations
@@ -55,6 +55,8 @@ def _row(result) -> dict:
         "peak_hip_nm": max((peak.get(j, 0.0) for j in JOINTS[:2]), default=None),
         "peak_knee_nm": max((peak.get(j, 0.0) for j in JOINTS[2:]), default=None),
         "torque_peak_nm": peak, "torque_rms_nm": rms,
+        "toe_touchdown_speed_mps": s.get("toe_touchdown_speed_mps"),
+        "toe_touchdown_normal_speed_mps": s.get("toe_touchdown_normal_speed_mps"),
     }
 
 
@@ -65,11 +67,13 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
 
 
 def _same_gait(row: dict, old: dict | None) -> bool:
-    """The run's row is the old one's (its stability aside) to the last bit."""
+    """The run's row is the old one's (its stability, and figures the old row lacks,
+    aside) to the last bit."""
     if old is None:
         return False
     old = {k: v for k, v in old.items() if k != "stability"}
-    return json.dumps(row, sort_keys=True) == json.dumps(old, sort_keys=True)
+    mine = {k: row.get(k) for k in old}
+    return json.dumps(mine, sort_keys=True) == json.dumps(old, sort_keys=True)
 
 
 def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),
@@ -136,7 +140,7 @@ def plot(data: dict, path: Path) -> None:
     from mjbound.config.stamp import save_figure
 
     v = np.array(data["speeds"])
-    fig, axes = plt.subplots(1, 5, figsize=(17, 3.6))
+    fig, axes = plt.subplots(1, 6, figsize=(20, 3.6))
 
     def series(name, key):
         return np.array([np.nan if r[key] is None else r[key] for r in data[name]], float)
@@ -175,6 +179,23 @@ def plot(data: dict, path: Path) -> None:
         ax.plot(v, series(name, "peak_hip_nm"), mark, label=f"{name}: hips")
         ax.plot(v, series(name, "peak_knee_nm"), mark, alpha=0.5, label=f"{name}: knees")
     ax.axhline(150, color="k", lw=1, ls=":", label="motor range 150 N m")
+    ax.legend(fontsize=6)
+    ax = axes[5]
+    ax.set_xlabel("commanded speed (m/s)")
+    ax.grid(alpha=0.3)
+
+    def toe(row, leg):
+        d = row.get("toe_touchdown_speed_mps") or {}
+        return np.nan if d.get(leg) is None else d[leg]
+
+    for name, mark, label in (("bound", "o-", "bound"), ("paper_pd", "s--", "eq. 9")):
+        for leg, alpha in (("back", 1.0), ("front", 0.5)):
+            ax.plot(v, [toe(r, leg) for r in data[name]], mark, alpha=alpha,
+                    label=f"{label}: {leg} toe")
+    for leg, alpha in (("back", 1.0), ("front", 0.5)):
+        ax.plot([ol["speed_mps"]], [toe(ol, leg)], "k^", alpha=alpha,
+                label=f"open loop: {leg} toe")
+    ax.set_ylabel("toe touchdown speed, median (m/s)")
     ax.legend(fontsize=6)
     fig.suptitle(f"The bound controller against the command, {data['duration_s']:g} s "
                  "runs (speeds and CVs from the 8th stride)")

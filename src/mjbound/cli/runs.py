@@ -133,6 +133,12 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f"{j.replace('_', ' ')} {peak[j]:.0f} / {rms[j]:.0f}" for j in peak)
                 + (f"; cost of transport {s['cost_of_transport']:.3f}"
                    if s["cost_of_transport"] is not None else ""))
+            landed = s["toe_touchdown_speed_mps"]
+            if any(v is not None for v in landed.values()):
+                into = s["toe_touchdown_normal_speed_mps"]
+                print("toe touchdown speed, median (into the ground) (m/s): " + ", ".join(
+                    f"{leg} {landed[leg]:.2f} ({into[leg]:.2f})" for leg in landed
+                    if landed[leg] is not None))
         if args.out:
             print(f"wrote {args.out}/summary.json, log.npz, strides.csv"
                   + (" (replacing the earlier run there)" if replacing else ""))

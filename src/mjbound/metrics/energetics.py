@@ -39,13 +39,17 @@ from .energy import energy_parts, mechanical_energy
 #: pushed (scenario.push_*); the replay's own RK4 stays within rounding of mj_step's.
 PUSH_THRESHOLD = 1e-6
 _TIME = int(mujoco.mjtState.mjSTATE_TIME)
+#: s: a toe that enters the ground after this long out of it lands (a touchdown); a
+#: bounce, back within a few milliseconds, does not
+MIN_AIR = 0.02
 #: Per-sample cumulative energy columns (J), from the first sample.
 COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
 #: Summary keys (None when a run's energetics were not computed).
 SUMMARY_KEYS = ("cost_of_transport", "energy_balance_error", "actuator_positive_work_j",
                 "actuator_negative_work_j", "damper_loss_j", "contact_loss_j",
                 "push_work_j", "mechanical_energy_change_j", "max_toe_penetration_m",
-                "joint_torque_peak_nm", "joint_torque_rms_nm")
+                "joint_torque_peak_nm", "joint_torque_rms_nm", "toe_touchdown_speed_mps",
+                "toe_touchdown_normal_speed_mps", "toe_touchdowns")
 #: The joints of the torque figures, in their order.
 JOINTS = ("back_hip", "front_hip", "back_knee", "front_knee")
 #: strides.csv columns (empty when not computed).
@@ -59,8 +63,11 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
 
     Returns {"work": {column: (n,)}, "kinetic", "gravity", "spring", "energy": (n,),
     "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
-    from the sample before (0 when above the ground), "torque_peak", "torque_rms": (4,)
-    N m, each joint's (`JOINTS`) over the physics steps' starts}.
+    from the sample before (0 when above the ground), "landing": (n, 2, 2) m/s, a toe
+    that landed in the interval before the sample (entered the ground after `MIN_AIR`
+    out of it): its velocity along the ground's normal and along the ground over the
+    physics step before it touched (NaN: none), "torque_peak", "torque_rms": (4,) N m,
+    each joint's (`JOINTS`) over the physics steps' starts}.
     compiled: the physics steps in one compiled loop (`energetics_replay`, the same
     bits) where MuJoCo's C functions are found; False: in Python.
     """
@@ -73,13 +80,20 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
     layout = Layout.of(model)
     joint_dofs = np.r_[layout.hip_dof, layout.knee_dof]
     peak, squares = np.zeros(len(joint_dofs)), np.zeros(len(joint_dofs))
+    states = np.ascontiguousarray(log["state"])
+    mujoco.mj_setState(model, data, states[0], INTEGRATION_STATE)
     mujoco.mj_forward(model, data)
     # the slope body is static: its frame is the same at every step
     normal, origin = data.xmat[slope].reshape(3, 3)[:, 2].copy(), data.xpos[slope].copy()
+    tangent = data.xmat[slope].reshape(3, 3)[:, 0].copy()
+    landing = np.full((n, 2, 2), np.nan)
+    # each toe's last two positions and its steps out of the ground, carried over steps
+    prev = data.site_xpos[toes].copy()
+    prev2, air = prev.copy(), np.zeros(2, np.int64)
+    min_air = int(round(MIN_AIR / model.opt.timestep))
     rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     pushed = np.zeros(n, dtype=bool)
     end_qpos, end_qvel = np.zeros((n, model.nq)), np.zeros((n, model.nv))
-    states = np.ascontiguousarray(log["state"])
     recorded_qvel = np.ascontiguousarray(log["qvel"])
     c_fn = functions() if compiled else None
     if c_fn is not None:
@@ -90,12 +104,14 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
             c_fn.mj_step, model._address, data._address, states, int(INTEGRATION_STATE),
             _TIME, recorded_qvel, substeps, model.opt.timestep, rk4, PUSH_THRESHOLD,
             data.qpos, data.qvel, data.qacc, data.qfrc_actuator, data.qfrc_damper,
-            data.qfrc_constraint, data.site_xpos, toes, origin, normal, TOE_RADIUS,
-            joint_dofs, work, penetration, peak, squares, pushed, end_qpos, end_qvel)
+            data.qfrc_constraint, data.site_xpos, toes, origin, normal, tangent, TOE_RADIUS,
+            min_air, joint_dofs, work, penetration, landing, prev, prev2, air, peak, squares,
+            pushed, end_qpos, end_qvel)
     else:
         steps = _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes,
-                               origin, normal, joint_dofs, work, penetration, peak,
-                               squares, pushed, end_qpos, end_qvel)
+                               origin, normal, tangent, min_air, joint_dofs, work,
+                               penetration, landing, prev, prev2, air, peak, squares,
+                               pushed, end_qpos, end_qvel)
     # A push (scenario.push_*) changed the velocity between ticks: its work is the
     # jump in kinetic energy from the replayed state to the recorded one.
     jumps = np.zeros(n)
@@ -105,16 +121,16 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
     work[:, 4] = np.cumsum(jumps)  # in tick order, as the works accumulate
     energies = _energies(model, log)
     return {"work": {c: work[:, i] for i, c in enumerate(COLUMNS)}, **energies,
-            "penetration": penetration, "torque_peak": peak,
+            "penetration": penetration, "landing": landing, "torque_peak": peak,
             "torque_rms": np.sqrt(squares / max(steps, 1))}
 
 
 def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, origin, normal,
-                   joint_dofs, work, penetration, peak, squares, pushed, end_qpos,
-                   end_qvel) -> int:
+                   tangent, min_air, joint_dofs, work, penetration, landing, prev, prev2, air,
+                   peak, squares, pushed, end_qpos, end_qvel) -> int:
     """`energetics_replay.replay` in Python, through the bindings (where MuJoCo's C
     functions are not found): the same steps, in the same order."""
-    from .energetics_replay import deepest, powers  # numba's import, at first use
+    from .energetics_replay import deepest, landings, powers  # numba's, at first use
 
     n = states.shape[0]
     acc = np.zeros(len(COLUMNS))
@@ -180,11 +196,27 @@ def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, orig
                 acc += 0.5 * (p0 + p1) * dt
                 p0 = p1
             deepest(site_xpos, toes, origin, normal, TOE_RADIUS, penetration[k + 1])
+            landings(site_xpos, toes, origin, normal, tangent, TOE_RADIUS, dt, min_air, prev,
+                     prev2, air, landing[k + 1])
         if np.abs(qvel - recorded_qvel[k + 1]).max() > PUSH_THRESHOLD:
             pushed[k] = True
             end_qpos[k], end_qvel[k] = qpos, qvel
         work[k + 1, :4] = acc[:4]
     return steps
+
+
+def touchdowns(landing: np.ndarray) -> dict:
+    """Per toe (`LEGS`): the median speed of its landings (the toe's speed over the
+    physics step before it touched), the median of its speed into the ground, and how
+    many landings (`replay`'s "landing"); None for a toe that never landed."""
+    speed, normal, count = {}, {}, {}
+    for j, leg in enumerate(LEGS):
+        v = landing[:, j][~np.isnan(landing[:, j, 0])]
+        count[leg] = int(len(v))
+        speed[leg] = float(np.median(np.hypot(v[:, 0], v[:, 1]))) if len(v) else None
+        normal[leg] = float(np.median(-v[:, 0])) if len(v) else None
+    return {"toe_touchdown_speed_mps": speed, "toe_touchdown_normal_speed_mps": normal,
+            "toe_touchdowns": count}
 
 
 def _kinetic(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> float:
@@ -226,6 +258,7 @@ def summarize(model: mujoco.MjModel, log: dict[str, np.ndarray], rows: list[dict
         "max_toe_penetration_m": float(r["penetration"].max()),
         "joint_torque_peak_nm": {j: float(v) for j, v in zip(JOINTS, r["torque_peak"])},
         "joint_torque_rms_nm": {j: float(v) for j, v in zip(JOINTS, r["torque_rms"])},
+        **touchdowns(r["landing"]),
     }
     t = log["time"]
     spring = r["spring"]

@@ -55,15 +55,47 @@ def deepest(site_xpos, toes, origin, normal, radius, out):
             out[j] = depth
 
 
+@numba.njit(cache=True)
+def landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev, prev2, air,
+             out):
+    """After a physics step: a toe that enters the ground after at least min_air steps
+    out of it lands; its velocity over the step before (in flight: (prev - prev2) /
+    dt) along the ground's normal and tangent into out[toe] (the tick's landing; NaN
+    none). prev, prev2 (toes, 3) hold each toe's last two positions, air (toes,) its
+    steps out of the ground."""
+    for j in range(toes.shape[0]):
+        s = 0.0
+        for c in range(3):
+            s += (site_xpos[toes[j], c] - origin[c]) * normal[c]
+        if radius - s > 0.0:
+            if air[j] >= min_air:
+                vn = 0.0
+                vt = 0.0
+                for c in range(3):
+                    v = (prev[j, c] - prev2[j, c]) / dt
+                    vn += v * normal[c]
+                    vt += v * tangent[c]
+                out[j, 0] = vn
+                out[j, 1] = vt
+            air[j] = 0
+        else:
+            air[j] += 1
+        for c in range(3):
+            prev2[j, c] = prev[j, c]
+            prev[j, c] = site_xpos[toes[j], c]
+
+
 @numba.njit(cache=True, nogil=True)
 def replay(set_state, get_state, forward, integrate_pos, step, m, d, states, spec, time_spec,
            recorded_qvel, substeps, dt, rk4, push_threshold, qpos, qvel, qacc, f_act, f_damp,
-           f_con, site_xpos, toes, origin, normal, radius, joint_dofs, work, penetration,
-           peak, squares, pushed, end_qpos, end_qvel):
+           f_con, site_xpos, toes, origin, normal, tangent, radius, min_air, joint_dofs, work,
+           penetration, landing, prev, prev2, air, peak, squares, pushed, end_qpos,
+           end_qvel):
     """Tick k of the log replayed from states[k]: the cumulative works after it into
     work[k + 1, :4], the toes' deepest penetration over its steps into penetration[k +
-    1], the joints' torques at each step's start into peak and squares (their running
-    largest |torque| and sum of squares), and, where its replayed end is
+    1], a toe's landing in it into landing[k + 1] (`landings`), the joints' torques at
+    each step's start into peak and squares (their running largest |torque| and sum
+    of squares), and, where its replayed end is
     `push_threshold` off the recorded velocity (a shove), pushed[k] True with the
     replayed end state in end_qpos[k], end_qvel[k]. Returns the physics steps."""
     n = states.shape[0]
@@ -147,6 +179,8 @@ def replay(set_state, get_state, forward, integrate_pos, step, m, d, states, spe
                     acc[c] += 0.5 * (p0[c] + p[c]) * dt
                     p0[c] = p[c]
             deepest(site_xpos, toes, origin, normal, radius, penetration[k + 1])
+            landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev,
+                     prev2, air, landing[k + 1])
         off = 0.0
         for i in range(nv):
             e = abs(qvel[i] - recorded_qvel[k + 1, i])
