@@ -180,7 +180,8 @@ def test_the_speed_curve_keeps_a_speeds_fits_only_for_the_same_gait(tmp_path):
     spec = importlib.util.spec_from_file_location("bound_speed_curve", path)
     curve = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(curve)
-    row = {"speed_mps": 1.5000000000000002, "strides": 40, "torque_peak_nm": {"a": 1.0}}
+    row = {**{k: 0.25 for k in curve.GAIT_KEYS}, "speed_mps": 1.5000000000000002,
+           "strides": 40, "torque_peak_nm": {"a": 1.0}}
     fits = {"stable": True, "samples": 2000, "by_seed": [{"seed": 0}, {"seed": 1}]}
     out = tmp_path / "curve.json"
     out.write_text(json.dumps({"duration_s": 20.0, "speeds": [1.5],
@@ -191,6 +192,11 @@ def test_the_speed_curve_keeps_a_speeds_fits_only_for_the_same_gait(tmp_path):
     assert curve._same_gait(row, old["bound"][0])
     assert not curve._same_gait({**row, "speed_mps": 1.5}, old["bound"][0])  # one bit
     assert not curve._same_gait(row, None)
+    # a figure that does not name the gait (the toes' touchdown speed) may be new; a
+    # row without the gait's figures names no gait
+    assert curve._same_gait({**row, "toe_touchdown_speed_mps": {"back": 2.0}},
+                            old["bound"][0])
+    assert not curve._same_gait(row, {"speed_mps": row["speed_mps"]})
     # fits made with other seeds, samples or durations are not kept
     for other in ({"seeds": [0, 1, 2]}, {"samples": 600}, {"duration": 10.0}):
         args = {"out": str(out), "duration": 20.0, "seeds": [0, 1], "samples": None, **other}

@@ -13,8 +13,8 @@ are `mjbound analyze periodic --speed V`'s (Newton where the stride map is smoot
 otherwise the regression's estimate), its fit rerun with each of `--seeds`: the error
 bar reaches the highest of their 95 % bounds, and `stable_every_seed` holds only if
 each is below 1. About an hour on 2 cores with three seeds' fits, 2 minutes without. A
-speed whose bound run gives every figure of --out's row to the last bit (the same gait,
-the same config; figures --out lacks aside) keeps --out's fits unless `--refit`.
+speed whose bound run gives --out's row to the last bit (`GAIT_KEYS`: the same gait,
+the same config) keeps --out's fits unless `--refit`.
 """
 
 from __future__ import annotations
@@ -66,14 +66,18 @@ def _bound(speed: float, duration: float) -> cfg.RunConfig:
                                          "scenario.duration": duration})
 
 
+#: a row's figures that say its gait is the same run's, to the last bit
+GAIT_KEYS = ("status", "t_end_s", "speed_mps", "strides", "stride_period_cv",
+             "stride_speed_cv", "swing_strikes", "cost_of_transport", "torque_peak_nm",
+             "torque_rms_nm")
+
+
 def _same_gait(row: dict, old: dict | None) -> bool:
-    """The run's row is the old one's (its stability, and figures the old row lacks,
-    aside) to the last bit."""
-    if old is None:
+    """The run's row is the old one's in every `GAIT_KEYS` figure, to the last bit."""
+    if old is None or any(k not in old for k in GAIT_KEYS):
         return False
-    old = {k: v for k, v in old.items() if k != "stability"}
-    mine = {k: row.get(k) for k in old}
-    return json.dumps(mine, sort_keys=True) == json.dumps(old, sort_keys=True)
+    return all(json.dumps(row[k], sort_keys=True) == json.dumps(old[k], sort_keys=True)
+               for k in GAIT_KEYS)
 
 
 def measure(speeds, duration: float, stability: bool, seeds=(0, 1, 2),

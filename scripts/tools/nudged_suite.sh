@@ -23,7 +23,8 @@ cd "$(dirname "$0")/../.."
 GAIT_TESTS=(tests/test_gait.py tests/test_tracking.py tests/test_stride_map.py
             tests/test_analysis.py tests/test_speed.py tests/test_floor.py
             tests/test_physics.py tests/test_batch.py tests/test_friction.py
-            tests/test_gym.py tests/test_controller.py tests/test_bound.py)
+            tests/test_gym.py tests/test_controller.py tests/test_bound.py
+            tests/test_energetics_replay.py)
 if [[ -n ${TESTS:-} ]]; then read -r -a GAIT_TESTS <<< "$TESTS"; fi
 ks=("$@")
 if [[ ${#ks[@]} -eq 0 ]]; then ks=(0 1 2 3 4 5 6 7); fi

@@ -240,8 +240,8 @@ def add_commands(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="print nothing unless --json")
     p.add_argument("--no-energetics", action="store_true",
-                   help="skip the energy bookkeeping (a replay of the log, about twice the "
-                        "simulation's time)")
+                   help="skip the energy bookkeeping (a replay of the log at every "
+                        "physics step: cost of transport, torques, toe touchdown speeds)")
     add_output_render_flags(p)
     p.set_defaults(func=cmd_run)
 

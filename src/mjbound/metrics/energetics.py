@@ -22,6 +22,11 @@ between two logged samples; and each joint's actuator torque (motor and servo
 together, `qfrc_actuator`) at the start of every physics step, whose largest magnitude
 and RMS over the run are `joint_torque_peak_nm` and `joint_torque_rms_nm`.
 
+The replay also finds each toe's landings, the steps where it enters the ground after
+20 ms or more out of it (its first contact, the start's, aside), and their velocity
+over the step before the touch: `toe_touchdown_speed_mps` and
+`toe_touchdown_normal_speed_mps`, the medians per toe.
+
 The physics steps run compiled (`energetics_replay`) where MuJoCo's C functions are
 found, and in Python through the bindings elsewhere: the same arithmetic, the same bits.
 """
@@ -31,6 +36,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from ..errors import UsageError
 from ..robot.model import INTEGRATION_STATE, LEGS, TOE_RADIUS, Layout
 from ..robot.mujoco_c import functions
 from .energy import energy_parts, mechanical_energy
@@ -42,6 +48,8 @@ _TIME = int(mujoco.mjtState.mjSTATE_TIME)
 #: s: a toe that enters the ground after this long out of it lands (a touchdown); a
 #: bounce, back within a few milliseconds, does not
 MIN_AIR = 0.02
+#: a toe's steps out of the ground before its first contact: never MIN_AIR's
+NO_CONTACT_YET = -(2 ** 62)
 #: Per-sample cumulative energy columns (J), from the first sample.
 COLUMNS = ("actuator_positive", "actuator_negative", "damper", "constraint", "external")
 #: Summary keys (None when a run's energetics were not computed).
@@ -65,7 +73,7 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
     "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
     from the sample before (0 when above the ground), "landing": (n, 2, 2) m/s, a toe
     that landed in the interval before the sample (entered the ground after `MIN_AIR`
-    out of it): its velocity along the ground's normal and along the ground over the
+    out of it, since its first contact): its velocity along the ground's normal and along the ground over the
     physics step before it touched (NaN: none), "torque_peak", "torque_rms": (4,) N m,
     each joint's (`JOINTS`) over the physics steps' starts}.
     compiled: the physics steps in one compiled loop (`energetics_replay`, the same
@@ -81,15 +89,23 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
     joint_dofs = np.r_[layout.hip_dof, layout.knee_dof]
     peak, squares = np.zeros(len(joint_dofs)), np.zeros(len(joint_dofs))
     states = np.ascontiguousarray(log["state"])
+    width = mujoco.mj_stateSize(model, INTEGRATION_STATE)
+    if states.ndim != 2 or states.shape[1] != width or log["qvel"].shape[1:] != (model.nv,):
+        # the compiled replay reads each row as the model's integration state
+        raise UsageError(f"the log's states are {states.shape[1:]} wide and its qvel "
+                         f"{log['qvel'].shape[1:]}; this model's are ({width},) and "
+                         f"({model.nv},): a log of another model")
     mujoco.mj_setState(model, data, states[0], INTEGRATION_STATE)
     mujoco.mj_forward(model, data)
     # the slope body is static: its frame is the same at every step
     normal, origin = data.xmat[slope].reshape(3, 3)[:, 2].copy(), data.xpos[slope].copy()
     tangent = data.xmat[slope].reshape(3, 3)[:, 0].copy()
     landing = np.full((n, 2, 2), np.nan)
-    # each toe's last two positions and its steps out of the ground, carried over steps
+    # each toe's last two positions and its steps out of the ground since its last
+    # contact, carried over steps; none before its first contact (the start's drop, or
+    # a toe on the ground at t = 0, is not a landing)
     prev = data.site_xpos[toes].copy()
-    prev2, air = prev.copy(), np.zeros(2, np.int64)
+    prev2, air = prev.copy(), np.full(2, NO_CONTACT_YET, np.int64)
     min_air = int(round(MIN_AIR / model.opt.timestep))
     rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     pushed = np.zeros(n, dtype=bool)
@@ -128,8 +144,9 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
 def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, origin, normal,
                    tangent, min_air, joint_dofs, work, penetration, landing, prev, prev2, air,
                    peak, squares, pushed, end_qpos, end_qvel) -> int:
-    """`energetics_replay.replay` in Python, through the bindings (where MuJoCo's C
-    functions are not found): the same steps, in the same order."""
+    """`energetics_replay.replay` in Python, through the bindings (`replay`'s
+    compiled=False, and where MuJoCo's C functions are not found): the same steps, in
+    the same order."""
     from .energetics_replay import deepest, landings, powers  # numba's, at first use
 
     n = states.shape[0]
@@ -207,8 +224,8 @@ def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, orig
 
 def touchdowns(landing: np.ndarray) -> dict:
     """Per toe (`LEGS`): the median speed of its landings (the toe's speed over the
-    physics step before it touched), the median of its speed into the ground, and how
-    many landings (`replay`'s "landing"); None for a toe that never landed."""
+    physics step before it touched), the median of its speed into the ground (None for
+    a toe that never landed), and how many landings (`replay`'s "landing")."""
     speed, normal, count = {}, {}, {}
     for j, leg in enumerate(LEGS):
         v = landing[:, j][~np.isnan(landing[:, j, 0])]

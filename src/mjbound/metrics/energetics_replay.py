@@ -1,9 +1,10 @@
 """The energetics replay's physics steps, compiled (numba): every tick of a log from
-its recorded state, its physics steps advanced as `mj_step`'s RK4 advances them, the
-powers integrated by the same quadrature (`metrics.energetics`, whose docstring gives
-the bookkeeping). MuJoCo's `mj_setState`, `mj_forward`, `mj_integratePos` and
-`mj_step` are called through ctypes (`robot.mujoco_c`) on the same mjModel and mjData
-the Python replay uses, so both give the same bits (tested).
+its recorded state, its physics steps advanced by RK4's stages as `mj_step` advances
+them and the powers integrated by the same quadrature (other integrators: `mj_step`
+and the trapezoid), as `metrics.energetics` gives the bookkeeping. MuJoCo's
+`mj_setState`, `mj_getState`, `mj_forward`, `mj_integratePos` and `mj_step` are called
+through ctypes (`robot.mujoco_c`) on the same mjModel and mjData the Python replay
+uses, so both give the same bits (tested).
 
 From Python a physics step of the replay costs some sixty calls (four forward passes,
 their stage arithmetic and the powers' dot products); a 10 s run's 40,000 steps spent
@@ -62,7 +63,8 @@ def landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev
     out of it lands; its velocity over the step before (in flight: (prev - prev2) /
     dt) along the ground's normal and tangent into out[toe] (the tick's landing; NaN
     none). prev, prev2 (toes, 3) hold each toe's last two positions, air (toes,) its
-    steps out of the ground."""
+    steps out of the ground since its last contact (before its first: a large negative
+    number, so that the first is not a landing)."""
     for j in range(toes.shape[0]):
         s = 0.0
         for c in range(3):

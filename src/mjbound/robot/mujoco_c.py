@@ -1,7 +1,7 @@
 """MuJoCo's C functions that compiled code calls (`sim.compiled_loop`, the log's
-kinematics, the energetics replay), through ctypes on the library the Python bindings loaded: the same
-functions the bindings call, on the same mjModel and mjData (their `_address`), with
-no Python between two calls.
+kinematics, the energetics replay), through ctypes on the library the Python bindings
+loaded: the same functions the bindings call, on the same mjModel and mjData (their
+`_address`), with no Python between two calls.
 
 `functions()` is None where the library or an address cannot be found (another
 package layout, another platform): the callers then run their Python loops, the same
