@@ -487,6 +487,28 @@ def test_a_step_run_counts_its_strides_as_the_report_does():
     assert search.step_miss(strides[:5], 6.0) == 1.0  # a run with no counted stride
 
 
+def test_the_search_prices_the_reports_ramp_and_standstill_runs_as_the_report_counts():
+    from mjbound.metrics import counted
+
+    search = _search_tool()
+    (_, command, extra, pick, duration), = search.report_cases("ramp")
+    assert (command, extra["bound.command_rate"], duration) == (
+        repr(counted.RAMP_TO), counted.RAMP_RATE, counted.RAMP_DURATION)
+    # 0.4 s strides on the ramp, each at the ramp's speed at its mid-time
+    strides = [{"t_start": 0.4 * i, "t_end": 0.4 * (i + 1),
+                "mean_speed_mps": counted.ramp_speed(0.4 * i + 0.2),
+                "commanded_speed_mps": counted.RAMP_TO} for i in range(60)]
+    assert search.report_miss(strides, pick, ramp=True) == 0.0
+    strides[7]["mean_speed_mps"] *= 1.06  # the 8th counts; the 7th does not
+    strides[6]["mean_speed_mps"] *= 1.5
+    assert search.report_miss(strides, pick, ramp=True) == pytest.approx(1 / 53)
+    # held to the logged command instead, the ramp's strides below 2.375 m/s miss
+    assert search.report_miss(strides, pick, ramp=False) > 0.5
+    standstill = search.report_cases("standstill")
+    assert [(c, e["scenario.initial_speed"]) for _, c, e, _, _ in standstill] == [
+        ("1.0", 0.0), ("2.0", 0.0), ("2.5", 0.0)]
+
+
 def test_the_swing_hip_damps_its_errors_rate_by_its_gain():
     from mjbound.control import bound_tick as tick
 

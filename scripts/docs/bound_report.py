@@ -48,7 +48,8 @@ import sys
 
 import numpy as np
 
-from mjbound.metrics.counted import after, around_step, from_nth, outside
+from mjbound.metrics.counted import (RAMP_DURATION, RAMP_FROM, RAMP_RATE, RAMP_TO, after,
+                                     around_step, at_mid_time, from_nth, outside, ramp_speed)
 
 PAPER_SCHEDULE = "2.5@0,1.6@6.2"
 GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstill",
@@ -56,13 +57,6 @@ GROUPS = ("period", "tracking", "ramp", "slopes", "shoves", "starts", "standstil
 #: the groups run from nudged copies of each start (--copies): every row scored from
 #: one plain start whose command moves or whose state is knocked off its orbit
 NUDGED = ("tracking", "ramp", "standstill", "shoves", "model")
-#: the ramp group's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO
-RAMP_FROM, RAMP_TO, RAMP_RATE = 0.5, 2.5, 0.1
-
-
-def ramp_speed(t: float) -> float:
-    """The ramp group's command at time t (s), what its strides are held to."""
-    return min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)
 
 
 def _cv(x):
@@ -77,8 +71,7 @@ def measure(result, command, counted_from, want_at=None) -> dict:
     s, log, strides = result.summary, result.log, result.strides
     idx = counted_from(strides)
     speed = np.array([strides[i]["mean_speed_mps"] for i in idx])
-    want = None if want_at is None else [
-        want_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"])) for i in idx]
+    want = None if want_at is None else at_mid_time(strides, idx, want_at)
     within = ~outside(strides, idx, want)
     period = np.array([strides[i]["duration_s"] for i in idx])
     hits = strikes(log)
@@ -158,7 +151,7 @@ def cases(group):
         label = f"ramp {RAMP_FROM}→{RAMP_TO} m/s over {(RAMP_TO - RAMP_FROM) / RAMP_RATE:g} s"
         return [(label, repr(RAMP_TO),
                  {"scenario.initial_speed": RAMP_FROM, "bound.command_rate": RAMP_RATE},
-                 from_nth(8), 24.0)]
+                 from_nth(8), RAMP_DURATION)]
     if group == "standstill":
         return [(f"standstill to {v} m/s", repr(v), {"scenario.initial_speed": 0.0},
                  from_nth(10), 20.0) for v in (1.0, 2.0, 2.5)]

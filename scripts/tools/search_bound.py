@@ -6,7 +6,8 @@ scenario's start at the command's speed.
         [--duration 10] [--seed 1] [--sigma 0.15] [--start FILE] [--speed-weight 3]
         [--robust] [--up-shove] [--slopes RAD] [--starts N] [--band-weight W]
         [--plain-weight W] [--cv-weight W] [--bound-weight W] [--travel-weight W] [--wide]
-        [--from V0 ...] [--step-to V1 ...] [--in-schedule [--base-schedule FILE]]
+        [--from V0 ...] [--step-to V1 ...] [--report-groups G ...]
+        [--in-schedule [--base-schedule FILE]]
         [--set FIELD=VALUE ...] [--nthread 2]
         --out docs/bound/search_1.0.json
 
@@ -24,7 +25,9 @@ unseen by the search). `--from V0 ...` adds runs from those start speeds (0: a
 standstill) to the command, their band counted from the 10th stride. `--step-to V1 ...` adds runs
 at the command that step to V1 at STEP_TIME, their band held to each stride's logged
 command, counted as the report's steps (from the 8th stride before the step and the 4th
-after it). With
+after it). `--report-groups G ...` adds the report's runs of those groups (tracking,
+ramp, standstill), priced as the report counts them (with `--in-schedule` they
+cross the other points as the report's do). With
 `--in-schedule` every run reads the builtin schedule with the candidate in place of its
 point at the command and incline, so a run from another speed ramps through the other
 points as a user's does (without it, the candidate's gains act at every speed). The
@@ -123,6 +126,26 @@ def step_miss(strides: list, at: float) -> float:
     1 when none count."""
     idx = counted.around_step(at)(strides)
     return float(np.mean(counted.outside(strides, idx))) if idx else 1.0
+
+
+def report_cases(group: str) -> list:
+    """The report's runs of one group (`bound_report.cases`): (label, command, extra
+    config values, picker, duration)."""
+    import importlib.util
+
+    path = os.path.join(os.path.dirname(__file__), "..", "docs", "bound_report.py")
+    spec = importlib.util.spec_from_file_location("bound_report", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.cases(group)
+
+
+def report_miss(strides: list, pick, ramp: bool) -> float:
+    """A report run's band: the share of the strides `pick` counts outside ±5 % of their
+    logged command (the ramp's: of the ramp at their mid-time); 1 when none count."""
+    idx = pick(strides)
+    want = counted.at_mid_time(strides, idx, counted.ramp_speed) if ramp else None
+    return float(np.mean(counted.outside(strides, idx, want))) if idx else 1.0
 
 
 def at_travel_end(r) -> bool:
@@ -227,6 +250,11 @@ def main() -> None:
                     help=f"also runs at the command that step to V1 at {STEP_TIME:g} s, "
                          "each --duration s, their band held to the logged command (the "
                          "report's steps)")
+    ap.add_argument("--report-groups", nargs="+", default=[], metavar="GROUP",
+                    choices=("tracking", "ramp", "standstill"),
+                    help="add the report's runs of these groups "
+                         "(scripts/docs/bound_report.py), each priced by its counted "
+                         "strides outside ±5 %% as the report counts them")
     ap.add_argument("--in-schedule", action="store_true",
                     help="each candidate replaces (or adds) the builtin schedule's point at "
                          "--speed and --incline and every run reads that schedule, so a run "
@@ -290,6 +318,13 @@ def main() -> None:
     variants += [{"scenario.speed_command": f"{args.speed!r}@0,{v1!r}@{STEP_TIME!r}"}
                  for v1 in args.step_to]
     scored += [(lambda st: step_miss(st, STEP_TIME), False)] * len(args.step_to)
+    for group in args.report_groups:
+        for _, command, extra, pick, duration in report_cases(group):
+            variants.append({"scenario.speed_command": command,
+                             "scenario.duration": duration, **extra})
+            scored.append((lambda st, pick=pick, ramp=group == "ramp":
+                           report_miss(st, pick, ramp), False))
+
     es = cma.CMAEvolutionStrategy(point_of(start, box), args.sigma,
                                   {"popsize": args.popsize, "seed": args.seed,
                                    "bounds": [0, 1], "verbose": -9})

@@ -17,6 +17,20 @@ Picker = Callable[[Sequence[dict]], list[int]]
 
 #: ± share of the wanted speed a counted stride keeps to
 BAND = 0.05
+#: The ramp row's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO m/s, in
+#: RAMP_DURATION s; each stride is held to the ramp at its mid-time (`ramp_want`)
+RAMP_FROM, RAMP_TO, RAMP_RATE, RAMP_DURATION = 0.5, 2.5, 0.1, 24.0
+
+
+def ramp_speed(t: float) -> float:
+    """The ramp row's command at time t (s)."""
+    return min(RAMP_TO, RAMP_FROM + RAMP_RATE * t)
+
+
+def at_mid_time(strides: Sequence[dict], idx: Sequence[int],
+                speed_at: Callable[[float], float]) -> list[float]:
+    """The speed each counted stride is held to: speed_at its mid-time."""
+    return [speed_at(0.5 * (strides[i]["t_start"] + strides[i]["t_end"])) for i in idx]
 
 
 def from_nth(n: int) -> Picker:
