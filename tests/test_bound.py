@@ -18,8 +18,8 @@ from mjbound.sim.setup import prepare
 
 SPEEDS = (0.5, 1.0, 1.5, 2.0, 2.5)
 #: The torque clip (hips, knees; N m) the builtin schedule sets at each command: the
-#: 0.5 m/s set was searched under 50 / 100, the 1.0-2.5 m/s sets under 150
-#: (the schedule also has a point at 2.25 m/s).
+#: 0.5 m/s set was searched under 50 / 100, the 0.75-2.5 m/s sets under 150
+#: (the schedule also has points at 0.75 and 2.25 m/s).
 CLIP = {0.5: (50.0, 100.0), 1.0: (150.0, 150.0), 1.5: (150.0, 150.0), 2.0: (150.0, 150.0),
         2.5: (150.0, 150.0)}
 
@@ -442,14 +442,14 @@ def test_the_schedule_the_search_and_the_controller_name_the_same_fields():
     schedule = bound_schedule.load("builtin")
     fields, values = schedule.fields, schedule.values[list(schedule.inclines).index(0.0)]
     assert set(fields) == set(bound_schedule.SCHEDULED)
-    assert list(schedule.speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5]
+    assert list(schedule.speeds) == [0.5, 0.75, 1.0, 1.5, 2.0, 2.25, 2.5]
     # its sets run under the clip they were searched under, which the search keeps
     limits = {f: values[:, fields.index(f)] for f in ("hip_torque_limit", "knee_torque_limit")}
-    assert list(limits["hip_torque_limit"]) == [50.0, 150.0, 150.0, 150.0, 150.0, 150.0]
-    assert list(limits["knee_torque_limit"]) == [100.0, 150.0, 150.0, 150.0, 150.0, 150.0]
+    assert list(limits["hip_torque_limit"]) == [50.0] + [150.0] * 6
+    assert list(limits["knee_torque_limit"]) == [100.0] + [150.0] * 6
     # and the speed integral's clip: the default where a search left it
     clip = values[:, fields.index("speed_integral_limit")]
-    assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 6
+    assert list(clip) == [cfg.RunConfig().bound.speed_integral_limit] * 7
     assert search.LIMITS == {"bound.hip_torque_limit": 50.0, "bound.knee_torque_limit": 100.0}
 
 
@@ -550,9 +550,9 @@ def test_the_search_in_the_schedule_runs_its_candidate_in_place_of_the_point():
     # a speed without a point gets one; the file is a schedule the loader accepts
     beyond = search.CandidateSchedules(3.0, 0.0, held)  # its files live as long as it
     added = beyond.write(builtin)
-    assert list(load(added).speeds) == [0.5, 1.0, 1.5, 2.0, 2.25, 2.5, 3.0]
+    assert list(load(added).speeds) == [0.5, 0.75, 1.0, 1.5, 2.0, 2.25, 2.5, 3.0]
     with open(added) as fh:
-        assert len(json.load(fh)["points"]) == 11
+        assert len(json.load(fh)["points"]) == 12
 
 
 def test_the_search_sees_the_lower_link_at_its_travel_limit():
