@@ -18,7 +18,7 @@ Picker = Callable[[Sequence[dict]], list[int]]
 #: ± share of the wanted speed a counted stride keeps to
 BAND = 0.05
 #: The ramp row's command: from RAMP_FROM m/s at RAMP_RATE m/s² to RAMP_TO m/s, in
-#: RAMP_DURATION s; each stride is held to the ramp at its mid-time (`ramp_want`)
+#: RAMP_DURATION s; each stride is held to the ramp at its mid-time (`at_mid_time`)
 RAMP_FROM, RAMP_TO, RAMP_RATE, RAMP_DURATION = 0.5, 2.5, 0.1, 24.0
 
 

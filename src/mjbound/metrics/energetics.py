@@ -73,9 +73,10 @@ def replay(model: mujoco.MjModel, log: dict[str, np.ndarray], substeps: int, *,
     "penetration": (n, 2) m, each toe's deepest penetration over the physics steps
     from the sample before (0 when above the ground), "landing": (n, 2, 2) m/s, a toe
     that landed in the interval before the sample (entered the ground after `MIN_AIR`
-    out of it, since its first contact): its velocity along the ground's normal and along the ground over the
-    physics step before it touched (NaN: none), "torque_peak", "torque_rms": (4,) N m,
-    each joint's (`JOINTS`) over the physics steps' starts}.
+    out of it, since its first contact): its velocity along the ground's normal and
+    along the ground over the physics step before it touched (NaN: none),
+    "torque_peak", "torque_rms": (4,) N m, each joint's (`JOINTS`) over the physics
+    steps' starts}.
     compiled: the physics steps in one compiled loop (`energetics_replay`, the same
     bits) where MuJoCo's C functions are found; False: in Python.
     """
@@ -147,7 +148,7 @@ def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, orig
     """`energetics_replay.replay` in Python, through the bindings (`replay`'s
     compiled=False, and where MuJoCo's C functions are not found): the same steps, in
     the same order."""
-    from .energetics_replay import deepest, landings, powers  # numba's, at first use
+    from .energetics_replay import powers, toes_after_step  # numba's, at first use
 
     n = states.shape[0]
     acc = np.zeros(len(COLUMNS))
@@ -212,9 +213,8 @@ def _replay_python(model, data, states, recorded_qvel, substeps, rk4, toes, orig
                 p1 = power()
                 acc += 0.5 * (p0 + p1) * dt
                 p0 = p1
-            deepest(site_xpos, toes, origin, normal, TOE_RADIUS, penetration[k + 1])
-            landings(site_xpos, toes, origin, normal, tangent, TOE_RADIUS, dt, min_air, prev,
-                     prev2, air, landing[k + 1])
+            toes_after_step(site_xpos, toes, origin, normal, tangent, TOE_RADIUS, dt,
+                            min_air, prev, prev2, air, penetration[k + 1], landing[k + 1])
         if np.abs(qvel - recorded_qvel[k + 1]).max() > PUSH_THRESHOLD:
             pushed[k] = True
             end_qpos[k], end_qvel[k] = qpos, qvel

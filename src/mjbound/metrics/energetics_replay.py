@@ -11,7 +11,7 @@ their stage arithmetic and the powers' dot products); a 10 s run's 40,000 steps 
 several times its simulation in them.
 
 The dot products and the toes' depths are summed in index order, here and in the
-Python replay (`powers`, `deepest`): numpy's BLAS picks its order by machine.
+Python replay (`powers`, `toes_after_step`): numpy's BLAS picks its order by machine.
 """
 
 from __future__ import annotations
@@ -42,34 +42,23 @@ def powers(f_act, f_damp, f_con, qvel, out):
 
 
 @numba.njit(cache=True)
-def deepest(site_xpos, toes, origin, normal, radius, out):
-    """Each toe's penetration (m) into the ground plane (origin, normal) folded into
-    out by np.maximum's rule (the larger, NaN kept): 0 when the toe is above it."""
-    for j in range(toes.shape[0]):
-        s = 0.0
-        for c in range(3):
-            s += (site_xpos[toes[j], c] - origin[c]) * normal[c]
-        depth = radius - s
-        if not (depth >= 0.0 or depth != depth):
-            depth = 0.0
-        if not (out[j] >= depth or out[j] != out[j]):
-            out[j] = depth
-
-
-@numba.njit(cache=True)
-def landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev, prev2, air,
-             out):
-    """After a physics step: a toe that enters the ground after at least min_air steps
-    out of it lands; its velocity over the step before (in flight: (prev - prev2) /
-    dt) along the ground's normal and tangent into out[toe] (the tick's landing; NaN
-    none). prev, prev2 (toes, 3) hold each toe's last two positions, air (toes,) its
-    steps out of the ground since its last contact (before its first: a large negative
+def toes_after_step(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev,
+                    prev2, air, penetration, landing):
+    """After a physics step, each toe against the ground plane (origin, normal):
+    - its penetration (m; 0 above the plane) folded into penetration[toe] by
+      np.maximum's rule (the larger, NaN kept);
+    - a landing, where it enters the ground after at least min_air steps out of it:
+      its velocity over the step before (in flight: (prev - prev2) / dt) along the
+      ground's normal and tangent into landing[toe] (the tick's landing; NaN none).
+    prev, prev2 (toes, 3) hold each toe's last two positions, air (toes,) its steps
+    out of the ground since its last contact (before its first: a large negative
     number, so that the first is not a landing)."""
     for j in range(toes.shape[0]):
         s = 0.0
         for c in range(3):
             s += (site_xpos[toes[j], c] - origin[c]) * normal[c]
-        if radius - s > 0.0:
+        depth = radius - s
+        if depth > 0.0:
             if air[j] >= min_air:
                 vn = 0.0
                 vt = 0.0
@@ -77,14 +66,18 @@ def landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev
                     v = (prev[j, c] - prev2[j, c]) / dt
                     vn += v * normal[c]
                     vt += v * tangent[c]
-                out[j, 0] = vn
-                out[j, 1] = vt
+                landing[j, 0] = vn
+                landing[j, 1] = vt
             air[j] = 0
         else:
             air[j] += 1
         for c in range(3):
             prev2[j, c] = prev[j, c]
             prev[j, c] = site_xpos[toes[j], c]
+        if not (depth >= 0.0 or depth != depth):
+            depth = 0.0
+        if not (penetration[j] >= depth or penetration[j] != penetration[j]):
+            penetration[j] = depth
 
 
 @numba.njit(cache=True, nogil=True)
@@ -95,9 +88,9 @@ def replay(set_state, get_state, forward, integrate_pos, step, m, d, states, spe
            end_qvel):
     """Tick k of the log replayed from states[k]: the cumulative works after it into
     work[k + 1, :4], the toes' deepest penetration over its steps into penetration[k +
-    1], a toe's landing in it into landing[k + 1] (`landings`), the joints' torques at
-    each step's start into peak and squares (their running largest |torque| and sum
-    of squares), and, where its replayed end is
+    1] and a toe's landing in it into landing[k + 1] (`toes_after_step`), the joints'
+    torques at each step's start into peak and squares (their running largest |torque|
+    and sum of squares), and, where its replayed end is
     `push_threshold` off the recorded velocity (a shove), pushed[k] True with the
     replayed end state in end_qpos[k], end_qvel[k]. Returns the physics steps."""
     n = states.shape[0]
@@ -180,9 +173,8 @@ def replay(set_state, get_state, forward, integrate_pos, step, m, d, states, spe
                 for c in range(5):
                     acc[c] += 0.5 * (p0[c] + p[c]) * dt
                     p0[c] = p[c]
-            deepest(site_xpos, toes, origin, normal, radius, penetration[k + 1])
-            landings(site_xpos, toes, origin, normal, tangent, radius, dt, min_air, prev,
-                     prev2, air, landing[k + 1])
+            toes_after_step(site_xpos, toes, origin, normal, tangent, radius, dt, min_air,
+                            prev, prev2, air, penetration[k + 1], landing[k + 1])
         off = 0.0
         for i in range(nv):
             e = abs(qvel[i] - recorded_qvel[k + 1, i])
