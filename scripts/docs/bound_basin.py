@@ -2,18 +2,19 @@
 under small changes of one gain; writes
 docs/bound/basin.json and docs/bound/basin.png.
 
-    python scripts/docs/bound_basin.py [--speed 1.5] [--grid 11] [--gains 16]
+    python scripts/docs/bound_basin.py [--speed 1.5] [--grid 21] [--gains 16]
         [--nthread 2] [--out docs/bound/basin.json]
 
-For the `bound` scenario:
+For the `bound` scenario, through its schedule:
   starts  a grid of initial forward speeds (2/3 to 4/3 of the command) by initial pitch
-          rates (-1 to 2 rad/s), the ranges the random starts draw from, 8 s each: which
-          run to the end;
-  gain    the variant's gains at the command held fixed (bound.schedule none) and
-          bound.speed_gain moved by up to +-0.002 (about 10 % of its value) in --gains
-          steps, 30 s from the scenario's start: status, time of the fall, strikes and
-          stride speed CV. A gait whose fate flips between neighbouring gains has a
-          start that lands on a chaotic transient, not in the orbit's basin.
+          rates (-1 to 2 rad/s), the box the report's random starts draw from
+          (`bound_report.py`'s starts group, drawn on the figure), 8 s each: which run
+          to the end;
+  gain    the gains at the command held fixed (bound.schedule none) and
+          bound.speed_gain moved by up to +-0.002 in --gains steps, 30 s from the
+          scenario's start: status, time of the fall, strikes and stride speed CV. A
+          gait whose fate flips between neighbouring gains has a start that lands on a
+          chaotic transient, not in the orbit's basin.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ VARIANTS = {"bound": "bound"}
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, default=1.5)
-    ap.add_argument("--grid", type=int, default=11, help="starts per axis")
+    ap.add_argument("--grid", type=int, default=21, help="starts per axis")
     ap.add_argument("--gains", type=int, default=16, help="gain steps")
     ap.add_argument("--nthread", type=int, default=2)
     ap.add_argument("--out", default="docs/bound/basin.json")
@@ -85,23 +86,29 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-    for ax, (name, row) in zip(axes[:2], report.items()):
-        st = row["starts"]
-        ds, dw = np.ptp(speeds) / max(len(speeds) - 1, 1), np.ptp(rates) / max(len(rates) - 1, 1)
-        ax.imshow(np.array(st["survived"]), origin="lower", cmap="Greens", vmin=0, vmax=1.3,
-                  aspect="auto", extent=(speeds[0] - ds / 2, speeds[-1] + ds / 2,
-                                         rates[0] - dw / 2, rates[-1] + dw / 2))
-        ax.set_title(f"{name}: {int(np.sum(st['survived']))} of {len(speeds) * len(rates)} "
-                     "starts run 8 s (green)", fontsize=9)
-        ax.set_xlabel("initial forward speed, m/s")
-        ax.set_ylabel("initial pitch rate, rad/s")
-    ax = axes[2]
-    for name, row in report.items():
-        g = row["gain"]
-        ax.plot([1e3 * (x["speed_gain"] - row["speed_gain"]) for x in g],
-                [x["t_end_s"] for x in g],
-                "o-", label=f"{name} ({sum(x['status'] == 'ok' for x in g)} of {len(g)} run 30 s)")
+    from bound_report import cases  # the report beside this script: its random starts
+
+    draws = [(x["scenario.initial_speed"], x["scenario.initial_pitch_rate"])
+             for _, _, x, _, _ in cases("starts")] if v == 1.5 else []
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    row = report["bound"]
+    st, ax = row["starts"], axes[0]
+    ds, dw = np.ptp(speeds) / max(len(speeds) - 1, 1), np.ptp(rates) / max(len(rates) - 1, 1)
+    ax.imshow(np.array(st["survived"]), origin="lower", cmap="Greens", vmin=0, vmax=1.3,
+              aspect="auto", extent=(speeds[0] - ds / 2, speeds[-1] + ds / 2,
+                                     rates[0] - dw / 2, rates[-1] + dw / 2))
+    if draws:
+        ax.plot(*zip(*draws), "k+", ms=7, label="the report's 16 random starts")
+        ax.legend(fontsize=7, loc="upper right")
+    ax.set_title(f"{int(np.sum(st['survived']))} of {len(speeds) * len(rates)} "
+                 "starts run 8 s (green)", fontsize=9)
+    ax.set_xlabel("initial forward speed, m/s")
+    ax.set_ylabel("initial pitch rate, rad/s")
+    ax = axes[1]
+    g = row["gain"]
+    ax.plot([1e3 * (x["speed_gain"] - row["speed_gain"]) for x in g],
+            [x["t_end_s"] for x in g], "o-",
+            label=f"{sum(x['status'] == 'ok' for x in g)} of {len(g)} run 30 s")
     ax.set_xlabel("bound.speed_gain - its value at the command (x 1e-3)")
     ax.set_ylabel("seconds run (30: to the end)")
     ax.legend(fontsize=8)
