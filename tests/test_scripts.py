@@ -137,6 +137,31 @@ def _spread():
     return bound_spread
 
 
+def test_the_windup_scan_clips_the_scheduled_integral(tmp_path):
+    """The clip is a scheduled field: the scan's schedule copy clips the integral of a
+    shoved run at its limit, where the builtin schedule (0.12 m) lets it past."""
+    import numpy as np
+
+    from mjbound.config import RunConfig, replace
+    from mjbound.config.scenarios import SCENARIOS
+    from mjbound.control.bound import BoundController
+    from mjbound.sim.batch import run_batch
+
+    sys.path.insert(0, str(SCRIPTS / "docs"))
+    try:
+        import bound_windup
+    finally:
+        sys.path.pop(0)
+    base = replace(RunConfig(), {**SCENARIOS["bound"], "scenario.speed_command": "1.5",
+                                 "scenario.initial_speed": 1.5, "scenario.duration": 3.0,
+                                 "scenario.push_time": 1.0, "scenario.push_speed": 0.5})
+    clipped = bound_windup.clipped_schedule(0.03, str(tmp_path))
+    runs = run_batch([base, replace(base, {"bound.schedule": clipped})], nthread=1)
+    col = BoundController.memory_names.index("speed_integral")
+    builtin, scan = (np.abs(r.log["controller_memory"][:, col]).max() for r in runs)
+    assert builtin > 0.05 and scan == pytest.approx(0.03, abs=1e-12)
+
+
 def test_the_spread_scores_a_run_against_every_criterion_of_the_period_row():
     misses = _spread().misses
     met = {"status": "ok", "t_end_s": 60.0, "command": "1.0", "strides_counted": 150,

@@ -15,14 +15,21 @@ integral's windup). Per clip, in one batch:
   chosen   the report's shoves at 10 s (forward +0.5 and -0.5 m/s, up 0.3 m/s), 30 s;
   held out forward +0.4, -0.4 and +0.3, -0.3 m/s and up 0.2 m/s, at 12 and 14 s, 30 s;
   starts   the report's 16 random starts (seed 0), 20 s: which run to the end.
-For a shove, the strides from the 6th after it count, as in the report.
+For a shove, the strides from the 6th after it count, as in the report. The clip is a
+scheduled field (`bound_schedule.HELD`): each clip runs the builtin schedule with every
+point's clip replaced (a temporary schedule file), so the runs are otherwise the
+report's, and a clip that did not act (an integral beyond it) stops the scan.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import tempfile
+
+import numpy as np
 
 CHOSEN = (("+0.5 forward", 10.0, {"scenario.push_speed": 0.5}),
           ("-0.5 forward", 10.0, {"scenario.push_speed": -0.5}),
@@ -44,6 +51,21 @@ def _counted(strides, at, v):
     return int((~outside(strides, idx, v)).sum()), len(idx)
 
 
+def clipped_schedule(limit: float, folder: str) -> str:
+    """A copy of the builtin schedule, in folder, with every point's speed integral
+    clipped at limit (m): its path."""
+    from mjbound.control import bound_schedule
+
+    with open(bound_schedule.BUILTIN) as fh:
+        data = json.load(fh)
+    for point in data["points"]:
+        point["values"]["bound.speed_integral_limit"] = float(limit)
+    path = os.path.join(folder, f"schedule_clip_{limit!r}.json")
+    with open(path, "w") as fh:
+        json.dump(data, fh)
+    return path
+
+
 def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:
     import bound_report  # this folder's: the report's random starts
 
@@ -63,15 +85,19 @@ def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:
     cases += [("starts", (f"v0={x['scenario.initial_speed']:.2f} "
                           f"w0={x['scenario.initial_pitch_rate']:.2f}"), None,
                {**x, "scenario.duration": 20.0}) for x in draws]
-    configs = [replace(base, {**extra, "bound.speed_integral_limit": float(lim)})
-               for lim in limits for _, _, _, extra in cases]
-    results = run_batch(configs, nthread=nthread)
+    with tempfile.TemporaryDirectory() as tmp:
+        configs = [replace(base, {**extra, "bound.schedule": clipped_schedule(lim, tmp)})
+                   for lim in limits for _, _, _, extra in cases]
+        results = run_batch(configs, nthread=nthread)
     rows = []
     for k, lim in enumerate(limits):
         runs = []
         for (kind, label, at, _), r in zip(cases, results[k * len(cases):(k + 1) * len(cases)]):
             within, counted = _counted(r.strides, at, v)
             e = r.log["controller_memory"][:, e_col]
+            if np.abs(e).max() > lim * (1 + 1e-12):
+                raise RuntimeError(f"the clip {lim} m did not act: the integral reached "
+                                   f"{np.abs(e).max():.4f} m ({label})")
             runs.append({"kind": kind, "label": label, "status": r.summary["status"],
                          "t_end_s": r.summary["t_end_s"], "within_5pct": within,
                          "strides_counted": counted, "integral_end_m": float(e[-1]),
@@ -104,7 +130,6 @@ def plot(report: dict, path: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     rows = report["limits"]
     lim = np.array([r["speed_integral_limit"] for r in rows])
@@ -117,22 +142,23 @@ def plot(report: dict, path: str) -> None:
                 label=f"{kind} shoves: status ok")
     ax.plot(lim, [r["starts"][0] / r["starts"][1] for r in rows], "^-",
             label="random starts (16) that run 20 s")
-    e_ss = abs(rows[-1]["plain integral at the end"])
-    ax.axvline(e_ss, color="0.5", ls=":", label=f"|steady integral| {e_ss:.3f} m")
+    e_ss = rows[-1]["plain integral at the end"]
     ax.set_xscale("log")
     ax.set_xlabel("bound.speed_integral_limit (m)")
     ax.set_ylabel("share of runs")
     ax.set_ylim(-0.05, 1.05)
     ax.legend(fontsize=7)
-    ax.set_title(f"{report['scenario']} at {report['speed']} m/s", fontsize=9)
+    ax.set_title(f"{report['scenario']} at {report['speed']} m/s (its steady integral "
+                 f"{e_ss:.3f} m)", fontsize=9)
     for r in rows:
         e_min = [x["integral_min_m"] for x in r["runs"] if x["kind"] in ("chosen", "held out")]
         ax2.plot([r["speed_integral_limit"]] * len(e_min), e_min, "k.", ms=4)
     ax2.plot(lim, -lim, "r--", lw=1, label="-limit")
-    ax2.axhline(-e_ss, color="0.5", ls=":", label="steady integral (plain run)")
+    ax2.axhline(e_ss, color="0.5", ls=":",
+                label="steady integral (plain run)")
     ax2.set_xscale("log")
     for a in (ax, ax2):
-        ticks = [x for x in lim if x in (0.08, 0.1, 0.12, 0.15, 0.2, 0.5, 1.0)] or lim
+        ticks = [x for x in lim if x in (0.08, 0.12, 0.2, 0.5, 1.0)] or lim
         a.set_xticks(ticks, [f"{x:g}" for x in ticks], fontsize=7)
         a.minorticks_off()
     ax2.set_xlabel("bound.speed_integral_limit (m)")
