@@ -24,9 +24,6 @@ import json
 import os
 import sys
 
-VARIANTS = {"bound": "bound"}
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed", type=float, default=1.5)
@@ -53,34 +50,31 @@ def main(argv=None) -> int:
     speeds = np.linspace(2 / 3 * v, 4 / 3 * v, args.grid)
     rates = np.linspace(-1.0, 2.0, args.grid)
     offsets = np.linspace(-0.002, 0.002, args.gains)
-    report = {}
-    for name, scenario in VARIANTS.items():
-        base = replace(RunConfig(), {**SCENARIOS[scenario], "scenario.speed_command": repr(v),
-                                     "scenario.initial_speed": v})
-        held = {**bound_schedule.values_at(base.bound.schedule, v), "bound.schedule": "none"}
-        k0 = held["bound.speed_gain"]
-        starts = [replace(base, {"scenario.duration": 8.0, "scenario.initial_speed": float(s),
-                                 "scenario.initial_pitch_rate": float(w)})
-                  for w in rates for s in speeds]
-        gains = [replace(base, {**held, "scenario.duration": 30.0,
-                                "bound.speed_gain": k0 + float(d)}) for d in offsets]
-        results = run_batch(starts + gains, nthread=args.nthread)
-        t_end = np.array([r.summary["t_end_s"] for r in results[:len(starts)]])
-        survived = (t_end >= 8.0 - 1e-6).reshape(len(rates), len(speeds))
-        gain_rows = [{"speed_gain": k0 + float(d), "status": r.summary["status"],
-                      "t_end_s": r.summary["t_end_s"], "swing_strikes": r.summary["swing_strikes"],
-                      "stride_speed_cv": r.summary["stride_speed_cv"]}
-                     for d, r in zip(offsets, results[len(starts):])]
-        report[name] = {"scenario": scenario, "speed_gain": k0,
-                        "starts": {"initial_speed": speeds.tolist(),
-                                   "initial_pitch_rate": rates.tolist(),
-                                   "survived": survived.astype(int).tolist(),
-                                   "t_end_s": t_end.reshape(survived.shape).tolist()},
-                        "gain": gain_rows}
-        print(json.dumps({name: {"starts_survived": int(survived.sum()),
-                                 "starts": int(survived.size),
-                                 "gains_ok": sum(g["status"] == "ok" for g in gain_rows),
-                                 "gains": len(gain_rows)}}), flush=True)
+    base = replace(RunConfig(), {**SCENARIOS["bound"], "scenario.speed_command": repr(v),
+                                 "scenario.initial_speed": v})
+    held = {**bound_schedule.values_at(base.bound.schedule, v), "bound.schedule": "none"}
+    k0 = held["bound.speed_gain"]
+    starts = [replace(base, {"scenario.duration": 8.0, "scenario.initial_speed": float(s),
+                             "scenario.initial_pitch_rate": float(w)})
+              for w in rates for s in speeds]
+    gains = [replace(base, {**held, "scenario.duration": 30.0,
+                            "bound.speed_gain": k0 + float(d)}) for d in offsets]
+    results = run_batch(starts + gains, nthread=args.nthread)
+    t_end = np.array([r.summary["t_end_s"] for r in results[:len(starts)]])
+    survived = (t_end >= 8.0 - 1e-6).reshape(len(rates), len(speeds))
+    gain_rows = [{"speed_gain": k0 + float(d), "status": r.summary["status"],
+                  "t_end_s": r.summary["t_end_s"], "swing_strikes": r.summary["swing_strikes"],
+                  "stride_speed_cv": r.summary["stride_speed_cv"]}
+                 for d, r in zip(offsets, results[len(starts):])]
+    row = {"scenario": "bound", "speed_gain": k0,
+           "starts": {"initial_speed": speeds.tolist(), "initial_pitch_rate": rates.tolist(),
+                      "survived": survived.astype(int).tolist(),
+                      "t_end_s": t_end.reshape(survived.shape).tolist()},
+           "gain": gain_rows}
+    print(json.dumps({"bound": {"starts_survived": int(survived.sum()),
+                                "starts": int(survived.size),
+                                "gains_ok": sum(g["status"] == "ok" for g in gain_rows),
+                                "gains": len(gain_rows)}}), flush=True)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -89,9 +83,8 @@ def main(argv=None) -> int:
     from bound_report import cases  # the report beside this script: its random starts
 
     draws = [(x["scenario.initial_speed"], x["scenario.initial_pitch_rate"])
-             for _, _, x, _, _ in cases("starts")] if v == 1.5 else []
+             for _, command, x, _, _ in cases("starts") if float(command) == v]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    row = report["bound"]
     st, ax = row["starts"], axes[0]
     ds, dw = np.ptp(speeds) / max(len(speeds) - 1, 1), np.ptp(rates) / max(len(rates) - 1, 1)
     ax.imshow(np.array(st["survived"]), origin="lower", cmap="Greens", vmin=0, vmax=1.3,
@@ -122,7 +115,7 @@ def main(argv=None) -> int:
     with open(tmp, "w") as fh:
         json.dump({"command": " ".join(["python scripts/docs/bound_basin.py"]
                                        + (argv if argv is not None else sys.argv[1:])),
-                   "speed": v, "variants": report}, fh, indent=1)
+                   "speed": v, "variants": {"bound": row}}, fh, indent=1)
         fh.write("\n")
     os.replace(tmp, args.out)
     return 0

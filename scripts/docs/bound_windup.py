@@ -86,7 +86,8 @@ def run_scan(scenario: str, v: float, limits, nthread: int) -> dict:
                           f"w0={x['scenario.initial_pitch_rate']:.2f}"), None,
                {**x, "scenario.duration": 20.0}) for x in draws]
     with tempfile.TemporaryDirectory() as tmp:
-        configs = [replace(base, {**extra, "bound.schedule": clipped_schedule(lim, tmp)})
+        schedules = {lim: clipped_schedule(lim, tmp) for lim in limits}
+        configs = [replace(base, {**extra, "bound.schedule": schedules[lim]})
                    for lim in limits for _, _, _, extra in cases]
         results = run_batch(configs, nthread=nthread)
     rows = []

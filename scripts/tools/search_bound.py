@@ -124,8 +124,7 @@ def step_miss(strides: list, at: float) -> float:
     """A step run's band: the share of strides the report counts for a step at `at` (from
     the 8th before it, and from the 4th after it) outside ±5 % of their logged command;
     1 when none count."""
-    idx = counted.around_step(at)(strides)
-    return float(np.mean(counted.outside(strides, idx))) if idx else 1.0
+    return report_miss(strides, counted.around_step(at), ramp=False)
 
 
 def report_cases(group: str) -> list:
