@@ -137,6 +137,17 @@ def _spread():
     return bound_spread
 
 
+def test_the_windup_scan_refuses_a_clip_out_of_range(tmp_path):
+    out_file = tmp_path / "windup.json"
+    out = subprocess.run([sys.executable, str(SCRIPTS / "docs" / "bound_windup.py"),
+                          "--limits", "0.1", "-1", "--out", str(out_file)],
+                         capture_output=True, text=True, timeout=60, cwd=ROOT, check=False)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bound.speed_integral_limit = -1.0" in lines[0], lines
+    assert not out_file.exists()
+
+
 def test_the_windup_scan_clips_the_scheduled_integral(tmp_path):
     """The clip is a scheduled field: the scan's schedule copy clips the integral of a
     shoved run at its limit, where the builtin schedule (0.12 m) lets it past."""

@@ -180,6 +180,14 @@ def main(argv=None) -> int:
     ap.add_argument("--replot", action="store_true", help="the figure from --out's JSON")
     args = ap.parse_args(argv)
     from mjbound.cli.report_files import write_or_replot
+    from mjbound.config import RunConfig, replace
+    from mjbound.errors import ConfigError
+    try:  # a clip out of the field's range is refused in one line, before any run
+        for lim in args.limits:
+            replace(RunConfig(), {"bound.speed_integral_limit": lim})
+    except ConfigError as err:
+        print(f"--limits: {err}", file=sys.stderr)
+        return 2
     return write_or_replot(
         "scripts/docs/bound_windup.py", argv if argv is not None else sys.argv[1:],
         args.out, args.replot,
